@@ -1,0 +1,61 @@
+"""Time every Stage A filter against cv2.pencilSketch on 0.25, 1 and 4 megapixel photos.
+
+    python benchmarks/bench_filters.py [--repeats 3] [--sizes 0.25 1 4]
+
+All methods run interleaved in one process on the same image (the astronaut photo that
+scikit-image ships, resized), so the printed ratios (time / cv2.pencilSketch) are measured
+under the same load. Aim: xdog and canny faster than cv2.pencilSketch (ratio < 1); fdog and
+pencil no more than 3x slower at 1 MP.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import filters  # noqa: E402
+from evaluation import format_ratios, time_methods  # noqa: E402
+from sketchify.demo import sample_photo  # noqa: E402
+
+
+def _pencil_sketch(img):
+    bgr = (img[..., ::-1] * 255).astype(np.uint8)
+    return cv2.pencilSketch(bgr)
+
+
+METHODS = {
+    "cv2.pencilSketch": _pencil_sketch,
+    "xdog": lambda im: filters.xdog(im),
+    "canny": lambda im: filters.canny(im),
+    "sobel": lambda im: filters.sobel(im),
+    "tone_map": lambda im: filters.tone_map(im),
+    "fdog": lambda im: filters.fdog(im, etf_iterations=2),
+    "pencil": lambda im: filters.pencil(im),
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--sizes", type=float, nargs="+", default=[0.25, 1.0, 4.0])
+    a = ap.parse_args()
+    base = sample_photo("astronaut")
+    images = {}
+    for mp in a.sizes:
+        side = int(round(np.sqrt(mp * 1e6)))
+        images[f"{mp:g} MP"] = cv2.resize(base, (side, side), interpolation=cv2.INTER_CUBIC).clip(0, 1)
+    res = time_methods(METHODS, images, repeats=a.repeats)
+    print(f"# Stage A filter timings ({platform.processor() or platform.machine()}, "
+          f"{cv2.getNumThreads()} OpenCV threads, median of {a.repeats})\n")
+    print(format_ratios(res, baseline="cv2.pencilSketch"))
+
+
+if __name__ == "__main__":
+    main()

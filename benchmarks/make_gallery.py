@@ -1,0 +1,42 @@
+"""Write docs/gallery.jpg: sample photos (scikit-image, offline) beside every style.
+
+    python benchmarks/make_gallery.py --out docs/gallery.jpg
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import sketchify  # noqa: E402
+from sketchify.demo import contact_sheet, sample_photo  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", default="docs/gallery.jpg")
+    ap.add_argument("--photos", nargs="+", default=["astronaut", "chelsea", "coffee"])
+    ap.add_argument("--styles", nargs="+", default=list(sketchify.STYLES))
+    ap.add_argument("--height", type=int, default=300)
+    a = ap.parse_args()
+    rows = []
+    for name in a.photos:
+        img = sample_photo(name)
+        tiles, labels = [img], [name]
+        for st in a.styles:
+            tiles.append(sketchify.sketch(img, style=st).rendered)
+            labels.append(st)
+        rows.append(contact_sheet(tiles, labels, height=a.height))
+    w = max(r.shape[1] for r in rows)
+    rows = [np.pad(r, ((0, 8), (0, w - r.shape[1]), (0, 0)), constant_values=1.0) for r in rows]
+    sketchify.save_image(a.out, np.concatenate(rows, axis=0), quality=88)
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()

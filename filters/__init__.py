@@ -1,0 +1,28 @@
+"""Stage A of Sketchify: classical structure priors (line and tone maps) from photos.
+
+Every filter takes a float32 image in [0, 1] — (H, W) gray or (H, W, 3) RGB — as its first
+positional argument, keyword-only parameters after it, and returns an *ink* map in [0, 1]
+(1 = full ink) unless its docstring says otherwise. The torch versions used for training
+live in :mod:`filters.torch` (imported lazily, it needs torch and kornia).
+"""
+
+from ._edges import canny, sobel
+from ._fdog import edge_tangent_flow, fdog
+from ._pencil import pencil, pencil_texture, pencil_tone_histogram
+from ._tone import guided_filter, tone_map
+from ._xdog import dog, xdog
+
+__all__ = [
+    "xdog", "dog", "fdog", "edge_tangent_flow", "canny", "sobel", "tone_map", "guided_filter",
+    "pencil", "pencil_texture", "pencil_tone_histogram",
+]
+
+_TORCH_NAMES = {"xdog_torch", "XDoG", "sobel_torch", "Sobel", "rgb_to_luma"}
+
+
+def __getattr__(name):  # lazy: importing filters must not import torch
+    if name in _TORCH_NAMES:
+        from . import _torch
+
+        return getattr(_torch, name)
+    raise AttributeError(f"module 'filters' has no attribute {name!r}")

@@ -1,0 +1,221 @@
+"""Edge tangent flow and the flow-based difference of Gaussians (Coherent Line Drawing)."""
+
+from __future__ import annotations
+
+import cv2
+import numexpr as ne
+import numpy as np
+
+from ._checks import as_gray, check_image, check_in, check_int, check_positive, check_range
+from ._gauss import gaussian
+
+__all__ = ["edge_tangent_flow", "fdog"]
+
+
+def _shift(a: np.ndarray, d: int, axis: int) -> np.ndarray:
+    """a sampled at index + d along ``axis`` with edge replication (a is pre-padded)."""
+    return np.take(a, np.arange(a.shape[axis]) + d, axis=axis, mode="clip")
+
+
+def edge_tangent_flow(
+    image: np.ndarray,
+    *,
+    radius: int = 5,
+    iterations: int = 3,
+    eta: float = 1.0,
+    sigma: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Edge tangent flow (ETF) of Kang, Lee & Chui (2007), computed iteratively.
+
+    The initial tangent is the Sobel gradient rotated by 90 degrees; each iteration replaces
+    every tangent by the weighted sum over a (2 radius + 1) neighbourhood of
+    ``phi(x, y) t(y) w_m(x, y) w_d(x, y)`` with the magnitude weight
+    ``w_m = (1 + tanh(eta (g(y) - g(x)))) / 2``, the direction weight
+    ``w_d = |t(x) . t(y)|`` and the sign ``phi = sign(t(x) . t(y))``, then normalizes.
+    As in the authors' implementation the square kernel is applied separably, a horizontal
+    pass followed by a vertical one, which keeps the cost linear in the radius.
+
+    Args:
+        image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
+        radius: kernel radius, pixels (>= 1).
+        iterations: number of smoothing iterations (>= 0; 2-3 is typical).
+        eta: falloff of the magnitude weight.
+        sigma: Gaussian pre-smoothing before the gradient, pixels (0 = none).
+
+    Returns:
+        (tangent, magnitude): float32 (H, W, 2) unit tangents (tx, ty) in image
+        coordinates (x right, y down; zero where the image is flat) and the normalized
+        gradient magnitude (H, W) in [0, 1].
+
+    Reference: H. Kang, S. Lee, C. K. Chui, "Coherent Line Drawing", NPAR 2007.
+    doi:10.1145/1274871.1274878
+    """
+    img = as_gray(check_image(image))
+    radius = check_int(radius, "radius", 1, 64)
+    iterations = check_int(iterations, "iterations", 0, 50)
+    eta = np.float32(check_positive(eta, "eta"))
+    sigma = check_positive(sigma, "sigma", allow_zero=True)
+    sm = gaussian(img, sigma)
+    gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8)
+    gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8)
+    mag = cv2.magnitude(gx, gy)
+    mmax = float(mag.max())
+    g = (mag / mmax) if mmax > 0 else mag
+    inv = np.where(mag > 1e-12, 1.0 / np.maximum(mag, 1e-12), 0.0).astype(np.float32)
+    tx = (-gy * inv).astype(np.float32)
+    ty = (gx * inv).astype(np.float32)
+    h, w = img.shape
+    for _ in range(iterations):
+        for axis in (1, 0):
+            n = img.shape[axis]
+            r = min(radius, n - 1)
+            pad = [(0, 0), (0, 0)]
+            pad[axis] = (r, r)
+            ptx = np.pad(tx, pad, mode="edge")
+            pty = np.pad(ty, pad, mode="edge")
+            pg = np.pad(g, pad, mode="edge")
+            ax = np.zeros_like(tx)
+            ay = np.zeros_like(ty)
+            for d in range(-r, r + 1):
+                sl = [slice(None), slice(None)]
+                sl[axis] = slice(r + d, r + d + n)
+                sl = tuple(sl)
+                yx, yy, yg = ptx[sl], pty[sl], pg[sl]
+                # phi * w_d = sign(dot) * |dot| = dot; w_m = (1 + tanh(eta (g(y) - g(x)))) / 2
+                # (1 + tanh(u)) / 2 == 1 / (1 + exp(-2u)), and exp is far cheaper than tanh
+                wgt = ne.evaluate("(tx * yx + ty * yy) / (1 + exp(-2 * eta * (yg - g)))")
+                ne.evaluate("ax + wgt * yx", out=ax)
+                ne.evaluate("ay + wgt * yy", out=ay)
+            norm = np.sqrt(ax * ax + ay * ay)
+            ok = norm > 1e-12
+            tx = np.where(ok, ax / np.where(ok, norm, 1.0), 0.0).astype(np.float32)
+            ty = np.where(ok, ay / np.where(ok, norm, 1.0), 0.0).astype(np.float32)
+    return np.stack([tx, ty], axis=-1), g.astype(np.float32)
+
+
+def _gauss1d(sigma: float, radius: int) -> np.ndarray:
+    s = np.arange(-radius, radius + 1, dtype=np.float64)
+    return np.exp(-0.5 * (s / sigma) ** 2) / (np.sqrt(2 * np.pi) * sigma)
+
+
+def fdog(
+    image: np.ndarray,
+    *,
+    sigma_c: float = 1.0,
+    rho: float = 0.99,
+    sigma_m: float = 3.0,
+    tau: float = 0.5,
+    phi: float = 20.0,
+    pre_sigma: float = 0.0,
+    etf_radius: int = 5,
+    etf_iterations: int = 3,
+    etf_sigma: float = 1.0,
+    iterations: int = 1,
+    threshold: str = "soft",
+    flow=None,
+) -> np.ndarray:
+    """Flow-based difference-of-Gaussians line drawing of Kang, Lee & Chui (2007).
+
+    A 1D DoG ``f(s) = G_{sigma_c}(s) - rho G_{1.6 sigma_c}(s)`` is taken across the edge
+    tangent flow (along the gradient direction), and its response is accumulated with a
+    Gaussian of scale ``sigma_m`` along the flow curve through each pixel (traced with unit
+    steps and bilinear sampling). Pixels with ``H < 0`` and ``1 + tanh(phi H) < tau`` are
+    ink. Optional ``iterations > 1`` re-applies the filter to the photo with the previous
+    lines drawn in, which closes gaps (the paper's iterative FDoG).
+
+    Args:
+        image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
+        sigma_c: scale of the cross-edge DoG, pixels; controls line thickness.
+        rho: noise/detail control in [0.9, 1.0]; smaller keeps fewer weak edges.
+        sigma_m: scale of the smoothing along the flow, pixels; controls line coherence.
+        tau: threshold in (0, 1) of the hard output (and for iterations); larger = more ink.
+        phi: gain of the tanh ramp of the soft output (luminance in [0, 1]).
+        pre_sigma: Gaussian pre-smoothing of the luminance, pixels (0 = none); suppresses
+            texture at the price of detail.
+        etf_radius, etf_iterations, etf_sigma: parameters of :func:`edge_tangent_flow`.
+        iterations: FDoG iterations (>= 1).
+        threshold: ``"soft"`` for an anti-aliased ink map ``-tanh(phi H)`` where
+            ``H < 0``, ``"hard"`` for the binary map of the paper, ``"none"`` for the raw,
+            unbounded filter response ``H`` itself (negative = ink; an edge strength).
+        flow: optional precomputed ``(tangent, magnitude)`` from :func:`edge_tangent_flow`.
+
+    Returns:
+        float32 (H, W) ink map in [0, 1] (1 = full ink); the raw response for
+        ``threshold="none"``.
+
+    Reference: H. Kang, S. Lee, C. K. Chui, "Coherent Line Drawing", NPAR 2007.
+    doi:10.1145/1274871.1274878
+
+    Example:
+        >>> import numpy as np
+        >>> from filters import fdog
+        >>> img = np.ones((48, 48), np.float32); img[12:36, 12:36] = 0.1
+        >>> ink = fdog(img, threshold="hard")
+        >>> bool(ink[12, 20]), bool(ink[24, 24])
+        (True, False)
+    """
+    img = as_gray(check_image(image))
+    sigma_c = check_positive(sigma_c, "sigma_c")
+    rho = check_range(rho, "rho", 0.0, 1.0)
+    sigma_m = check_positive(sigma_m, "sigma_m", allow_zero=True)
+    tau = check_range(tau, "tau", 0.0, 1.0)
+    phi = check_positive(phi, "phi")
+    pre_sigma = check_positive(pre_sigma, "pre_sigma", allow_zero=True)
+    iterations = check_int(iterations, "iterations", 1, 10)
+    check_in(threshold, "threshold", ("soft", "hard", "none"))
+    img = gaussian(img, pre_sigma)
+    if flow is None:
+        tangent, _ = edge_tangent_flow(img, radius=etf_radius, iterations=etf_iterations,
+                                       sigma=etf_sigma)
+    else:
+        tangent = np.asarray(flow[0], dtype=np.float32)
+        if tangent.shape != img.shape + (2,):
+            raise ValueError(f"flow tangent must have shape {img.shape + (2,)}, got {tangent.shape}")
+    tx = np.ascontiguousarray(tangent[..., 0])
+    ty = np.ascontiguousarray(tangent[..., 1])
+    h, w = img.shape
+    xs, ys = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+
+    sigma_s = 1.6 * sigma_c
+    rc = int(np.ceil(3.0 * sigma_s))
+    f = _gauss1d(sigma_c, rc) - rho * _gauss1d(sigma_s, rc)
+    rm = int(np.ceil(3.0 * sigma_m)) if sigma_m > 0 else 0
+    gm = _gauss1d(sigma_m, rm) if rm > 0 else np.ones(1)
+    gm = gm / gm.sum()
+    # normal = tangent rotated by -90 degrees = gradient direction
+    nx, ny = ty, -tx
+
+    src = img
+    ink = None
+    for _ in range(iterations):
+        resp = np.zeros((h, w), np.float32)
+        for i, s in enumerate(range(-rc, rc + 1)):
+            if s == 0:
+                resp += np.float32(f[i]) * src
+                continue
+            resp += np.float32(f[i]) * cv2.remap(src, xs + s * nx, ys + s * ny, cv2.INTER_LINEAR,
+                                                 borderMode=cv2.BORDER_REPLICATE)
+        acc = np.float32(gm[rm]) * resp
+        for direction in (1.0, -1.0):
+            px, py = xs.copy(), ys.copy()
+            dx, dy = direction * tx, direction * ty
+            for k in range(1, rm + 1):
+                px += dx
+                py += dy
+                acc += np.float32(gm[rm + k]) * cv2.remap(resp, px, py, cv2.INTER_LINEAR,
+                                                          borderMode=cv2.BORDER_REPLICATE)
+                if k == rm:
+                    break
+                ntx = cv2.remap(tx, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+                nty = cv2.remap(ty, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+                sgn = np.where(ntx * dx + nty * dy < 0, -1.0, 1.0).astype(np.float32)
+                dx, dy = ntx * sgn, nty * sgn
+        if threshold == "none" and iterations == 1:
+            return acc
+        soft = np.where(acc < 0, -np.tanh(phi * acc), 0.0).astype(np.float32)
+        hard = (soft > 1.0 - tau).astype(np.float32)
+        ink = {"soft": soft, "hard": hard, "none": acc}[threshold]
+        src = np.minimum(img, 1.0 - hard)
+    if threshold == "none":
+        return ink.astype(np.float32)
+    return np.clip(ink, 0.0, 1.0).astype(np.float32)

@@ -1,0 +1,88 @@
+"""XDoG: the eXtended Difference-of-Gaussians operator."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._checks import as_gray, check_image, check_in, check_positive
+from ._gauss import gaussian
+
+__all__ = ["xdog", "dog"]
+
+
+def dog(image: np.ndarray, *, sigma: float = 0.8, k: float = 1.6, p: float = 20.0) -> np.ndarray:
+    """The sharpened difference of Gaussians ``(1 + p) G_sigma - p G_{k sigma}`` of the luminance.
+
+    Args:
+        image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
+        sigma: scale of the inner Gaussian, pixels.
+        k: ratio of the outer to the inner scale (1.6 approximates the Laplacian of Gaussian).
+        p: sharpening strength (Winnemöller et al. 2012, eq. 5).
+
+    Returns:
+        float32 (H, W), roughly in [0, 1] with over/undershoot at edges (not clipped).
+    """
+    img = as_gray(check_image(image))
+    sigma = check_positive(sigma, "sigma")
+    k = check_positive(k, "k")
+    if k <= 1:
+        raise ValueError(f"k must be > 1, got {k!r}")
+    p = check_positive(p, "p", allow_zero=True)
+    g1 = gaussian(img, sigma)
+    g2 = gaussian(img, sigma * k)
+    return ((1.0 + p) * g1 - p * g2).astype(np.float32)
+
+
+def xdog(
+    image: np.ndarray,
+    *,
+    sigma: float = 0.8,
+    k: float = 1.6,
+    p: float = 20.0,
+    epsilon: float = 0.7,
+    phi: float = 10.0,
+    threshold: str = "soft",
+) -> np.ndarray:
+    """XDoG ink map of Winnemöller, Kyprianidis & Olsen (2012).
+
+    The sharpened DoG ``S = (1 + p) G_sigma - p G_{k sigma}`` of the luminance is thresholded
+    with ``T(u) = 1 if u >= epsilon else 1 + tanh(phi (u - epsilon))`` (``"soft"``), or with a
+    plain step at ``epsilon`` (``"hard"``). ``T`` is the paper-white image; the returned ink
+    map is ``1 - T``.
+
+    Reference: H. Winnemöller, J. E. Kyprianidis, S. C. Olsen, "XDoG: An eXtended
+    difference-of-Gaussians compendium including advanced image stylization",
+    Computers & Graphics 36(6), 2012. doi:10.1016/j.cag.2012.03.004
+
+    Args:
+        image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
+        sigma: inner Gaussian scale, pixels (> 0).
+        k: outer/inner scale ratio (> 1).
+        p: sharpening (>= 0). Larger values give stronger dark regions (tone), small values
+            give thin lines.
+        epsilon: threshold level on the sharpened image, in luminance units.
+        phi: steepness of the soft ramp (> 0); ignored for ``threshold="hard"``.
+        threshold: ``"soft"`` (tanh ramp, anti-aliased) or ``"hard"`` (binary).
+
+    Returns:
+        float32 (H, W) ink map in [0, 1] (1 = full ink).
+
+    Example:
+        >>> import numpy as np
+        >>> from filters import xdog
+        >>> img = np.ones((32, 32), np.float32); img[:, 16:] = 0.2
+        >>> ink = xdog(img)
+        >>> ink.shape, ink.dtype, float(ink[:, :10].max()) == 0.0
+        ((32, 32), dtype('float32'), True)
+    """
+    check_in(threshold, "threshold", ("soft", "hard"))
+    phi = check_positive(phi, "phi")
+    if not np.isfinite(epsilon):
+        raise ValueError(f"epsilon must be a finite number, got {epsilon!r}")
+    s = dog(image, sigma=sigma, k=k, p=p)
+    if threshold == "hard":
+        ink = (s < epsilon).astype(np.float32)
+    else:
+        paper = np.where(s >= epsilon, 1.0, 1.0 + np.tanh(phi * (s - epsilon)))
+        ink = 1.0 - paper
+    return np.clip(ink, 0.0, 1.0).astype(np.float32)

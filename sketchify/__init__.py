@@ -1,0 +1,18 @@
+"""Sketchify: photographs into pencil and ink sketches.
+
+Public API::
+
+    import sketchify
+    ink, rendered, *_ = sketchify.sketch("photo.jpg", style="pencil")
+    sketchify.save_image("out.png", rendered)
+"""
+
+from ._api import Sketch, sketch
+from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError, SketchifyError
+from ._io import DEFAULT_MAX_PIXELS, load_image, save_image
+from ._styles import STYLES, Style, get_style
+
+__all__ = ["sketch", "Sketch", "STYLES", "Style", "get_style", "load_image", "save_image",
+           "DEFAULT_MAX_PIXELS", "SketchifyError", "ImageReadError", "ImageTooLargeError",
+           "ImageWriteError"]
+__version__ = "0.1.0"

@@ -1,0 +1,185 @@
+"""The ``sketchify`` command line: a thin layer over the public API.
+
+    sketchify INPUT... -o OUT [--style NAME] [--max-side N] [--set KEY=VALUE ...]
+    sketchify demo [-o DIR]
+    sketchify styles
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__
+from ._errors import SketchifyError
+from ._io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
+
+SUBCOMMANDS = ("demo", "styles")
+
+
+def _parse_value(text: str):
+    """Parse a --set value: JSON numbers, lists, true/false/null; anything else is a string."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def _parse_overrides(items) -> dict:
+    out = {}
+    for kv in items:
+        key, sep, val = kv.partition("=")
+        if not sep or not key:
+            raise SketchifyError(f"--set expects KEY=VALUE, got {kv!r}")
+        out[key.strip().replace("-", "_")] = _parse_value(val.strip())
+    return out
+
+
+def _expand_inputs(inputs) -> list[Path]:
+    files: list[Path] = []
+    for s in inputs:
+        p = Path(s)
+        if p.is_dir():
+            files.extend(sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_EXTENSIONS))
+        else:
+            files.append(p)
+    return files
+
+
+def _main_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="sketchify",
+        description="Turn photos into pencil and ink sketches. "
+        "Subcommands: 'sketchify demo', 'sketchify styles'.",
+    )
+    ap.add_argument("inputs", nargs="+", metavar="INPUT", help="image files or folders")
+    ap.add_argument("-o", "--output", required=True,
+                    help="output file (one input) or folder (several inputs, or a folder)")
+    ap.add_argument("-s", "--style", default="ink", help="style preset (see 'sketchify styles')")
+    ap.add_argument("--max-side", type=int, default=None,
+                    help="downscale so the longer side is at most N pixels")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a style parameter, e.g. --set sigma_c=1.5 (repeatable)")
+    ap.add_argument("--format", default="png", choices=["png", "jpg", "tif", "webp"],
+                    help="file format when writing into a folder (default png)")
+    ap.add_argument("--save-ink", action="store_true",
+                    help="also write the ink map (white = ink) as <name>_ink.png")
+    ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS,
+                    help=f"refuse larger images (default {DEFAULT_MAX_PIXELS:,})")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--version", action="version", version=f"sketchify {__version__}")
+    return ap
+
+
+def cmd_convert(argv) -> int:
+    from tqdm import tqdm
+
+    from ._api import sketch
+    from ._io import load_image, save_image
+    from ._styles import get_style
+
+    a = _main_parser().parse_args(argv)
+    try:
+        get_style(a.style)
+        overrides = _parse_overrides(a.overrides)
+        if a.max_side is not None and a.max_side < 1:
+            raise SketchifyError(f"--max-side must be a positive integer, got {a.max_side}")
+        # validate the parameters once on a tiny image, so nonsense fails before any work
+        import numpy as np
+
+        probe = np.full((16, 16, 3), 0.5, np.float32)
+        probe[4:12, 4:12] = 0.1
+        sketch(probe, style=a.style, **overrides)
+    except (ValueError, TypeError, SketchifyError) as exc:
+        print(f"sketchify: error: {exc}", file=sys.stderr)
+        return 2
+    files = _expand_inputs(a.inputs)
+    if not files:
+        print("sketchify: error: no input images found", file=sys.stderr)
+        return 2
+    out = Path(a.output)
+    single = len(files) == 1 and Path(a.inputs[0]).is_file() and out.suffix != "" and not out.is_dir()
+    if not single:
+        if out.exists() and not out.is_dir():
+            print(f"sketchify: error: {out} exists and is not a folder; with several inputs "
+                  "-o must name a folder", file=sys.stderr)
+            return 2
+        out.mkdir(parents=True, exist_ok=True)
+    protect = [f for f in files if f.exists()]
+    failures: list[tuple[Path, str]] = []
+    bar = tqdm(files, desc=f"sketch [{a.style}]", unit="img", disable=a.quiet or len(files) < 2,
+               file=sys.stderr)
+    for f in bar:
+        target = out if single else out / f"{f.stem}.{a.format}"
+        try:
+            img = load_image(f, max_pixels=a.max_pixels)
+            res = sketch(img, style=a.style, max_side=a.max_side, **overrides)
+            save_image(target, res.rendered, protect=protect)
+            if a.save_ink:
+                save_image(target.with_name(f"{target.stem}_ink.png"), res.ink, protect=protect)
+        except (SketchifyError, ValueError, TypeError, OSError, MemoryError) as exc:
+            failures.append((f, str(exc) or type(exc).__name__))
+            continue
+        if single and not a.quiet:
+            print(f"wrote {target}")
+    bar.close()
+    n_ok = len(files) - len(failures)
+    if not single and not a.quiet:
+        print(f"wrote {n_ok} sketch(es) to {out}/")
+    if failures:
+        print(f"sketchify: {len(failures)} of {len(files)} input(s) failed:", file=sys.stderr)
+        for f, msg in failures:
+            print(f"  {f}: {msg}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_styles(argv) -> int:
+    ap = argparse.ArgumentParser(prog="sketchify styles", description="List the style presets.")
+    ap.add_argument("--params", action="store_true", help="also print every default parameter")
+    a = ap.parse_args(argv)
+    from ._styles import STYLES
+
+    for s in STYLES.values():
+        print(f"{s.name:9s} {s.description}")
+        if s.best_for:
+            print(f"{'':9s} best for: {s.best_for}")
+        if a.params:
+            print(f"{'':9s} " + ", ".join(f"{k}={v!r}" for k, v in s.params.items()))
+    return 0
+
+
+def cmd_demo(argv) -> int:
+    ap = argparse.ArgumentParser(
+        prog="sketchify demo",
+        description="Sketch a sample photo that scikit-image ships (no download) in every style.")
+    ap.add_argument("-o", "--output", default="sketchify-demo", help="output folder")
+    ap.add_argument("--photo", default="astronaut",
+                    help="scikit-image sample: astronaut, chelsea, coffee, rocket, ...")
+    a = ap.parse_args(argv)
+    from .demo import run_demo
+
+    try:
+        paths = run_demo(a.output, photo=a.photo)
+    except (SketchifyError, ValueError) as exc:
+        print(f"sketchify: error: {exc}", file=sys.stderr)
+        return 2
+    for p in paths:
+        print(f"wrote {p}")
+    return 0
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in SUBCOMMANDS:
+        return {"demo": cmd_demo, "styles": cmd_styles}[argv[0]](argv[1:])
+    if not argv:
+        _main_parser().print_help()
+        return 2
+    return cmd_convert(argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

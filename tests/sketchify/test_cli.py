@@ -1,0 +1,104 @@
+"""The CLI run as a user runs it: a real subprocess of the installed entry point."""
+
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from sketchify import load_image
+
+
+def run(*args, cwd=None):
+    exe = shutil.which("sketchify")
+    cmd = [exe, *args] if exe else [sys.executable, "-m", "sketchify", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+@pytest.fixture
+def photo_file(tmp_path, photo):
+    p = tmp_path / "photo.jpg"
+    Image.fromarray((photo * 255).astype(np.uint8)).save(p, quality=95)
+    return p
+
+
+def test_single_file_pencil(tmp_path, photo_file):
+    out = tmp_path / "out.png"
+    r = run(str(photo_file), "-o", str(out), "--style", "pencil")
+    assert r.returncode == 0, r.stderr
+    img = load_image(out, mode="gray")
+    assert img.shape == (96, 128)
+    assert 0.3 < img.mean() < 0.98  # mostly paper, some graphite
+
+
+def test_overrides_and_max_side(tmp_path, photo_file):
+    out = tmp_path / "o.jpg"
+    r = run(str(photo_file), "-o", str(out), "--style", "xdog", "--set", "epsilon=0.8",
+            "--max-side", "64", "--save-ink")
+    assert r.returncode == 0, r.stderr
+    assert load_image(out).shape[:2] == (48, 64)
+    assert (tmp_path / "o_ink.png").exists()
+
+
+def test_bad_parameter_fails_fast(tmp_path, photo_file):
+    r = run(str(photo_file), "-o", str(tmp_path / "x.png"), "--set", "sigma_c=-2")
+    assert r.returncode == 2 and "sigma_c" in r.stderr
+    r = run(str(photo_file), "-o", str(tmp_path / "x.png"), "--set", "nonsense=1")
+    assert r.returncode == 2 and "unknown parameter" in r.stderr
+    r = run(str(photo_file), "-o", str(tmp_path / "x.png"), "--style", "nope")
+    assert r.returncode == 2 and "style must be one of" in r.stderr
+    r = run(str(photo_file), "-o", str(tmp_path / "x.png"), "--set", "novalue")
+    assert r.returncode == 2 and "KEY=VALUE" in r.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_batch_continues_past_bad_file(tmp_path, photo_file):
+    bad = tmp_path / "broken.jpg"
+    bad.write_bytes(b"not a jpeg")
+    empty = tmp_path / "empty.png"
+    empty.write_bytes(b"")
+    other = tmp_path / "second.png"
+    Image.fromarray(np.full((20, 30, 3), 200, np.uint8)).save(other)
+    outdir = tmp_path / "sketches"
+    r = run(str(photo_file), str(bad), str(empty), str(other), "-o", str(outdir))
+    assert r.returncode == 1
+    assert (outdir / "photo.png").exists() and (outdir / "second.png").exists()
+    assert "2 of 4 input(s) failed" in r.stderr
+    assert "broken.jpg" in r.stderr and "empty.png" in r.stderr
+    assert bad.read_bytes() == b"not a jpeg"  # inputs untouched
+
+
+def test_folder_input(tmp_path, photo_file):
+    outdir = tmp_path / "out"
+    r = run(str(tmp_path), "-o", str(outdir), "--style", "contour", "-q")
+    assert r.returncode == 0, r.stderr
+    assert (outdir / "photo.png").exists()
+
+
+def test_never_overwrites_input(tmp_path):
+    src = tmp_path / "in.png"
+    Image.fromarray(np.full((20, 20, 3), 90, np.uint8)).save(src)
+    before = src.read_bytes()
+    r = run(str(src), "-o", str(src))
+    assert r.returncode == 1 and "overwrite an input" in r.stderr
+    assert src.read_bytes() == before
+
+
+def test_styles_and_demo(tmp_path):
+    r = run("styles")
+    assert r.returncode == 0
+    for name in ("ink", "pencil", "contour", "xdog"):
+        assert name in r.stdout
+    r = run("demo", "-o", str(tmp_path / "demo"))
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "demo" / "gallery.png").exists()
+    assert (tmp_path / "demo" / "astronaut_pencil.png").exists()
+
+
+def test_missing_input_and_help(tmp_path):
+    r = run(str(tmp_path / "missing.jpg"), "-o", str(tmp_path / "o.png"))
+    assert r.returncode == 1 and "no such file" in r.stderr
+    r = run()
+    assert r.returncode == 2
