@@ -1,0 +1,270 @@
+"""Soft SDF rasterizer of quadratic Bézier strokes (torch; CPU or CUDA).
+
+Coverage of pixel p by stroke s is ``c = o_s(t*) sigmoid((r_s(t*) - d(p, B_s)) / softness)``
+with ``d`` the exact distance from p to the curve and ``t*`` the closest curve parameter.
+``t*`` is found without gradient from the closed-form roots of the cubic
+``(B(t) - p) . B'(t) = 0`` (checked against t = 0 and 1); the distance is then computed
+with autograd at fixed ``t*``, which by the envelope theorem is the exact gradient.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+__all__ = ["closest_t", "bezier_points", "rasterize", "rasterize_dense", "Rasterizer"]
+
+
+def bezier_points(control: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
+    """B(t) for control (..., 3, 2) and t (...) -> (..., 2)."""
+    p0, p1, p2 = control[..., 0, :], control[..., 1, :], control[..., 2, :]
+    t = t[..., None]
+    return (1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t**2 * p2
+
+
+def _cbrt(x):
+    return torch.sign(x) * torch.abs(x).pow(1.0 / 3.0)
+
+
+@torch.no_grad()
+def closest_t(control: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
+    """Closest parameter t* in [0, 1] on each curve for each point, by the closed-form cubic.
+
+    Args:
+        control: (..., 3, 2) control points.
+        points: (..., 2) query points, broadcastable against ``control[..., 0, :]``.
+
+    Returns:
+        (...) t* without gradient.
+    """
+    p0, p1, p2 = control[..., 0, :], control[..., 1, :], control[..., 2, :]
+    A = p1 - p0
+    Bv = p2 - 2 * p1 + p0
+    m = p0 - points
+    a = (Bv * Bv).sum(-1)
+    b = 3 * (A * Bv).sum(-1)
+    c = 2 * (A * A).sum(-1) + (m * Bv).sum(-1)
+    d = (m * A).sum(-1)
+    a, b, c, d = torch.broadcast_tensors(a, b, c, d)
+    eps = 1e-9
+    safe_a = torch.where(a.abs() > eps, a, torch.ones_like(a))
+    bn, cn, dn = b / safe_a, c / safe_a, d / safe_a
+    p = cn - bn * bn / 3
+    q = 2 * bn**3 / 27 - bn * cn / 3 + dn
+    disc = (q / 2) ** 2 + (p / 3) ** 3
+    shift = -bn / 3
+    # one real root
+    sq = torch.sqrt(disc.clamp(min=0))
+    r1 = _cbrt(-q / 2 + sq) + _cbrt(-q / 2 - sq) + shift
+    # three real roots (trigonometric form)
+    mp = (-p / 3).clamp(min=1e-30)
+    rr = 2 * torch.sqrt(mp)
+    arg = (3 * q / (2 * p.clamp(max=-1e-30)) * torch.sqrt(1 / mp)).clamp(-1, 1)
+    phi = torch.acos(arg) / 3
+    t3 = [rr * torch.cos(phi - 2 * math.pi * k / 3) + shift for k in range(3)]
+    three = disc < 0
+    cands = [torch.where(three, t3[0], r1), torch.where(three, t3[1], r1), torch.where(three, t3[2], r1)]
+    # degenerate (straight, uniformly parametrised) curve: c t + d = 0
+    lin = -d / torch.where(c.abs() > eps, c, torch.ones_like(c))
+    deg = a.abs() <= eps
+    cands = [torch.where(deg, lin, x) for x in cands]
+    cands += [torch.zeros_like(a), torch.ones_like(a)]
+    ts = torch.stack([torch.nan_to_num(x, nan=0.0).clamp(0, 1) for x in cands], -1)  # (..., 5)
+    pts = bezier_points(control[..., None, :, :], ts)
+    dist = ((pts - points[..., None, :]) ** 2).sum(-1)
+    best = dist.argmin(-1, keepdim=True)
+    return ts.gather(-1, best)[..., 0]
+
+
+def _coverage(control, radius, opacity, pix, softness):
+    """Coverage (...,) of pixel centres ``pix`` (..., 2) by strokes broadcast against them."""
+    t = closest_t(control, pix)
+    diff = bezier_points(control, t) - pix
+    dist = torch.sqrt((diff * diff).sum(-1) + 1e-8)
+    r = radius[..., 0] * (1 - t) + radius[..., 1] * t
+    o = opacity[..., 0] * (1 - t) + opacity[..., 1] * t
+    return o * torch.sigmoid((r - dist) / softness)
+
+
+def _check(control, radius, opacity, color, height, width, softness, mode):
+    if control.ndim != 3 or control.shape[1:] != (3, 2):
+        raise ValueError(f"control must have shape (N, 3, 2), got {tuple(control.shape)}")
+    n = control.shape[0]
+    if radius.shape != (n, 2) or opacity.shape != (n, 2):
+        raise ValueError(f"radius and opacity must have shape ({n}, 2), got "
+                         f"{tuple(radius.shape)} and {tuple(opacity.shape)}")
+    if color is not None and color.shape != (n, 3):
+        raise ValueError(f"color must have shape ({n}, 3), got {tuple(color.shape)}")
+    if not (isinstance(height, int) and isinstance(width, int)) or height < 1 or width < 1:
+        raise ValueError(f"height and width must be positive integers, got {height!r}, {width!r}")
+    if not softness > 0:
+        raise ValueError(f"softness must be > 0, got {softness!r}")
+    if mode not in ("ink", "paint"):
+        raise ValueError(f"mode must be 'ink' or 'paint', got {mode!r}")
+
+
+def _pixel_grid(height, width, device, dtype):
+    ys, xs = torch.meshgrid(torch.arange(height, device=device, dtype=dtype) + 0.5,
+                            torch.arange(width, device=device, dtype=dtype) + 0.5, indexing="ij")
+    return torch.stack([xs, ys], -1)  # (H, W, 2)
+
+
+def rasterize_dense(control, radius, opacity, height: int, width: int, *, color=None,
+                    softness: float = 0.5, mode: str = "ink", background=None,
+                    return_all: bool = False):
+    """Reference rasterizer: every stroke evaluated at every pixel (no culling).
+
+    Same arguments and result as :func:`rasterize`; ``return_all`` (paint mode) also returns
+    every intermediate canvas C_1..C_N as (N, 3, H, W).
+    """
+    _check(control, radius, opacity, color, height, width, softness, mode)
+    n = control.shape[0]
+    pix = _pixel_grid(height, width, control.device, control.dtype).reshape(1, -1, 2)
+    if n == 0:
+        cov = torch.zeros(0, height * width, device=control.device, dtype=control.dtype)
+    else:
+        cov = _coverage(control[:, None], radius[:, None], opacity[:, None], pix, softness)
+    if mode == "ink":
+        ink = 1 - torch.prod(1 - cov, dim=0)
+        return ink.reshape(1, 1, height, width)
+    canvas = _background(background, height, width, control)
+    frames = []
+    for s in range(n):
+        a = cov[s].reshape(1, 1, height, width)
+        canvas = canvas * (1 - a) + a * color[s].view(1, 3, 1, 1)
+        if return_all:
+            frames.append(canvas[0])
+    if return_all:
+        return canvas, (torch.stack(frames) if frames else canvas.new_zeros(0, 3, height, width))
+    return canvas
+
+
+def _background(background, height, width, like):
+    if background is None:
+        return torch.ones(1, 3, height, width, device=like.device, dtype=like.dtype)
+    bg = torch.as_tensor(background, device=like.device, dtype=like.dtype)
+    if bg.ndim == 1:
+        bg = bg.view(1, 3, 1, 1).expand(1, 3, height, width)
+    elif bg.ndim == 3:
+        bg = bg[None]
+    return bg
+
+
+def _tile_pairs(control, radius, height, width, tile, softness, reach):
+    """(stroke index, tile y, tile x) for every tile a stroke's bounding box touches."""
+    with torch.no_grad():
+        pad = radius.max(dim=1).values + reach * softness
+        lo = control.min(dim=1).values - pad[:, None]
+        hi = control.max(dim=1).values + pad[:, None]
+        ty, tx = (height + tile - 1) // tile, (width + tile - 1) // tile
+        x0 = (lo[:, 0] / tile).floor().clamp(0, tx - 1).long()
+        x1 = (hi[:, 0] / tile).floor().clamp(0, tx - 1).long()
+        y0 = (lo[:, 1] / tile).floor().clamp(0, ty - 1).long()
+        y1 = (hi[:, 1] / tile).floor().clamp(0, ty - 1).long()
+        visible = (hi[:, 0] >= 0) & (hi[:, 1] >= 0) & (lo[:, 0] <= width) & (lo[:, 1] <= height)
+        nx = (x1 - x0 + 1) * visible
+        ny = (y1 - y0 + 1) * visible
+        cnt = nx * ny
+        sidx = torch.repeat_interleave(torch.arange(control.shape[0], device=control.device), cnt)
+        start = torch.cumsum(cnt, 0) - cnt
+        local = torch.arange(int(cnt.sum()), device=control.device) - start[sidx]
+        py = y0[sidx] + local // nx[sidx].clamp(min=1)
+        px = x0[sidx] + local % nx[sidx].clamp(min=1)
+    return sidx, py, px, ty, tx
+
+
+def rasterize(control, radius, opacity, height: int, width: int, *, color=None,
+              softness: float = 0.5, mode: str = "ink", background=None, tile: int = 8,
+              reach: float = 6.0):
+    """Rasterize N quadratic Bézier strokes with soft SDF coverage and bounding-box culling.
+
+    Only the ``tile`` x ``tile`` pixel tiles that a stroke's bounding box (control-point hull
+    plus radius plus ``reach`` softness widths) touches are evaluated, so the cost follows the
+    strokes' area, not N x H x W.
+
+    Args:
+        control: (N, 3, 2) control points in pixels.
+        radius: (N, 2) radius at t = 0 and t = 1, pixels.
+        opacity: (N, 2) opacity at t = 0 and t = 1.
+        height, width: canvas size in pixels.
+        color: (N, 3) RGB in [0, 1] (paint mode).
+        softness: width of the sigmoid edge, pixels.
+        mode: ``"ink"``: ``S = 1 - prod_s (1 - c_s)``, returns (1, 1, H, W) ink in [0, 1];
+            ``"paint"``: strokes laid in order, ``C_t = C_{t-1} (1 - c_t) + c_t rgb_t``
+            over ``background`` (default white), returns (1, 3, H, W).
+
+    All tensors follow the device and dtype of ``control``. Differentiable with respect
+    to control, radius, opacity and colour.
+
+    Example:
+        >>> import torch
+        >>> from vectorize import rasterize
+        >>> ctrl = torch.tensor([[[4.0, 16.0], [16.0, 4.0], [28.0, 16.0]]])
+        >>> ink = rasterize(ctrl, torch.full((1, 2), 2.0), torch.ones(1, 2), 32, 32)
+        >>> ink.shape, bool(ink[0, 0, 10, 16] > 0.9), bool(ink[0, 0, 30, 2] < 0.01)
+        (torch.Size([1, 1, 32, 32]), True, True)
+    """
+    _check(control, radius, opacity, color, height, width, softness, mode)
+    dev, dt = control.device, control.dtype
+    n = control.shape[0]
+    hp, wp = ((height + tile - 1) // tile) * tile, ((width + tile - 1) // tile) * tile
+    if n == 0:
+        if mode == "ink":
+            return torch.zeros(1, 1, height, width, device=dev, dtype=dt)
+        return _background(background, height, width, control).clone()
+    sidx, py, px, ty, tx = _tile_pairs(control, radius, height, width, tile, softness, reach)
+    off = torch.arange(tile, device=dev)
+    oy, ox = torch.meshgrid(off, off, indexing="ij")
+    oy, ox = oy.reshape(1, -1), ox.reshape(1, -1)
+    gy = py[:, None] * tile + oy  # (P, T*T)
+    gx = px[:, None] * tile + ox
+    pix = torch.stack([gx.to(dt) + 0.5, gy.to(dt) + 0.5], -1)
+    cov = _coverage(control[sidx][:, None], radius[sidx][:, None], opacity[sidx][:, None], pix, softness)
+    flat = (gy * wp + gx).reshape(-1)
+    logt = torch.log1p(-cov.clamp(max=1 - 1e-6)).reshape(-1)
+    total = torch.zeros(hp * wp, device=dev, dtype=dt).index_add(0, flat, logt)
+    if mode == "ink":
+        ink = 1 - torch.exp(total)
+        return ink.reshape(1, 1, hp, wp)[..., :height, :width]
+    # paint: C_N = C_0 prod_s (1 - a_s) + sum_s a_s rgb_s prod_{s' > s} (1 - a_s')
+    key = flat * n + sidx[:, None].expand_as(gy).reshape(-1)
+    order = torch.argsort(key)
+    fs, ls = flat[order], logt[order]
+    csum = torch.cumsum(ls, 0)
+    # inclusive prefix within each pixel's run = csum - csum just before the run starts
+    first = torch.ones_like(fs, dtype=torch.bool)
+    first[1:] = fs[1:] != fs[:-1]
+    run_start = torch.cummax(torch.where(first, torch.arange(fs.numel(), device=dev),
+                                         torch.zeros_like(fs)), 0).values
+    before = torch.where(run_start > 0, csum[(run_start - 1).clamp(min=0)], torch.zeros_like(csum))
+    before = torch.where(run_start == 0, torch.zeros_like(csum), before)
+    incl = csum - before
+    suffix_excl = total[fs] - incl  # sum of log(1 - a) over later strokes at this pixel
+    a = cov.reshape(-1)[order]
+    w = a * torch.exp(suffix_excl)
+    rgb = color[sidx][:, None, :].expand(-1, gy.shape[1], 3).reshape(-1, 3)[order]
+    contrib = torch.zeros(hp * wp, 3, device=dev, dtype=dt).index_add(0, fs, w[:, None] * rgb)
+    bg = _background(background, height, width, control)
+    bgp = torch.nn.functional.pad(bg, (0, wp - width, 0, hp - height))
+    keep = torch.exp(total).reshape(1, 1, hp, wp)
+    canvas = bgp * keep + contrib.t().reshape(1, 3, hp, wp)
+    return canvas[..., :height, :width]
+
+
+class Rasterizer(nn.Module):
+    """Module form of :func:`rasterize`; stores the canvas size and options."""
+
+    def __init__(self, height: int, width: int, *, softness: float = 0.5, mode: str = "ink",
+                 tile: int = 8) -> None:
+        super().__init__()
+        self.height, self.width, self.softness, self.mode, self.tile = height, width, softness, mode, tile
+
+    def forward(self, control, radius, opacity, color=None, background=None):
+        return rasterize(control, radius, opacity, self.height, self.width, color=color,
+                         softness=self.softness, mode=self.mode, background=background,
+                         tile=self.tile)
+
+    def extra_repr(self) -> str:
+        return f"{self.height}x{self.width}, softness={self.softness}, mode={self.mode!r}"

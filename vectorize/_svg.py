@@ -1,0 +1,289 @@
+"""Plotter-ready SVG: one <path> per chain (M ... Q ...), byte-stable, with pen-travel ordering."""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ._strokes import StrokeSet
+
+__all__ = ["to_svg", "write_svg", "read_svg", "order_chains", "pen_travel", "PAPER_SIZES_MM"]
+
+PAPER_SIZES_MM = {"a3": (297.0, 420.0), "a4": (210.0, 297.0), "a5": (148.0, 210.0),
+                  "a6": (105.0, 148.0), "letter": (215.9, 279.4), "legal": (215.9, 355.6)}
+
+
+def _chain_ends(s: StrokeSet):
+    chains = s.chains()
+    starts = np.array([s.control[c[0], 0] for c in chains]) if chains else np.zeros((0, 2))
+    ends = np.array([s.control[c[-1], 2] for c in chains]) if chains else np.zeros((0, 2))
+    return chains, starts, ends
+
+
+def pen_travel(strokes: StrokeSet, order=None, reverse=None, start=(0.0, 0.0)) -> float:
+    """Total pen-up distance (px) drawing the chains in ``order`` (default: as stored)."""
+    chains, starts, ends = _chain_ends(strokes)
+    if not chains:
+        return 0.0
+    order = range(len(chains)) if order is None else order
+    pos = np.asarray(start, np.float64)
+    total = 0.0
+    for k, i in enumerate(order):
+        rev = bool(reverse[k]) if reverse is not None else False
+        a, b = (ends[i], starts[i]) if rev else (starts[i], ends[i])
+        total += float(np.linalg.norm(a - pos))
+        pos = b
+    return total
+
+
+def _reverse_chain(ctrl):
+    return ctrl[::-1, ::-1].copy()
+
+
+def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True) -> tuple[StrokeSet, dict]:
+    """Reorder (and reverse) chains to shorten pen-up travel: greedy nearest end, then 2-opt.
+
+    Returns:
+        (reordered strokes, {"travel_before": px, "travel_after": px}).
+    """
+    chains, starts, ends = _chain_ends(strokes)
+    before = pen_travel(strokes, start=start)
+    if len(chains) < 2:
+        return strokes, {"travel_before": before, "travel_after": before}
+    n = len(chains)
+    left = np.ones(n, bool)
+    pos = np.asarray(start, np.float64)
+    order, rev = [], []
+    for _ in range(n):
+        ds = np.linalg.norm(starts - pos, axis=1)
+        de = np.linalg.norm(ends - pos, axis=1)
+        ds[~left] = np.inf
+        de[~left] = np.inf
+        i_s, i_e = int(np.argmin(ds)), int(np.argmin(de))
+        if ds[i_s] <= de[i_e]:
+            order.append(i_s); rev.append(False); pos = ends[i_s]; left[i_s] = False
+        else:
+            order.append(i_e); rev.append(True); pos = starts[i_e]; left[i_e] = False
+    if two_opt and n <= 2000:
+        order, rev = _two_opt(order, rev, starts, ends, np.asarray(start, np.float64))
+    parts, groups = [], []
+    for g, (i, r) in enumerate(zip(order, rev)):
+        idx = chains[i]
+        sub = strokes.subset(idx)
+        if r:
+            sub = StrokeSet(_reverse_chain(sub.control), sub.radius[::-1, ::-1].copy(),
+                            sub.opacity[::-1, ::-1].copy(), sub.color[::-1].copy(), sub.group)
+        sub.group = np.full(len(sub), g, np.int64)
+        parts.append(sub)
+    out = StrokeSet(np.concatenate([p.control for p in parts]), np.concatenate([p.radius for p in parts]),
+                    np.concatenate([p.opacity for p in parts]), np.concatenate([p.color for p in parts]),
+                    np.concatenate([p.group for p in parts]), dict(strokes.meta))
+    return out, {"travel_before": before, "travel_after": pen_travel(out, start=start)}
+
+
+def _two_opt(order, rev, starts, ends, start, max_rounds=3):
+    """2-opt on the sequence of chains: reverse a run (and each chain in it) if travel drops."""
+    def a_of(k):  # where the pen goes down for position k
+        i = order[k]
+        return ends[i] if rev[k] else starts[i]
+
+    def b_of(k):  # where it comes up
+        i = order[k]
+        return starts[i] if rev[k] else ends[i]
+
+    n = len(order)
+    for _ in range(max_rounds):
+        improved = False
+        for i in range(n - 1):
+            prev = start if i == 0 else b_of(i - 1)
+            for j in range(i + 1, min(n, i + 60)):
+                nxt = a_of(j + 1) if j + 1 < n else None
+                old = np.linalg.norm(a_of(i) - prev) + (np.linalg.norm(nxt - b_of(j)) if nxt is not None else 0)
+                new = np.linalg.norm(b_of(j) - prev) + (np.linalg.norm(nxt - a_of(i)) if nxt is not None else 0)
+                if new < old - 1e-9:
+                    order[i : j + 1] = order[i : j + 1][::-1]
+                    rev[i : j + 1] = [not r for r in rev[i : j + 1][::-1]]
+                    improved = True
+        if not improved:
+            break
+    return order, rev
+
+
+def _fmt(v: float, precision: int) -> str:
+    s = f"{v:.{precision}f}"
+    if "." in s:
+        s = s.rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
+
+
+def _hex(rgb) -> str:
+    r, g, b = (int(round(float(np.clip(c, 0, 1)) * 255)) for c in rgb)
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = None,
+           paper_size_mm=None, margin_mm: float = 10.0, precision: int = 2,
+           layers=None, stroke_width: float | None = None, order: bool = True,
+           title: str = "sketchify") -> tuple[str, dict]:
+    """SVG text for a stroke set (and a report with the pen travel before/after ordering).
+
+    One ``<path>`` per chain with ``M x y Q x1 y1 x2 y2 ...`` commands; the stroke width is
+    twice the chain's mean radius (or ``stroke_width`` px for all); round caps and joins.
+    The ``viewBox`` is in source pixels; ``paper`` (``a4``, ``a3``, ``letter``, ...) or
+    ``paper_size_mm=(w, h)`` sets a physical size in millimetres and fits the drawing inside
+    the margins, centred and aspect-preserving (portrait or landscape, whichever fits better).
+    Numbers have fixed ``precision``; no timestamps: the same input gives the same bytes.
+
+    Args:
+        layers: optional (N,) int layer of each stroke; each layer becomes an Inkscape layer
+            (``<g inkscape:groupmode="layer">``). Default: one layer.
+    """
+    if not isinstance(width, (int, np.integer)) or not isinstance(height, (int, np.integer)) or width < 1 or height < 1:
+        raise ValueError(f"width and height must be positive integers, got {width!r}, {height!r}")
+    if not isinstance(precision, int) or not 0 <= precision <= 6:
+        raise ValueError(f"precision must be an integer in [0, 6], got {precision!r}")
+    report = {"travel_before": 0.0, "travel_after": 0.0}
+    if order and len(strokes):
+        strokes, report = order_chains(strokes)
+    if layers is None:
+        layers = np.zeros(len(strokes), np.int64)
+    layers = np.asarray(layers)
+    if layers.shape != (len(strokes),):
+        raise ValueError(f"layers must have shape ({len(strokes)},), got {layers.shape}")
+    size_attr = f'width="{width}" height="{height}"'
+    transform = ""
+    if paper is not None or paper_size_mm is not None:
+        if paper is not None:
+            key = str(paper).lower()
+            if key not in PAPER_SIZES_MM:
+                raise ValueError(f"paper must be one of {', '.join(map(repr, PAPER_SIZES_MM))}, got {paper!r}")
+            pw, ph = PAPER_SIZES_MM[key]
+            if (width > height) != (pw > ph):
+                pw, ph = ph, pw  # landscape drawing on landscape paper
+        else:
+            pw, ph = map(float, paper_size_mm)
+        if not (margin_mm >= 0 and 2 * margin_mm < min(pw, ph)):
+            raise ValueError(f"margin_mm must be >= 0 and leave room on the paper, got {margin_mm!r}")
+        s = min((pw - 2 * margin_mm) / width, (ph - 2 * margin_mm) / height)
+        ox = (pw - s * width) / 2
+        oy = (ph - s * height) / 2
+        size_attr = f'width="{_fmt(pw, 3)}mm" height="{_fmt(ph, 3)}mm"'
+        view = f"0 0 {_fmt(pw, 3)} {_fmt(ph, 3)}"
+        transform = f' transform="translate({_fmt(ox, 4)} {_fmt(oy, 4)}) scale({_fmt(s, 6)})"'
+    else:
+        view = f"0 0 {width} {height}"
+    f = lambda v: _fmt(v, precision)  # noqa: E731
+    out = ['<?xml version="1.0" encoding="UTF-8"?>',
+           f'<svg xmlns="http://www.w3.org/2000/svg" '
+           f'xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
+           f'{size_attr} viewBox="{view}">',
+           f"<title>{title}</title>",
+           f'<rect width="100%" height="100%" fill="none"/>' if False else "",
+           f'<g id="drawing" fill="none" stroke-linecap="round" stroke-linejoin="round"{transform}>']
+    out = [o for o in out if o]
+    chains = strokes.chains()
+    by_layer: dict[int, list] = {}
+    for c in chains:
+        by_layer.setdefault(int(layers[c[0]]), []).append(c)
+    for lay in sorted(by_layer):
+        out.append(f'<g inkscape:groupmode="layer" inkscape:label="layer {lay}" id="layer{lay}">')
+        for c in by_layer[lay]:
+            ctrl = strokes.control[c]
+            d = [f"M{f(ctrl[0, 0, 0])} {f(ctrl[0, 0, 1])}"]
+            for seg in ctrl:
+                d.append(f"Q{f(seg[1, 0])} {f(seg[1, 1])} {f(seg[2, 0])} {f(seg[2, 1])}")
+            sw = stroke_width if stroke_width is not None else 2.0 * float(strokes.radius[c].mean())
+            col = _hex(strokes.color[c[0]])
+            op = float(strokes.opacity[c].mean())
+            extra = f' stroke-opacity="{_fmt(op, 3)}"' if op < 0.999 else ""
+            out.append(f'<path d="{" ".join(d)}" stroke="{col}" stroke-width="{_fmt(sw, 3)}"{extra}/>')
+        out.append("</g>")
+    out.append("</g>")
+    out.append("</svg>")
+    report.update(paths=len(chains), segments=len(strokes))
+    return "\n".join(out) + "\n", report
+
+
+def write_svg(path, strokes: StrokeSet, width: int, height: int, **kw) -> dict:
+    """Write :func:`to_svg` output atomically; returns its report plus ``bytes``."""
+    text, rep = to_svg(strokes, width, height, **kw)
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        old = os.umask(0)
+        os.umask(old)
+        os.chmod(tmp, 0o666 & ~old)
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    rep["bytes"] = len(text.encode("utf-8"))
+    return rep
+
+
+_NUM = r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def read_svg(path_or_text) -> tuple[StrokeSet, dict]:
+    """Read an SVG written by :func:`to_svg` back into strokes (in source pixels).
+
+    Supports ``M`` / ``Q`` path data (absolute), stroke width and colour, and the drawing
+    transform of a paper size. Returns (strokes, {"width", "height"}).
+    """
+    text = str(path_or_text)
+    if not text.lstrip().startswith("<"):
+        text = Path(path_or_text).read_text(encoding="utf-8")
+    tr = re.search(r'id="drawing"[^>]*transform="translate\((' + _NUM + r") (" + _NUM + r")\) scale\((" + _NUM + r")\)", text)
+    ox, oy, s = (float(tr.group(1)), float(tr.group(2)), float(tr.group(3))) if tr else (0.0, 0.0, 1.0)
+    vb = re.search(r'viewBox="0 0 (' + _NUM + r") (" + _NUM + r')"', text)
+    if tr:
+        wh = None
+    else:
+        wh = (int(round(float(vb.group(1)))), int(round(float(vb.group(2))))) if vb else None
+    ctrls, rads, cols, ops, groups = [], [], [], [], []
+    for g, m in enumerate(re.finditer(r"<path ([^>]*)/>", text)):
+        attrs = m.group(1)
+        d = re.search(r'd="([^"]*)"', attrs).group(1)
+        sw = float(re.search(r'stroke-width="(' + _NUM + ')"', attrs).group(1))
+        col = re.search(r'stroke="#([0-9a-fA-F]{6})"', attrs)
+        rgb = [int(col.group(1)[i : i + 2], 16) / 255 for i in (0, 2, 4)] if col else [0, 0, 0]
+        opm = re.search(r'stroke-opacity="(' + _NUM + ')"', attrs)
+        op = float(opm.group(1)) if opm else 1.0
+        toks = re.findall(r"[MQ]|" + _NUM, d)
+        cur = None
+        i = 0
+        while i < len(toks):
+            t = toks[i]
+            if t == "M":
+                cur = np.array([float(toks[i + 1]), float(toks[i + 2])])
+                i += 3
+            elif t == "Q":
+                p1 = np.array([float(toks[i + 1]), float(toks[i + 2])])
+                p2 = np.array([float(toks[i + 3]), float(toks[i + 4])])
+                ctrls.append(np.stack([cur, p1, p2]))
+                rads.append([sw / 2, sw / 2])
+                cols.append(rgb)
+                ops.append([op, op])
+                groups.append(g)
+                cur = p2
+                i += 5
+            else:
+                raise ValueError(f"unsupported path data near {t!r}; read_svg reads Sketchify's own SVG")
+    if not ctrls:
+        return StrokeSet.empty(), {"width": wh[0] if wh else None, "height": wh[1] if wh else None}
+    ctrl = np.asarray(ctrls, np.float32)
+    rad = np.asarray(rads, np.float32)
+    if tr:
+        ctrl = (ctrl - np.array([ox, oy], np.float32)) / s
+        rad = rad / s
+    return (StrokeSet(ctrl, rad, np.asarray(ops, np.float32), np.asarray(cols, np.float32),
+                      np.asarray(groups)),
+            {"width": wh[0] if wh else None, "height": wh[1] if wh else None})

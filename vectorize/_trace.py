@@ -1,0 +1,318 @@
+"""Centerline tracing: ink map -> skeleton -> stroke graph -> polylines with widths."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage as ndi
+
+__all__ = ["binarize", "trace_paths", "TracedPath"]
+
+_NB = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+
+
+@dataclass
+class TracedPath:
+    """One traced centerline: points (K, 2) as (x, y) pixel centres and widths (K,) in pixels."""
+
+    points: np.ndarray
+    widths: np.ndarray
+    closed: bool = False
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(np.diff(self.points, axis=0), axis=1).sum()) if len(self.points) > 1 else 0.0
+
+
+def binarize(ink: np.ndarray, *, threshold: float | str = "otsu", min_area: int = 4) -> np.ndarray:
+    """Ink map (float, 1 = ink) -> boolean mask.
+
+    ``threshold="otsu"`` picks Otsu's threshold on the inked pixels, never below 0.25 and never
+    above 0.6 (a soft line drawing is bimodal, but a blank page is not); a number in (0, 1) is
+    used as is. Connected specks smaller than ``min_area`` pixels are dropped.
+    """
+    from skimage.filters import threshold_otsu
+
+    a = np.asarray(ink, dtype=np.float32)
+    if a.ndim != 2:
+        raise ValueError(f"ink must have shape (H, W), got {a.shape}")
+    if isinstance(threshold, str):
+        if threshold != "otsu":
+            raise ValueError(f"threshold must be 'otsu' or a number in (0, 1), got {threshold!r}")
+        vals = a[a > 0.05]
+        th = 0.5
+        if vals.size > 16 and np.ptp(vals) > 1e-3:
+            th = float(np.clip(threshold_otsu(vals), 0.25, 0.6))
+    else:
+        th = float(threshold)
+        if not 0 < th < 1:
+            raise ValueError(f"threshold must be in (0, 1), got {threshold!r}")
+    mask = a >= th
+    if min_area > 1 and mask.any():
+        lab, n = ndi.label(mask, structure=np.ones((3, 3)))
+        sizes = np.bincount(lab.ravel())
+        keep = sizes >= min_area
+        keep[0] = False
+        mask = keep[lab]
+    return mask
+
+
+def _neighbors(skel):
+    k = np.ones((3, 3), np.int32)
+    k[1, 1] = 0
+    return ndi.convolve(skel.astype(np.int32), k, mode="constant") * skel
+
+
+def _walk_graph(skel):
+    """Split a skeleton into edges between nodes (end points / junctions) and loose loops."""
+    h, w = skel.shape
+    deg = _neighbors(skel)
+    node = skel & (deg != 2)
+    # label junction clusters so that touching junction pixels act as one node
+    jl, _ = ndi.label(node, structure=np.ones((3, 3)))
+    visited = np.zeros_like(skel, dtype=bool)  # visited non-node pixels
+    used_steps = set()
+    edges = []  # (list of (r, c), start node label, end node label)
+
+    def nbrs(r, c):
+        for dr, dc in _NB:
+            rr, cc = r + dr, c + dc
+            if 0 <= rr < h and 0 <= cc < w and skel[rr, cc]:
+                yield rr, cc
+
+    node_pixels = np.argwhere(node)
+    for r0, c0 in node_pixels:
+        for r1, c1 in nbrs(r0, c0):
+            if (r0, c0, r1, c1) in used_steps:
+                continue
+            if node[r1, c1]:
+                if jl[r1, c1] == jl[r0, c0]:
+                    continue  # inside one junction cluster
+                used_steps.add((r0, c0, r1, c1))
+                used_steps.add((r1, c1, r0, c0))
+                edges.append(([(r0, c0), (r1, c1)], jl[r0, c0], jl[r1, c1]))
+                continue
+            if visited[r1, c1]:
+                continue
+            path = [(r0, c0), (r1, c1)]
+            visited[r1, c1] = True
+            pr, pc, cr, cc = r0, c0, r1, c1
+            end_label = 0
+            while True:
+                nxt = None
+                for rr, cc2 in nbrs(cr, cc):
+                    if (rr, cc2) == (pr, pc) or (rr, cc2) in path[-3:]:
+                        continue
+                    if node[rr, cc2]:
+                        if nxt is None or not node[nxt]:
+                            nxt = (rr, cc2)
+                        continue
+                    if not visited[rr, cc2] and (nxt is None or node[nxt] is False):
+                        nxt = (rr, cc2) if nxt is None else nxt
+                if nxt is None:
+                    break
+                path.append(nxt)
+                if node[nxt]:
+                    end_label = jl[nxt]
+                    used_steps.add((nxt[0], nxt[1], cr, cc))
+                    break
+                visited[nxt] = True
+                pr, pc, cr, cc = cr, cc, nxt[0], nxt[1]
+            used_steps.add((r0, c0, r1, c1))
+            edges.append((path, jl[r0, c0], end_label))
+    # loops without nodes (closed curves)
+    rest = skel & ~node & ~visited
+    while rest.any():
+        r0, c0 = map(int, np.argwhere(rest)[0])
+        path = [(r0, c0)]
+        rest[r0, c0] = False
+        cr, cc = r0, c0
+        while True:
+            nxt = None
+            for rr, cc2 in nbrs(cr, cc):
+                if rest[rr, cc2]:
+                    nxt = (rr, cc2)
+                    break
+            if nxt is None:
+                break
+            rest[nxt] = False
+            path.append(nxt)
+            cr, cc = nxt
+        if len(path) > 2:
+            path.append(path[0])
+        edges.append((path, -1, -1))
+    return edges
+
+
+def _tangent(pts, at_start: bool, n: int = 6):
+    seg = pts[: n + 1] if at_start else pts[::-1][: n + 1]
+    v = seg[-1] - seg[0]
+    nv = np.linalg.norm(v)
+    return v / nv if nv > 0 else v
+
+
+def trace_paths(
+    ink: np.ndarray,
+    *,
+    threshold: float | str = "otsu",
+    min_length: float = 8.0,
+    spur_length: float = 6.0,
+    gap: float = 3.0,
+    join_angle: float = 40.0,
+) -> list[TracedPath]:
+    """Trace the centerlines of a line drawing.
+
+    Binarize (:func:`binarize`), skeletonize (scikit-image, Zhang's method), build the
+    stroke graph (end points and junction clusters), split it into edges, prune spurs
+    (edges from a junction to an end point shorter than ``spur_length``), continue a path
+    through each junction along the best-aligned tangent (if the turn is below
+    ``join_angle`` degrees) so that crossing lines stay whole, and bridge gaps of at most
+    ``gap`` pixels between aligned end points. Widths come from the distance transform of
+    the mask (2 d - 1 for the distance d from a skeleton pixel to the nearest paper pixel).
+
+    Args:
+        ink: float32 (H, W) ink map in [0, 1] (1 = ink).
+        threshold: binarization threshold (see :func:`binarize`).
+        min_length: drop paths shorter than this (pixels) after joining.
+        spur_length: prune dangling branches shorter than this.
+        gap: bridge end points closer than this (pixels) whose tangents agree.
+        join_angle: maximum turn (degrees) for continuing through a junction or a gap.
+
+    Returns:
+        list of :class:`TracedPath` with (x, y) points at pixel centres.
+    """
+    from skimage.morphology import skeletonize
+
+    for name, v in (("min_length", min_length), ("spur_length", spur_length), ("gap", gap)):
+        if not np.isfinite(v) or v < 0:
+            raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+    if not 0 <= join_angle <= 180:
+        raise ValueError(f"join_angle must be in [0, 180], got {join_angle!r}")
+    mask = binarize(ink, threshold=threshold)
+    if not mask.any():
+        return []
+    dist = ndi.distance_transform_edt(mask)
+    skel = skeletonize(mask)
+    edges = _walk_graph(skel)
+    paths = []
+    for pix, a, b in edges:
+        p = np.array([(c + 0.5, r + 0.5) for r, c in pix], dtype=np.float64)
+        wd = np.array([2.0 * dist[r, c] - 1.0 for r, c in pix], dtype=np.float64)
+        paths.append({"p": p, "w": wd, "a": int(a), "b": int(b)})
+    # degree of junction labels
+    deg: dict[int, int] = {}
+    for e in paths:
+        for k in (e["a"], e["b"]):
+            if k > 0:
+                deg[k] = deg.get(k, 0) + 1
+
+    def seg_len(e):
+        return float(np.linalg.norm(np.diff(e["p"], axis=0), axis=1).sum()) if len(e["p"]) > 1 else 0.0
+
+    # spur pruning: an edge with one free end (end point, degree 1 node) attached to a junction
+    pruned = []
+    for e in paths:
+        ends = [e["a"], e["b"]]
+        free = [k == 0 or deg.get(k, 0) == 1 for k in ends]
+        at_junction = [k > 0 and deg.get(k, 0) >= 3 for k in ends]
+        if any(free) and any(at_junction) and seg_len(e) < spur_length:
+            for k in ends:
+                if k > 0:
+                    deg[k] -= 1
+            continue
+        pruned.append(e)
+    paths = pruned
+
+    # continuation through junctions: pair the edges meeting at a node by tangent alignment
+    cos_lim = np.cos(np.deg2rad(join_angle))
+    changed = True
+    while changed:
+        changed = False
+        incident: dict[int, list[tuple[int, bool]]] = {}
+        for i, e in enumerate(paths):
+            if e["a"] > 0:
+                incident.setdefault(e["a"], []).append((i, True))
+            if e["b"] > 0 and not (e["b"] == e["a"] and len(e["p"]) <= 2):
+                incident.setdefault(e["b"], []).append((i, False))
+        for node_id, inc in incident.items():
+            if len(inc) < 2:
+                continue
+            best = None
+            for x in range(len(inc)):
+                for y in range(x + 1, len(inc)):
+                    (i, si), (j, sj) = inc[x], inc[y]
+                    if i == j:
+                        continue
+                    ti = -_tangent(paths[i]["p"], si)  # direction arriving at the node
+                    tj = _tangent(paths[j]["p"], sj)  # direction leaving the node
+                    c = float(ti @ tj)
+                    if c >= cos_lim and (best is None or c > best[0]):
+                        best = (c, i, si, j, sj)
+            if best is None:
+                continue
+            _, i, si, j, sj = best
+            ei, ej = paths[i], paths[j]
+            pi = ei["p"][::-1] if si else ei["p"]
+            wi = ei["w"][::-1] if si else ei["w"]
+            pj = ej["p"] if sj else ej["p"][::-1]
+            wj = ej["w"] if sj else ej["w"][::-1]
+            start = ei["b"] if si else ei["a"]
+            end = ej["b"] if sj else ej["a"]
+            merged = {"p": np.concatenate([pi, pj[1:]]), "w": np.concatenate([wi, wj[1:]]),
+                      "a": start, "b": end}
+            # the node is consumed for these two edges; mark the merged ends
+            paths = [e for k, e in enumerate(paths) if k not in (i, j)] + [merged]
+            if merged["a"] == node_id:
+                merged["a"] = -2
+            if merged["b"] == node_id:
+                merged["b"] = -2
+            changed = True
+            break
+
+    # gap bridging between free end points
+    if gap > 0 and len(paths) > 1:
+        changed = True
+        while changed:
+            changed = False
+            ends = []
+            for i, e in enumerate(paths):
+                if len(e["p"]) < 2:
+                    continue
+                ends.append((i, True, e["p"][0], _tangent(e["p"], True)))
+                ends.append((i, False, e["p"][-1], _tangent(e["p"], False)))
+            best = None
+            for x in range(len(ends)):
+                for y in range(x + 1, len(ends)):
+                    i, si, pi_, ti = ends[x]
+                    j, sj, pj_, tj = ends[y]
+                    if i == j:
+                        continue
+                    dvec = pj_ - pi_
+                    dd = float(np.linalg.norm(dvec))
+                    if dd > gap or dd == 0:
+                        continue
+                    out_i = -ti  # direction leaving path i at that end
+                    in_j = tj  # direction entering path j at that end
+                    c = float(out_i @ in_j)
+                    if c >= cos_lim and (best is None or dd < best[0]):
+                        best = (dd, i, si, j, sj)
+            if best is not None:
+                _, i, si, j, sj = best
+                ei, ej = paths[i], paths[j]
+                pi = ei["p"][::-1] if si else ei["p"]
+                wi = ei["w"][::-1] if si else ei["w"]
+                pj = ej["p"] if sj else ej["p"][::-1]
+                wj = ej["w"] if sj else ej["w"][::-1]
+                merged = {"p": np.concatenate([pi, pj]), "w": np.concatenate([wi, wj]), "a": -3, "b": -3}
+                paths = [e for k, e in enumerate(paths) if k not in (i, j)] + [merged]
+                changed = True
+
+    out = []
+    for e in paths:
+        tp = TracedPath(e["p"].astype(np.float32), np.maximum(e["w"], 1.0).astype(np.float32),
+                        closed=bool(len(e["p"]) > 2 and np.allclose(e["p"][0], e["p"][-1])))
+        if tp.length >= min_length:
+            out.append(tp)
+    out.sort(key=lambda t: -t.length)
+    return out
