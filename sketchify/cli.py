@@ -16,7 +16,7 @@ from . import __version__
 from ._errors import SketchifyError
 from ._io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
-SUBCOMMANDS = ("demo", "styles")
+SUBCOMMANDS = ("demo", "styles", "trace")
 
 
 def _parse_value(text: str):
@@ -62,8 +62,9 @@ def _main_parser() -> argparse.ArgumentParser:
                     help="downscale so the longer side is at most N pixels")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="override a style parameter, e.g. --set sigma_c=1.5 (repeatable)")
-    ap.add_argument("--format", default="png", choices=["png", "jpg", "tif", "webp"],
+    ap.add_argument("--format", default="png", choices=["png", "jpg", "tif", "webp", "svg"],
                     help="file format when writing into a folder (default png)")
+    _vector_options(ap)
     ap.add_argument("--save-ink", action="store_true",
                     help="also write the ink map (white = ink) as <name>_ink.png")
     ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS,
@@ -71,6 +72,44 @@ def _main_parser() -> argparse.ArgumentParser:
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     ap.add_argument("--version", action="version", version=f"sketchify {__version__}")
     return ap
+
+
+def _vector_options(ap) -> None:
+    g = ap.add_argument_group("vector output (an .svg output, or --format svg)")
+    g.add_argument("--detail", default="medium", choices=["low", "medium", "high"])
+    g.add_argument("--min-length", type=float, default=None, help="drop strokes shorter than this (px)")
+    g.add_argument("--tolerance", type=float, default=None, help="fit tolerance (px)")
+    g.add_argument("--lam-len", type=float, default=None, help="length regularizer weight")
+    g.add_argument("--lam-curv", type=float, default=None, help="curvature regularizer weight")
+    g.add_argument("--lam-count", type=float, default=None, help="cost of one more segment")
+    g.add_argument("--refine-steps", type=int, default=0,
+                   help="gradient refinement steps through the soft rasterizer (needs torch)")
+    g.add_argument("--paper", default=None, help="physical size: a3, a4, a5, a6, letter, legal")
+    g.add_argument("--margin-mm", type=float, default=10.0)
+    g.add_argument("--stroke-width", type=float, default=None,
+                   help="one stroke width for all paths, in source pixels")
+
+
+def _vector_kwargs(a) -> dict:
+    return dict(detail=a.detail, min_length=a.min_length, tolerance=a.tolerance, lam_len=a.lam_len,
+                lam_curv=a.lam_curv, lam_count=a.lam_count, refine_steps=a.refine_steps)
+
+
+def _svg_kwargs(a) -> dict:
+    return dict(paper=a.paper, margin_mm=a.margin_mm, stroke_width=a.stroke_width)
+
+
+def _check_vector_args(a) -> None:
+    from vectorize import PAPER_SIZES_MM
+
+    if a.paper is not None and a.paper.lower() not in PAPER_SIZES_MM:
+        raise SketchifyError(f"--paper must be one of {', '.join(PAPER_SIZES_MM)}, got {a.paper!r}")
+    for name in ("min_length", "tolerance", "lam_len", "lam_curv", "lam_count", "stroke_width"):
+        v = getattr(a, name)
+        if v is not None and not (v >= 0):
+            raise SketchifyError(f"--{name.replace('_', '-')} must be >= 0, got {v}")
+    if a.refine_steps < 0:
+        raise SketchifyError(f"--refine-steps must be >= 0, got {a.refine_steps}")
 
 
 def cmd_convert(argv) -> int:
@@ -92,6 +131,7 @@ def cmd_convert(argv) -> int:
         probe = np.full((16, 16, 3), 0.5, np.float32)
         probe[4:12, 4:12] = 0.1
         sketch(probe, style=a.style, **overrides)
+        _check_vector_args(a)
     except (ValueError, TypeError, SketchifyError) as exc:
         print(f"sketchify: error: {exc}", file=sys.stderr)
         return 2
@@ -101,6 +141,8 @@ def cmd_convert(argv) -> int:
         return 2
     out = Path(a.output)
     single = len(files) == 1 and Path(a.inputs[0]).is_file() and out.suffix != "" and not out.is_dir()
+    if a.format == "svg" and not single:
+        pass
     if not single:
         if out.exists() and not out.is_dir():
             print(f"sketchify: error: {out} exists and is not a folder; with several inputs "
@@ -115,10 +157,19 @@ def cmd_convert(argv) -> int:
         target = out if single else out / f"{f.stem}.{a.format}"
         try:
             img = load_image(f, max_pixels=a.max_pixels)
-            res = sketch(img, style=a.style, max_side=a.max_side, **overrides)
-            save_image(target, res.rendered, protect=protect)
-            if a.save_ink:
-                save_image(target.with_name(f"{target.stem}_ink.png"), res.ink, protect=protect)
+            if target.suffix.lower() == ".svg":
+                from ._vector import save_svg, vectorize
+
+                strokes, ink = vectorize(img, style=a.style, max_side=a.max_side,
+                                         **_vector_kwargs(a), **overrides)
+                save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
+                if a.save_ink:
+                    save_image(target.with_name(f"{target.stem}_ink.png"), ink, protect=protect)
+            else:
+                res = sketch(img, style=a.style, max_side=a.max_side, **overrides)
+                save_image(target, res.rendered, protect=protect)
+                if a.save_ink:
+                    save_image(target.with_name(f"{target.stem}_ink.png"), res.ink, protect=protect)
         except (SketchifyError, ValueError, TypeError, OSError, MemoryError) as exc:
             failures.append((f, str(exc) or type(exc).__name__))
             continue
@@ -171,10 +222,61 @@ def cmd_demo(argv) -> int:
     return 0
 
 
+def cmd_trace(argv) -> int:
+    ap = argparse.ArgumentParser(
+        prog="sketchify trace",
+        description="Vectorize existing line art (dark lines on light paper) into SVG strokes.")
+    ap.add_argument("inputs", nargs="+", metavar="DRAWING")
+    ap.add_argument("-o", "--output", required=True, help="an .svg file, or a folder")
+    ap.add_argument("--threshold", default="otsu", help="'otsu' or a number in (0, 1)")
+    ap.add_argument("--max-side", type=int, default=None)
+    ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS)
+    ap.add_argument("-q", "--quiet", action="store_true")
+    _vector_options(ap)
+    a = ap.parse_args(argv)
+    from tqdm import tqdm
+
+    from ._io import load_image
+    from ._vector import save_svg, trace
+
+    try:
+        _check_vector_args(a)
+        thr = a.threshold if a.threshold == "otsu" else float(a.threshold)
+        if thr != "otsu" and not 0 < thr < 1:
+            raise SketchifyError(f"--threshold must be 'otsu' or in (0, 1), got {a.threshold}")
+    except (ValueError, SketchifyError) as exc:
+        print(f"sketchify trace: error: {exc}", file=sys.stderr)
+        return 2
+    files = _expand_inputs(a.inputs)
+    out = Path(a.output)
+    single = len(files) == 1 and out.suffix.lower() == ".svg"
+    if not single:
+        out.mkdir(parents=True, exist_ok=True)
+    failures = []
+    for f in tqdm(files, desc="trace", unit="img", disable=a.quiet or len(files) < 2, file=sys.stderr):
+        target = out if single else out / f"{f.stem}.svg"
+        try:
+            img = load_image(f, mode="gray", max_pixels=a.max_pixels, max_side=a.max_side)
+            strokes, ink = trace(img, threshold=thr, **_vector_kwargs(a))
+            rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=files, **_svg_kwargs(a))
+            if not a.quiet:
+                print(f"wrote {target}: {rep['paths']} paths, {rep['segments']} segments, "
+                      f"{rep['bytes']} bytes, pen-up travel {rep['travel_before']:.0f} -> "
+                      f"{rep['travel_after']:.0f} px")
+        except (SketchifyError, ValueError, OSError, MemoryError) as exc:
+            failures.append((f, str(exc) or type(exc).__name__))
+    if failures:
+        print(f"sketchify trace: {len(failures)} of {len(files)} input(s) failed:", file=sys.stderr)
+        for f, msg in failures:
+            print(f"  {f}: {msg}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
-        return {"demo": cmd_demo, "styles": cmd_styles}[argv[0]](argv[1:])
+        return {"demo": cmd_demo, "styles": cmd_styles, "trace": cmd_trace}[argv[0]](argv[1:])
     if not argv:
         _main_parser().print_help()
         return 2

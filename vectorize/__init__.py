@@ -1,0 +1,27 @@
+"""Stage C of Sketchify: line drawings into open quadratic-Bézier strokes and clean SVG.
+
+Tracing, fitting and SVG need only NumPy/SciPy/scikit-image/nlopt; the rasterizer and the
+refinement need torch (imported lazily).
+"""
+
+from ._api import DETAIL_LEVELS, vectorize_ink
+from ._fit import FitParams, fit_path, fit_paths
+from ._refine import RefineParams, refine
+from ._strokes import StrokeSet
+from ._svg import PAPER_SIZES_MM, order_chains, pen_travel, read_svg, to_svg, write_svg
+from ._trace import TracedPath, binarize, trace_paths
+
+__all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
+           "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg",
+           "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS",
+           "rasterize", "rasterize_dense", "Rasterizer", "closest_t"]
+
+_RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points"}
+
+
+def __getattr__(name):
+    if name in _RASTER:
+        from . import _raster
+
+        return getattr(_raster, name)
+    raise AttributeError(f"module 'vectorize' has no attribute {name!r}")

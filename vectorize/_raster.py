@@ -79,8 +79,23 @@ def closest_t(control: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
 
 
 def _coverage(control, radius, opacity, pix, softness):
-    """Coverage (...,) of pixel centres ``pix`` (..., 2) by strokes broadcast against them."""
-    t = closest_t(control, pix)
+    """Coverage (...,) of pixel centres ``pix`` (..., 2) by strokes broadcast against them.
+
+    ``t*`` is found without gradient; one Newton step on ``F(t) = (B(t) - p) . B'(t)`` taken
+    *with* gradient leaves its value at the root but gives ``dt*/dtheta = -F_theta / F_t``
+    (implicit function theorem), which the radius and opacity at ``t*`` need. The distance
+    itself needs no such term (envelope theorem).
+    """
+    t0 = closest_t(control, pix)
+    p0, p1, p2 = control[..., 0, :], control[..., 1, :], control[..., 2, :]
+    A = p1 - p0
+    Bv = p2 - 2 * p1 + p0
+    q = bezier_points(control, t0) - pix
+    d1 = 2 * (A + t0[..., None] * Bv)
+    F = (q * d1).sum(-1)
+    Ft = (d1 * d1).sum(-1) + 2 * (q * Bv).sum(-1)
+    interior = (t0 > 1e-6) & (t0 < 1 - 1e-6) & (Ft > 1e-9)
+    t = torch.where(interior, t0 - F / torch.where(interior, Ft, torch.ones_like(Ft)), t0)
     diff = bezier_points(control, t) - pix
     dist = torch.sqrt((diff * diff).sum(-1) + 1e-8)
     r = radius[..., 0] * (1 - t) + radius[..., 1] * t

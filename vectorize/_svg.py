@@ -183,7 +183,8 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
            f'{size_attr} viewBox="{view}">',
            f"<title>{title}</title>",
            f'<rect width="100%" height="100%" fill="none"/>' if False else "",
-           f'<g id="drawing" fill="none" stroke-linecap="round" stroke-linejoin="round"{transform}>']
+           f'<g id="drawing" data-source-size="{width} {height}" fill="none" '
+           f'stroke-linecap="round" stroke-linejoin="round"{transform}>']
     out = [o for o in out if o]
     chains = strokes.chains()
     by_layer: dict[int, list] = {}
@@ -241,11 +242,11 @@ def read_svg(path_or_text) -> tuple[StrokeSet, dict]:
     text = str(path_or_text)
     if not text.lstrip().startswith("<"):
         text = Path(path_or_text).read_text(encoding="utf-8")
-    tr = re.search(r'id="drawing"[^>]*transform="translate\((' + _NUM + r") (" + _NUM + r")\) scale\((" + _NUM + r")\)", text)
-    ox, oy, s = (float(tr.group(1)), float(tr.group(2)), float(tr.group(3))) if tr else (0.0, 0.0, 1.0)
+    # path data are in source pixels (a paper size only adds a transform on the group)
+    src = re.search(r'data-source-size="(\d+) (\d+)"', text)
     vb = re.search(r'viewBox="0 0 (' + _NUM + r") (" + _NUM + r')"', text)
-    if tr:
-        wh = None
+    if src:
+        wh = (int(src.group(1)), int(src.group(2)))
     else:
         wh = (int(round(float(vb.group(1)))), int(round(float(vb.group(2))))) if vb else None
     ctrls, rads, cols, ops, groups = [], [], [], [], []
@@ -281,9 +282,6 @@ def read_svg(path_or_text) -> tuple[StrokeSet, dict]:
         return StrokeSet.empty(), {"width": wh[0] if wh else None, "height": wh[1] if wh else None}
     ctrl = np.asarray(ctrls, np.float32)
     rad = np.asarray(rads, np.float32)
-    if tr:
-        ctrl = (ctrl - np.array([ox, oy], np.float32)) / s
-        rad = rad / s
     return (StrokeSet(ctrl, rad, np.asarray(ops, np.float32), np.asarray(cols, np.float32),
                       np.asarray(groups)),
             {"width": wh[0] if wh else None, "height": wh[1] if wh else None})

@@ -158,7 +158,7 @@ def trace_paths(
     threshold: float | str = "otsu",
     min_length: float = 8.0,
     spur_length: float = 6.0,
-    gap: float = 3.0,
+    gap: float = 4.0,
     join_angle: float = 40.0,
 ) -> list[TracedPath]:
     """Trace the centerlines of a line drawing.

@@ -102,3 +102,28 @@ def test_missing_input_and_help(tmp_path):
     assert r.returncode == 1 and "no such file" in r.stderr
     r = run()
     assert r.returncode == 2
+
+
+def test_photo_to_svg_and_trace(tmp_path, photo_file):
+    import io
+
+    resvg = pytest.importorskip("resvg_py")
+    out = tmp_path / "out.svg"
+    r = run(str(photo_file), "-o", str(out), "--style", "contour", "--paper", "a5", "--detail", "low")
+    assert r.returncode == 0, r.stderr
+    text = out.read_text()
+    assert text.startswith("<?xml") and 'width="210mm"' in text and "<path" in text
+    png = resvg.svg_to_bytes(svg_string=text, background="#ffffff", width=256)
+    assert Image.open(io.BytesIO(bytes(png))).size[0] == 256
+    # trace the rendered PNG sketch of the same photo back into strokes
+    sk = tmp_path / "sketch.png"
+    assert run(str(photo_file), "-o", str(sk), "--style", "ink").returncode == 0
+    r = run("trace", str(sk), "-o", str(tmp_path / "traced.svg"), "--min-length", "5")
+    assert r.returncode == 0, r.stderr
+    assert "segments" in r.stdout and "pen-up travel" in r.stdout
+    r = run("trace", str(sk), "-o", str(tmp_path / "x.svg"), "--paper", "b9")
+    assert r.returncode == 2 and "--paper" in r.stderr
+    blank = tmp_path / "blank.png"
+    Image.fromarray(np.full((30, 30), 255, np.uint8)).save(blank)
+    r = run("trace", str(blank), "-o", str(tmp_path / "blank.svg"))
+    assert r.returncode == 0 and "0 segments" in r.stdout

@@ -1,0 +1,103 @@
+"""Public vector API: photo or line drawing -> strokes -> SVG."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ._api import sketch
+from ._io import load_image, resize_max_side
+
+__all__ = ["vectorize", "trace", "save_svg"]
+
+
+def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):
+    from vectorize import DETAIL_LEVELS, FitParams
+
+    if detail not in DETAIL_LEVELS:
+        raise ValueError(f"detail must be one of {', '.join(map(repr, DETAIL_LEVELS))}, got {detail!r}")
+    tol, cnt, _ = DETAIL_LEVELS[detail]
+    base = FitParams(tolerance=tol, lam_count=cnt)
+    return FitParams(tolerance=base.tolerance if tolerance is None else tolerance,
+                     lam_len=base.lam_len if lam_len is None else lam_len,
+                     lam_curv=base.lam_curv if lam_curv is None else lam_curv,
+                     lam_count=base.lam_count if lam_count is None else lam_count,
+                     corner_angle=base.corner_angle, smooth=base.smooth)
+
+
+def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
+          threshold="otsu", tolerance: float | None = None, lam_len: float | None = None,
+          lam_curv: float | None = None, lam_count: float | None = None,
+          refine_steps: int = 0, max_side: int | None = None):
+    """Vectorize an existing line drawing (dark lines on light paper: a scan, a sketch).
+
+    Args:
+        drawing: a path or a float array (H, W) / (H, W, 3) in [0, 1] (paper = 1).
+        detail, min_length, threshold, refine_steps: see :func:`vectorize.vectorize_ink`.
+        tolerance, lam_len, lam_curv, lam_count: fitting weights (:class:`vectorize.FitParams`).
+
+    Returns:
+        (strokes, ink): the :class:`vectorize.StrokeSet` and the ink map it came from.
+    """
+    from vectorize import vectorize_ink
+
+    if isinstance(drawing, (str, Path)):
+        img = load_image(drawing, mode="gray")
+    else:
+        img = np.asarray(drawing, dtype=np.float32)
+        if img.ndim == 3:
+            img = img[..., :3] @ np.array([0.299, 0.587, 0.114], np.float32)
+    if max_side is not None:
+        img = resize_max_side(img, max_side)
+    ink = np.clip(1.0 - img, 0, 1).astype(np.float32)
+    fit = _fit_params(tolerance, lam_len, lam_curv, lam_count, detail)
+    strokes = vectorize_ink(ink, detail=detail, min_length=min_length, threshold=threshold, fit=fit,
+                            refine_steps=refine_steps)
+    return strokes, ink
+
+
+def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: float | None = None,
+              tolerance: float | None = None, lam_len: float | None = None,
+              lam_curv: float | None = None, lam_count: float | None = None,
+              refine_steps: int = 0, max_side: int | None = None, **overrides):
+    """Photo -> line drawing (``style``) -> strokes.
+
+    Returns:
+        (strokes, ink): the :class:`vectorize.StrokeSet` in pixels and the ink map.
+
+    Example:
+        >>> from skimage import data
+        >>> import sketchify
+        >>> strokes, ink = sketchify.vectorize(data.astronaut()[::4, ::4] / 255.0)
+        >>> len(strokes) > 10
+        True
+    """
+    from vectorize import vectorize_ink
+
+    res = sketch(image, style=style, max_side=max_side, **overrides)
+    fit = _fit_params(tolerance, lam_len, lam_curv, lam_count, detail)
+    strokes = vectorize_ink(res.ink, detail=detail, min_length=min_length, fit=fit,
+                            refine_steps=refine_steps)
+    return strokes, res.ink
+
+
+def save_svg(path, strokes, width: int, height: int, *, protect=(), **kw) -> dict:
+    """Write strokes as SVG (atomically); refuses to overwrite a protected input."""
+    import os
+
+    from vectorize import write_svg
+
+    from ._errors import ImageWriteError
+
+    p = Path(path)
+    for q in protect:
+        try:
+            if p.exists() and os.path.samefile(p, q):
+                raise ImageWriteError(p, "refusing to overwrite an input file")
+        except FileNotFoundError:
+            pass
+    try:
+        return write_svg(p, strokes, int(width), int(height), **kw)
+    except OSError as exc:
+        raise ImageWriteError(p, exc.strerror or str(exc)) from exc

@@ -1,0 +1,54 @@
+"""Line drawing -> strokes, in one call."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._fit import FitParams, fit_paths
+from ._refine import RefineParams, refine
+from ._strokes import StrokeSet
+from ._trace import trace_paths
+
+__all__ = ["vectorize_ink", "DETAIL_LEVELS"]
+
+#: detail level -> (fit tolerance px, lam_count, min stroke length px)
+DETAIL_LEVELS = {"low": (2.0, 20.0, 16.0), "medium": (1.2, 6.0, 8.0), "high": (0.7, 2.0, 4.0)}
+
+
+def vectorize_ink(ink: np.ndarray, *, detail: str = "medium", min_length: float | None = None,
+                  threshold="otsu", fit: FitParams | None = None, refine_steps: int = 0,
+                  refine_params: RefineParams | None = None, device=None) -> StrokeSet:
+    """Turn an ink map into open quadratic-Bézier strokes.
+
+    Trace centerlines (:func:`vectorize.trace_paths`), fit them with chains of quadratic
+    Béziers (:func:`vectorize.fit_paths`), and optionally refine the strokes against the ink
+    map through the soft rasterizer (``refine_steps > 0``).
+
+    Args:
+        ink: float32 (H, W) in [0, 1], 1 = ink.
+        detail: ``"low"``, ``"medium"`` or ``"high"``: fit tolerance, segment cost and
+            minimum stroke length together; ``fit`` and ``min_length`` override them.
+        min_length: drop traced paths shorter than this (px).
+        threshold: binarization threshold (``"otsu"`` or a number in (0, 1)).
+        refine_steps: Adam steps of gradient refinement (0 = none).
+
+    Returns:
+        :class:`StrokeSet` in pixel coordinates (one ``group`` per chain).
+    """
+    if detail not in DETAIL_LEVELS:
+        raise ValueError(f"detail must be one of {', '.join(map(repr, DETAIL_LEVELS))}, got {detail!r}")
+    a = np.asarray(ink)
+    if a.ndim != 2:
+        raise ValueError(f"ink must have shape (H, W), got {a.shape}")
+    if not np.issubdtype(a.dtype, np.floating) or not np.all(np.isfinite(a)):
+        raise ValueError("ink must be a finite float array in [0, 1]")
+    tol, lam_count, min_len = DETAIL_LEVELS[detail]
+    fit = fit or FitParams(tolerance=tol, lam_count=lam_count)
+    min_length = min_len if min_length is None else min_length
+    paths = trace_paths(a.astype(np.float32), threshold=threshold, min_length=min_length)
+    strokes = fit_paths(paths, fit)
+    if refine_steps and len(strokes):
+        rp = refine_params or RefineParams(steps=int(refine_steps))
+        strokes = refine(strokes, a, rp, device=device)
+    strokes.meta.update(height=a.shape[0], width=a.shape[1])
+    return strokes
