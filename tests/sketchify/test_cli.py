@@ -107,14 +107,16 @@ def test_missing_input_and_help(tmp_path):
 def test_photo_to_svg_and_trace(tmp_path, photo_file):
     import io
 
-    resvg = pytest.importorskip("resvg_py")
+    cairosvg = pytest.importorskip("cairosvg")
     out = tmp_path / "out.svg"
     r = run(str(photo_file), "-o", str(out), "--style", "contour", "--paper", "a5", "--detail", "low")
     assert r.returncode == 0, r.stderr
     text = out.read_text()
     assert text.startswith("<?xml") and 'width="210mm"' in text and "<path" in text
-    png = resvg.svg_to_bytes(svg_string=text, background="#ffffff", width=256)
-    assert Image.open(io.BytesIO(bytes(png))).size[0] == 256
+    # a real renderer draws it (cairosvg: resvg-py 0.5 rejects mm-sized SVG)
+    png = cairosvg.svg2png(bytestring=text.encode(), output_width=420, background_color="#ffffff")
+    page = np.asarray(Image.open(io.BytesIO(png)).convert("L"))
+    assert page.shape[1] == 420 and page.min() < 100 and np.median(page) > 200
     # trace the rendered PNG sketch of the same photo back into strokes
     sk = tmp_path / "sketch.png"
     assert run(str(photo_file), "-o", str(sk), "--style", "ink").returncode == 0

@@ -5,11 +5,20 @@ import pytest
 
 
 def render_svg(svg_text: str, width: int, height: int) -> np.ndarray:
-    """Re-render SVG with a real renderer (resvg); returns ink (1 = black) float (H, W)."""
-    resvg = pytest.importorskip("resvg_py")
+    """Re-render SVG with a real renderer; returns ink (1 = black) float (H, W).
+
+    resvg (resvg-py) for pixel-sized SVG; cairosvg for SVG sized in millimetres, which
+    resvg-py 0.5 rejects ("SVG has an invalid size") although the SVG is valid.
+    """
     from PIL import Image
 
-    png = resvg.svg_to_bytes(svg_string=svg_text, background="#ffffff", width=width, height=height)
+    if 'mm"' in svg_text.split("viewBox")[0]:
+        cairosvg = pytest.importorskip("cairosvg")
+        png = cairosvg.svg2png(bytestring=svg_text.encode(), output_width=width,
+                               output_height=height, background_color="#ffffff")
+    else:
+        resvg = pytest.importorskip("resvg_py")
+        png = resvg.svg_to_bytes(svg_string=svg_text, background="#ffffff", width=width, height=height)
     im = np.asarray(Image.open(io.BytesIO(bytes(png))).convert("L"), np.float32) / 255.0
     return 1.0 - im
 
