@@ -54,17 +54,21 @@ def _bez(ctrl, t):
     return (1 - t) ** 2 * ctrl[0] + 2 * (1 - t) * t * ctrl[1] + t**2 * ctrl[2]
 
 
-def _closest_t(ctrl, pts, t0=None):
-    """Closest t per point by dense seeding + 3 Newton steps (numpy, for fitting)."""
+_GRID = np.linspace(0, 1, 11)
+_W = np.full(len(_TS), 1.0 / (len(_TS) - 1))
+_W[[0, -1]] *= 0.5  # trapezoid weights on _TS
+
+
+def _closest_t(ctrl, pts, t0=None, steps: int = 3):
+    """Closest t per point: coarse seeding (or a warm start) + Newton steps (numpy)."""
     if t0 is None:
-        grid = np.linspace(0, 1, 17)
-        b = _bez(ctrl, grid)
-        t = grid[np.argmin(((pts[:, None] - b[None]) ** 2).sum(-1), axis=1)]
+        b = _bez(ctrl, _GRID)
+        t = _GRID[np.argmin(((pts[:, None] - b[None]) ** 2).sum(-1), axis=1)]
     else:
         t = t0.copy()
     a = ctrl[1] - ctrl[0]
     bb = ctrl[2] - 2 * ctrl[1] + ctrl[0]
-    for _ in range(3):
+    for _ in range(steps):
         q = _bez(ctrl, t) - pts
         d1 = 2 * (a + t[:, None] * bb)
         d2 = 2 * bb
@@ -74,9 +78,9 @@ def _closest_t(ctrl, pts, t0=None):
     return t
 
 
-def bezier_energy(ctrl, pts, params: FitParams):
+def bezier_energy(ctrl, pts, params: FitParams, t0=None, return_t: bool = False):
     """(fit, length, curvature) of one quadratic segment against its points."""
-    t = _closest_t(ctrl, pts)
+    t = _closest_t(ctrl, pts, t0, steps=3 if t0 is None else 2)
     fit = float(((_bez(ctrl, t) - pts) ** 2).sum())
     a = ctrl[1] - ctrl[0]
     bb = ctrl[2] - 2 * ctrl[1] + ctrl[0]
@@ -84,8 +88,10 @@ def bezier_energy(ctrl, pts, params: FitParams):
     sp = np.linalg.norm(d1, axis=1) + 1e-9
     cross = np.abs(d1[:, 0] * 2 * bb[1] - d1[:, 1] * 2 * bb[0])
     kappa = cross / sp**3
-    length = float(np.trapezoid(sp, _TS)) if hasattr(np, "trapezoid") else float(np.trapz(sp, _TS))
-    curv = float(np.trapezoid(kappa**2 * sp, _TS)) if hasattr(np, "trapezoid") else float(np.trapz(kappa**2 * sp, _TS))
+    length = float(_W @ sp)
+    curv = float(_W @ (kappa**2 * sp))
+    if return_t:
+        return fit, length, curv, t
     return fit, length, curv
 
 
@@ -108,9 +114,12 @@ def _refine_nlopt(ctrl, pts, params: FitParams):
     """Minimise the segment energy over P1 with nlopt (BOBYQA), end points fixed."""
     import nlopt
 
+    state = {"t": None}
+
     def energy(x, grad=None):
         c = np.stack([ctrl[0], x, ctrl[2]])
-        f, ln, cv = bezier_energy(c, pts, params)
+        f, ln, cv, t = bezier_energy(c, pts, params, state["t"], return_t=True)
+        state["t"] = t  # warm start: successive BOBYQA points are close
         return f + params.lam_len * ln + params.lam_curv * cv
 
     span = float(np.linalg.norm(ctrl[2] - ctrl[0])) + 1.0
@@ -119,14 +128,107 @@ def _refine_nlopt(ctrl, pts, params: FitParams):
     opt.set_lower_bounds(list(ctrl[1] - 2 * span))
     opt.set_upper_bounds(list(ctrl[1] + 2 * span))
     opt.set_initial_step(max(0.25, 0.05 * span))
-    opt.set_xtol_abs(0.02)
-    opt.set_maxeval(60)
+    opt.set_xtol_abs(0.05)
+    opt.set_maxeval(30)
     try:
         x = opt.optimize(list(ctrl[1]))
     except (nlopt.RoundoffLimited, ValueError):
         return ctrl
     out = np.stack([ctrl[0], np.asarray(x), ctrl[2]])
+    state["t"] = None
     return out if energy(out[1]) <= energy(ctrl[1]) else ctrl
+
+
+def _polish_batch(segs, plists, params: FitParams, maxeval: int = 40):
+    """Optimise the control points P1 of many segments at once with nlopt (L-BFGS).
+
+    The energy is separable over segments, so one L-BFGS run over all P1 with the summed
+    energy minimises every segment's energy; gradients come from torch autograd at fixed
+    closest parameters (envelope theorem), which are re-projected (Newton, no gradient) at
+    every evaluation. Much faster than one derivative-free run per segment.
+    """
+    import nlopt
+    import torch
+
+    idx = [k for k, pp in enumerate(plists) if len(pp) > 3]
+    if not idx:
+        return segs
+    S = len(idx)
+    M = max(len(plists[k]) for k in idx)
+    pts = np.zeros((S, M, 2))
+    mask = np.zeros((S, M))
+    for r, k in enumerate(idx):
+        pp = plists[k]
+        pts[r, : len(pp)] = pp
+        pts[r, len(pp):] = pp[-1]
+        mask[r, : len(pp)] = 1
+    P0 = torch.tensor(np.array([segs[k][0] for k in idx]), dtype=torch.float64)
+    P2 = torch.tensor(np.array([segs[k][2] for k in idx]), dtype=torch.float64)
+    x0 = np.array([segs[k][1] for k in idx], dtype=np.float64)
+    Pt = torch.tensor(pts)
+    Mk = torch.tensor(mask)
+    ts = torch.tensor(_TS)[None, :, None]
+    W = torch.tensor(_W)
+    state = {"t": None}
+
+    def closest(P1):
+        with torch.no_grad():
+            A = P1 - P0
+            Bv = P2 - 2 * P1 + P0
+            if state["t"] is None:
+                g = torch.tensor(_GRID)[None, None, :, None]
+                b = P0[:, None, None] + 2 * g * A[:, None, None] + g**2 * Bv[:, None, None]
+                d = ((Pt[:, :, None] - b) ** 2).sum(-1)
+                t = torch.tensor(_GRID)[d.argmin(-1)]
+                steps = 3
+            else:
+                t, steps = state["t"], 2
+            for _ in range(steps):
+                q = P0[:, None] + 2 * t[..., None] * A[:, None] + t[..., None] ** 2 * Bv[:, None] - Pt
+                d1 = 2 * (A[:, None] + t[..., None] * Bv[:, None])
+                f = (q * d1).sum(-1)
+                fp = (d1 * d1).sum(-1) + 2 * (q * Bv[:, None]).sum(-1)
+                t = (t - f / torch.where(fp.abs() > 1e-12, fp, torch.full_like(fp, 1e-12))).clamp(0, 1)
+            state["t"] = t
+            return t
+
+    def energy(x, grad):
+        P1 = torch.tensor(x.reshape(S, 2), requires_grad=True)
+        t = closest(P1.detach())
+        A = P1 - P0
+        Bv = P2 - 2 * P1 + P0
+        q = P0[:, None] + 2 * t[..., None] * A[:, None] + t[..., None] ** 2 * Bv[:, None] - Pt
+        fit = ((q * q).sum(-1) * Mk).sum()
+        d1 = 2 * (A[:, None] + ts * Bv[:, None])  # (S, T, 2)
+        sp = torch.sqrt((d1 * d1).sum(-1) + 1e-6).clamp(min=1e-2)
+        cross = d1[..., 0] * 2 * Bv[:, None, 1] - d1[..., 1] * 2 * Bv[:, None, 0]
+        kap2 = cross**2 / sp**6
+        e = fit + params.lam_len * (sp * W).sum() + params.lam_curv * (kap2 * sp * W).sum()
+        if grad.size > 0:
+            (g,) = torch.autograd.grad(e, P1)
+            grad[:] = np.nan_to_num(g.numpy().ravel())
+        return float(e.detach())
+
+    opt = nlopt.opt(nlopt.LD_LBFGS, 2 * S)
+    opt.set_min_objective(energy)
+    opt.set_maxeval(maxeval)
+    opt.set_ftol_rel(1e-6)
+    n_threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # small tensors: threads only add synchronisation cost
+    try:
+        x = opt.optimize(x0.ravel())
+    except (nlopt.RoundoffLimited, ValueError, RuntimeError):
+        return segs  # keep the closed-form fit; never fail the trace on a polish step
+    finally:
+        torch.set_num_threads(n_threads)
+    x = np.asarray(x).reshape(S, 2)
+    out = list(segs)
+    for r, k in enumerate(idx):
+        cand = np.stack([segs[k][0], x[r], segs[k][2]])
+        # keep the polished curve only if it does not lower the fit quality below tolerance
+        if _max_err(cand, plists[k])[0] <= max(params.tolerance * 1.5, _max_err(segs[k], plists[k])[0]):
+            out[k] = cand
+    return out
 
 
 def _max_err(ctrl, pts):
@@ -140,7 +242,8 @@ def _fit_piece(pts, params: FitParams, depth=0):
     if len(pts) <= 3:
         c = np.stack([pts[0], (pts[0] + pts[-1]) / 2, pts[-1]])
         return [c]
-    c = _refine_nlopt(_seed(pts), pts, params)
+    # splitting is decided on the closed-form seed (cheap); nlopt polishes final segments
+    c = _seed(pts)
     err, k = _max_err(c, pts)
     if err <= params.tolerance or depth > 12 or len(pts) < 6:
         return [c]
@@ -195,10 +298,10 @@ def _merge_pass(segs, pts_list, params):
         for i in range(len(segs) - 1):
             pa, pb = pts_list[i], pts_list[i + 1]
             pts = np.vstack([pa, pb[1:]])
-            c = _refine_nlopt(_seed(pts), pts, params)
+            c = _seed(pts)
             err, _ = _max_err(c, pts)
-            if err > 1.5 * params.tolerance:
-                continue
+            if err > 2.0 * params.tolerance:
+                continue  # cheap test on the closed-form seed before running nlopt
 
             def e(cc, pp):
                 f, ln, cv = bezier_energy(cc, pp, params)
@@ -244,13 +347,17 @@ def _make_g1(segs):
     return segs
 
 
-def fit_path(path: TracedPath, params: FitParams = FitParams()) -> tuple[np.ndarray, np.ndarray]:
+def fit_path(path: TracedPath, params: FitParams = FitParams(), *,
+             polish: str = "lbfgs", _pieces=None) -> tuple[np.ndarray, np.ndarray]:
     """Fit one traced path with a chain of quadratic Béziers.
 
-    The path is smoothed (``params.smooth``) and cut at detected corners; each piece is fitted
-    by recursive splitting (closed-form seed, then nlopt BOBYQA on the full segment energy,
-    split at the worst point while the error exceeds ``params.tolerance``), then adjacent
-    segments are merged while that lowers the energy, and smooth joins are made G1.
+    The path is smoothed (``params.smooth``) and cut at detected corners; each piece is split
+    recursively at its worst point while the closed-form least-squares segment misses a point
+    by more than ``params.tolerance``; adjacent segments are merged while one curve lowers the
+    energy (the ``lam_count`` saving included); each final segment's control point is then
+    optimised by nlopt on the full energy (``polish="lbfgs"``: gradient-based, all segments of
+    the path at once; ``"bobyqa"``: derivative-free, one segment at a time; ``"none"``), and
+    smooth joins are made G1.
 
     Returns:
         (control (K, 3, 2), radius (K, 2)) in pixels.
@@ -266,6 +373,7 @@ def fit_path(path: TracedPath, params: FitParams = FitParams()) -> tuple[np.ndar
     pts = _smooth(pts, params.smooth)
     cuts = [0] + _corners(pts, params.corner_angle) + [len(pts) - 1]
     ctrls, radii = [], []
+    pieces = _pieces if _pieces is not None else []
     for lo, hi in zip(cuts[:-1], cuts[1:]):
         piece = pts[lo : hi + 1]
         if len(piece) < 2:
@@ -273,7 +381,14 @@ def fit_path(path: TracedPath, params: FitParams = FitParams()) -> tuple[np.ndar
         segs = _fit_piece(piece, params)
         plist = _points_of(segs, piece)
         segs, plist = _merge_pass(segs, plist, params)
-        segs = _make_g1([s.copy() for s in segs])
+        if polish == "bobyqa":
+            segs = [_refine_nlopt(sg, pp, params) if len(pp) > 3 else sg for sg, pp in zip(segs, plist)]
+        elif polish == "lbfgs":
+            segs = _polish_batch(segs, plist, params)
+        elif polish == "defer":
+            pieces.append((len(ctrls), segs, plist))
+        if polish != "defer":
+            segs = _make_g1([s.copy() for s in segs])
         wpiece = widths[lo : hi + 1]
         start = 0
         for s, pp in zip(segs, plist):
@@ -286,16 +401,36 @@ def fit_path(path: TracedPath, params: FitParams = FitParams()) -> tuple[np.ndar
     return np.asarray(ctrls, np.float32).reshape(-1, 3, 2), np.asarray(radii, np.float32).reshape(-1, 2)
 
 
-def fit_paths(paths, params: FitParams = FitParams(), *, color=(0.0, 0.0, 0.0)) -> StrokeSet:
-    """Fit every path; one chain (``group``) per path."""
+def fit_paths(paths, params: FitParams = FitParams(), *, color=(0.0, 0.0, 0.0),
+              polish: str = "lbfgs") -> StrokeSet:
+    """Fit every path; one chain (``group``) per path. See :func:`fit_path`."""
+    if polish not in ("lbfgs", "bobyqa", "none"):
+        raise ValueError(f"polish must be 'lbfgs', 'bobyqa' or 'none', got {polish!r}")
     ctrls, rads, groups = [], [], []
+    pieces = []  # (path index, offset in that path's segments, segs, point lists)
     for g, p in enumerate(paths):
-        c, r = fit_path(p, params)
+        local: list = []
+        c, r = fit_path(p, params, polish="defer" if polish == "lbfgs" else polish, _pieces=local)
+        pieces += [(len(ctrls), off, sg, pl) for off, sg, pl in local]
         if len(c):
             ctrls.append(c)
             rads.append(r)
             groups.append(np.full(len(c), g, np.int64))
-    if not ctrls:
+        else:
+            ctrls.append(c)
+            rads.append(r)
+            groups.append(np.zeros(0, np.int64))
+    if polish == "lbfgs" and pieces:
+        # one L-BFGS run over every segment of every path (the energy is separable)
+        all_segs = [sg for _, _, segs_, _ in pieces for sg in segs_]
+        all_pts = [pp for _, _, _, pl in pieces for pp in pl]
+        polished = _polish_batch(all_segs, all_pts, params)
+        k = 0
+        for path_i, off, segs_, _ in pieces:
+            new = _make_g1([x.copy() for x in polished[k : k + len(segs_)]])
+            ctrls[path_i][off : off + len(segs_)] = np.asarray(new, np.float32)
+            k += len(segs_)
+    if not any(len(c) for c in ctrls):
         return StrokeSet.empty()
     ctrl = np.concatenate(ctrls)
     n = len(ctrl)

@@ -224,89 +224,118 @@ def trace_paths(
         pruned.append(e)
     paths = pruned
 
-    # continuation through junctions: pair the edges meeting at a node by tangent alignment
+    # Links between path ends: (path, side) -> (path, side); side 0 = start, 1 = end.
+    # 1) continuation through junctions: at each node, pair the incident edges whose
+    #    tangents line up best (a crossing of two lines gives two pairs);
+    # 2) gap bridging: free ends closer than `gap` whose directions agree.
+    # Each end is used once and a union-find keeps chains acyclic; chains are then assembled.
     cos_lim = np.cos(np.deg2rad(join_angle))
-    changed = True
-    while changed:
-        changed = False
-        incident: dict[int, list[tuple[int, bool]]] = {}
-        for i, e in enumerate(paths):
-            if e["a"] > 0:
-                incident.setdefault(e["a"], []).append((i, True))
-            if e["b"] > 0 and not (e["b"] == e["a"] and len(e["p"]) <= 2):
-                incident.setdefault(e["b"], []).append((i, False))
-        for node_id, inc in incident.items():
-            if len(inc) < 2:
-                continue
-            best = None
-            for x in range(len(inc)):
-                for y in range(x + 1, len(inc)):
-                    (i, si), (j, sj) = inc[x], inc[y]
-                    if i == j:
-                        continue
-                    ti = -_tangent(paths[i]["p"], si)  # direction arriving at the node
-                    tj = _tangent(paths[j]["p"], sj)  # direction leaving the node
-                    c = float(ti @ tj)
-                    if c >= cos_lim and (best is None or c > best[0]):
-                        best = (c, i, si, j, sj)
-            if best is None:
-                continue
-            _, i, si, j, sj = best
-            ei, ej = paths[i], paths[j]
-            pi = ei["p"][::-1] if si else ei["p"]
-            wi = ei["w"][::-1] if si else ei["w"]
-            pj = ej["p"] if sj else ej["p"][::-1]
-            wj = ej["w"] if sj else ej["w"][::-1]
-            start = ei["b"] if si else ei["a"]
-            end = ej["b"] if sj else ej["a"]
-            merged = {"p": np.concatenate([pi, pj[1:]]), "w": np.concatenate([wi, wj[1:]]),
-                      "a": start, "b": end}
-            # the node is consumed for these two edges; mark the merged ends
-            paths = [e for k, e in enumerate(paths) if k not in (i, j)] + [merged]
-            if merged["a"] == node_id:
-                merged["a"] = -2
-            if merged["b"] == node_id:
-                merged["b"] = -2
-            changed = True
-            break
+    n = len(paths)
+    parent = list(range(n))
 
-    # gap bridging between free end points
-    if gap > 0 and len(paths) > 1:
-        changed = True
-        while changed:
-            changed = False
-            ends = []
-            for i, e in enumerate(paths):
-                if len(e["p"]) < 2:
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    link: dict[tuple[int, int], tuple[int, int]] = {}
+
+    def end_dir(i, side):
+        """Unit direction pointing out of path i at that end."""
+        return -_tangent(paths[i]["p"], side == 0)
+
+    def try_link(i, si, j, sj, cos_val):
+        if (i, si) in link or (j, sj) in link or i == j:
+            return False
+        if cos_val < cos_lim:
+            return False
+        ri, rj = find(i), find(j)
+        if ri == rj:
+            return False
+        parent[ri] = rj
+        link[(i, si)] = (j, sj)
+        link[(j, sj)] = (i, si)
+        return True
+
+    incident: dict[int, list[tuple[int, int]]] = {}
+    for i, e in enumerate(paths):
+        if len(e["p"]) < 2:
+            continue
+        if e["a"] > 0:
+            incident.setdefault(e["a"], []).append((i, 0))
+        if e["b"] > 0:
+            incident.setdefault(e["b"], []).append((i, 1))
+    for inc in incident.values():
+        if len(inc) < 2:
+            continue
+        cands = []
+        for x in range(len(inc)):
+            for y in range(x + 1, len(inc)):
+                (i, si), (j, sj) = inc[x], inc[y]
+                # leaving i through the node and entering j: out_i and -out_j agree
+                c = float(end_dir(i, si) @ -end_dir(j, sj))
+                cands.append((-c, i, si, j, sj))
+        for negc, i, si, j, sj in sorted(cands):
+            try_link(i, si, j, sj, -negc)
+    if gap > 0 and n > 1:
+        from scipy.spatial import cKDTree
+
+        ends, keys = [], []
+        for i, e in enumerate(paths):
+            if len(e["p"]) < 2:
+                continue
+            for side in (0, 1):
+                if (i, side) not in link:
+                    ends.append(e["p"][0] if side == 0 else e["p"][-1])
+                    keys.append((i, side))
+        if len(ends) > 1:
+            pts_e = np.asarray(ends)
+            cands = []
+            for x, y in cKDTree(pts_e).query_pairs(gap):
+                (i, si), (j, sj) = keys[x], keys[y]
+                if i == j:
                     continue
-                ends.append((i, True, e["p"][0], _tangent(e["p"], True)))
-                ends.append((i, False, e["p"][-1], _tangent(e["p"], False)))
-            best = None
-            for x in range(len(ends)):
-                for y in range(x + 1, len(ends)):
-                    i, si, pi_, ti = ends[x]
-                    j, sj, pj_, tj = ends[y]
-                    if i == j:
-                        continue
-                    dvec = pj_ - pi_
-                    dd = float(np.linalg.norm(dvec))
-                    if dd > gap or dd == 0:
-                        continue
-                    out_i = -ti  # direction leaving path i at that end
-                    in_j = tj  # direction entering path j at that end
-                    c = float(out_i @ in_j)
-                    if c >= cos_lim and (best is None or dd < best[0]):
-                        best = (dd, i, si, j, sj)
-            if best is not None:
-                _, i, si, j, sj = best
-                ei, ej = paths[i], paths[j]
-                pi = ei["p"][::-1] if si else ei["p"]
-                wi = ei["w"][::-1] if si else ei["w"]
-                pj = ej["p"] if sj else ej["p"][::-1]
-                wj = ej["w"] if sj else ej["w"][::-1]
-                merged = {"p": np.concatenate([pi, pj]), "w": np.concatenate([wi, wj]), "a": -3, "b": -3}
-                paths = [e for k, e in enumerate(paths) if k not in (i, j)] + [merged]
-                changed = True
+                dvec = pts_e[y] - pts_e[x]
+                dd = float(np.linalg.norm(dvec))
+                oi, oj = end_dir(i, si), end_dir(j, sj)
+                c = float(oi @ -oj)
+                if dd > 0:  # the bridge itself must also go roughly the same way
+                    c = min(c, float(oi @ (dvec / dd)) if dd > 1.0 else c)
+                cands.append((dd, -c, i, si, j, sj))
+            for dd, negc, i, si, j, sj in sorted(cands):
+                try_link(i, si, j, sj, -negc)
+
+    # assemble chains by following links
+    used = [False] * n
+    chains = []
+
+    def walk(i, first_side):
+        pts, wds = [], []
+        cur, side_in = i, first_side
+        while cur is not None and not used[cur]:
+            used[cur] = True
+            e = paths[cur]
+            pp, ww = (e["p"], e["w"]) if side_in == 0 else (e["p"][::-1], e["w"][::-1])
+            if pts and np.allclose(pts[-1][-1], pp[0]):
+                pp, ww = pp[1:], ww[1:]
+            pts.append(pp)
+            wds.append(ww)
+            out_side = 1 - side_in
+            nxt = link.get((cur, out_side))
+            cur, side_in = (nxt if nxt is not None else (None, 0))
+        return {"p": np.concatenate(pts), "w": np.concatenate(wds)}
+
+    for i in range(n):
+        if not used[i] and (i, 0) not in link:
+            chains.append(walk(i, 0))
+    for i in range(n):
+        if not used[i] and (i, 1) not in link:
+            chains.append(walk(i, 1))
+    for i in range(n):
+        if not used[i]:
+            chains.append(walk(i, 0))
+    paths = [c for c in chains if len(c["p"])]
 
     out = []
     for e in paths:
