@@ -132,7 +132,7 @@ def _refine_nlopt(ctrl, pts, params: FitParams):
     opt.set_maxeval(30)
     try:
         x = opt.optimize(list(ctrl[1]))
-    except (nlopt.RoundoffLimited, ValueError):
+    except Exception:  # nlopt's own roundoff / runtime errors
         return ctrl
     out = np.stack([ctrl[0], np.asarray(x), ctrl[2]])
     state["t"] = None
@@ -217,7 +217,7 @@ def _polish_batch(segs, plists, params: FitParams, maxeval: int = 40):
     torch.set_num_threads(1)  # small tensors: threads only add synchronisation cost
     try:
         x = opt.optimize(x0.ravel())
-    except (nlopt.RoundoffLimited, ValueError, RuntimeError):
+    except Exception:  # nlopt raises its own runtime_error (not a RuntimeError) on failures
         return segs  # keep the closed-form fit; never fail the trace on a polish step
     finally:
         torch.set_num_threads(n_threads)
