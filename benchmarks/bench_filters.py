@@ -36,7 +36,7 @@ METHODS = {
     "canny": lambda im: filters.canny(im),
     "sobel": lambda im: filters.sobel(im),
     "tone_map": lambda im: filters.tone_map(im),
-    "fdog": lambda im: filters.fdog(im, etf_iterations=2),  # the ink style setting
+    "fdog": lambda im: filters.fdog(im),  # default: 2 ETF iterations, as the ink style
     "fdog (3 ETF it.)": lambda im: filters.fdog(im, etf_iterations=3),
     "pencil": lambda im: filters.pencil(im),
 }

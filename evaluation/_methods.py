@@ -75,15 +75,15 @@ def _xdog(img, *, mode="boundary", sigma=3.5, k=1.6, **kw):
     return _normalize(strength)
 
 
-def _fdog(img, *, mode="boundary", **kw):
-    params = dict(pre_sigma=2.0, sigma_c=2.5, sigma_m=3.0, rho=0.98, phi=30.0) | kw
+def _fdog(img, *, mode="boundary", gamma=1.0, **kw):
+    params = dict(pre_sigma=2.0, sigma_c=2.5, sigma_m=3.0, rho=0.98, phi=30.0, etf_iterations=3) | kw
     if mode == "ink":
         return filters.fdog(img, **params)
     strength = np.maximum(-filters.fdog(img, threshold="none", **params), 0.0)
     if mode == "boundary":
         d = dog_line_offset(params["pre_sigma"], params["sigma_c"], params["rho"])
         strength = _recenter(strength, img, d, params["pre_sigma"])
-    return _normalize(strength)
+    return _normalize(strength) ** gamma
 
 
 def _canny(img, **kw):

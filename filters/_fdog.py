@@ -108,7 +108,7 @@ def fdog(
     phi: float = 20.0,
     pre_sigma: float = 0.0,
     etf_radius: int = 5,
-    etf_iterations: int = 3,
+    etf_iterations: int = 2,
     etf_sigma: float = 1.0,
     iterations: int = 1,
     threshold: str = "soft",

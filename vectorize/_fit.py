@@ -139,7 +139,7 @@ def _refine_nlopt(ctrl, pts, params: FitParams):
     return out if energy(out[1]) <= energy(ctrl[1]) else ctrl
 
 
-def _polish_batch(segs, plists, params: FitParams, maxeval: int = 40):
+def _polish_batch(segs, plists, params: FitParams, maxeval: int = 25):
     """Optimise the control points P1 of many segments at once with nlopt (L-BFGS).
 
     The energy is separable over segments, so one L-BFGS run over all P1 with the summed
@@ -291,27 +291,30 @@ def _corners(pts, angle):
 
 
 def _merge_pass(segs, pts_list, params):
-    """Merge adjacent segments when one curve lowers the energy (count penalty included)."""
-    changed = True
-    while changed and len(segs) > 1:
-        changed = False
-        for i in range(len(segs) - 1):
-            pa, pb = pts_list[i], pts_list[i + 1]
-            pts = np.vstack([pa, pb[1:]])
-            c = _seed(pts)
-            err, _ = _max_err(c, pts)
-            if err > 2.0 * params.tolerance:
-                continue  # cheap test on the closed-form seed before running nlopt
+    """Merge adjacent segments when one curve lowers the energy (count penalty included).
 
-            def e(cc, pp):
-                f, ln, cv = bezier_energy(cc, pp, params)
-                return f + params.lam_len * ln + params.lam_curv * cv
+    One left-to-right sweep: a merged segment is tried again with its next neighbour.
+    """
 
-            if e(c, pts) <= e(segs[i], pa) + e(segs[i + 1], pb) + params.lam_count:
+    def e(cc, pp):
+        f, ln, cv = bezier_energy(cc, pp, params)
+        return f + params.lam_len * ln + params.lam_curv * cv
+
+    energies = [e(c, p) for c, p in zip(segs, pts_list)]
+    i = 0
+    while i < len(segs) - 1:
+        pa, pb = pts_list[i], pts_list[i + 1]
+        pts = np.vstack([pa, pb[1:]])
+        c = _seed(pts)
+        err, _ = _max_err(c, pts)
+        if err <= 2.0 * params.tolerance:  # cheap test before the energy comparison
+            em = e(c, pts)
+            if em <= energies[i] + energies[i + 1] + params.lam_count:
                 segs[i : i + 2] = [c]
                 pts_list[i : i + 2] = [pts]
-                changed = True
-                break
+                energies[i : i + 2] = [em]
+                continue
+        i += 1
     return segs, pts_list
 
 
