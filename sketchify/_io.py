@@ -186,6 +186,17 @@ def _to_uint8(image: np.ndarray) -> np.ndarray:
     return (np.clip(a, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
 
 
+def refuse_protected(path, protect) -> None:
+    """Raise ImageWriteError if ``path`` is one of the ``protect`` files (a run's inputs)."""
+    p = Path(path)
+    for q in protect:
+        try:
+            if p.exists() and os.path.samefile(p, q):
+                raise ImageWriteError(p, "refusing to overwrite an input file")
+        except FileNotFoundError:
+            pass
+
+
 def _umask() -> int:
     old = os.umask(0)
     os.umask(old)
@@ -214,12 +225,7 @@ def save_image(path, image: np.ndarray, *, quality: int = 95, protect=()) -> Pat
     if fmt is None:
         raise ImageWriteError(p, f"unknown image extension {p.suffix!r}; use one of "
                                  + ", ".join(sorted(_SAVE_FORMATS)))
-    for q in protect:
-        try:
-            if p.exists() and os.path.samefile(p, q):
-                raise ImageWriteError(p, "refusing to overwrite an input file")
-        except FileNotFoundError:
-            pass
+    refuse_protected(p, protect)
     a = _to_uint8(image)
     if a.ndim == 3 and a.shape[2] == 1:
         a = a[..., 0]

@@ -84,19 +84,13 @@ def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: 
 
 def save_svg(path, strokes, width: int, height: int, *, protect=(), **kw) -> dict:
     """Write strokes as SVG (atomically); refuses to overwrite a protected input."""
-    import os
-
     from vectorize import write_svg
 
     from ._errors import ImageWriteError
+    from ._io import refuse_protected
 
     p = Path(path)
-    for q in protect:
-        try:
-            if p.exists() and os.path.samefile(p, q):
-                raise ImageWriteError(p, "refusing to overwrite an input file")
-        except FileNotFoundError:
-            pass
+    refuse_protected(p, protect)
     try:
         return write_svg(p, strokes, int(width), int(height), **kw)
     except OSError as exc:

@@ -179,12 +179,17 @@ def cmd_convert(argv) -> int:
     n_ok = len(files) - len(failures)
     if not single and not a.quiet:
         print(f"wrote {n_ok} sketch(es) to {out}/")
-    if failures:
-        print(f"sketchify: {len(failures)} of {len(files)} input(s) failed:", file=sys.stderr)
-        for f, msg in failures:
-            print(f"  {f}: {msg}", file=sys.stderr)
-        return 1
-    return 0
+    return _report_failures("sketchify", failures, len(files))
+
+
+def _report_failures(prog: str, failures, n_files: int) -> int:
+    """List every failed input on stderr; the exit status of a batch."""
+    if not failures:
+        return 0
+    print(f"{prog}: {len(failures)} of {n_files} input(s) failed:", file=sys.stderr)
+    for f, msg in failures:
+        print(f"  {f}: {msg}", file=sys.stderr)
+    return 1
 
 
 def cmd_styles(argv) -> int:
@@ -265,12 +270,7 @@ def cmd_trace(argv) -> int:
                       f"{rep['travel_after']:.0f} px")
         except (SketchifyError, ValueError, OSError, MemoryError) as exc:
             failures.append((f, str(exc) or type(exc).__name__))
-    if failures:
-        print(f"sketchify trace: {len(failures)} of {len(files)} input(s) failed:", file=sys.stderr)
-        for f, msg in failures:
-            print(f"  {f}: {msg}", file=sys.stderr)
-        return 1
-    return 0
+    return _report_failures("sketchify trace", failures, len(files))
 
 
 def main(argv=None) -> int:
