@@ -154,40 +154,35 @@ def _polish_batch(segs, plists, params: FitParams, maxeval: int = 25):
     if not idx:
         return segs
     S = len(idx)
-    M = max(len(plists[k]) for k in idx)
-    pts = np.zeros((S, M, 2))
-    mask = np.zeros((S, M))
-    for r, k in enumerate(idx):
-        pp = plists[k]
-        pts[r, : len(pp)] = pp
-        pts[r, len(pp):] = pp[-1]
-        mask[r, : len(pp)] = 1
+    # flat points with their segment index (no padding: segment lengths vary widely)
+    seg_of = np.concatenate([np.full(len(plists[k]), r) for r, k in enumerate(idx)])
+    pts = np.concatenate([plists[k] for k in idx]).astype(np.float64)
     P0 = torch.tensor(np.array([segs[k][0] for k in idx]), dtype=torch.float64)
     P2 = torch.tensor(np.array([segs[k][2] for k in idx]), dtype=torch.float64)
     x0 = np.array([segs[k][1] for k in idx], dtype=np.float64)
     Pt = torch.tensor(pts)
-    Mk = torch.tensor(mask)
+    sid = torch.tensor(seg_of, dtype=torch.long)
     ts = torch.tensor(_TS)[None, :, None]
     W = torch.tensor(_W)
+    P0p, P2p = P0[sid], P2[sid]
     state = {"t": None}
 
     def closest(P1):
         with torch.no_grad():
-            A = P1 - P0
-            Bv = P2 - 2 * P1 + P0
+            A = (P1 - P0)[sid]
+            Bv = (P2 - 2 * P1 + P0)[sid]
             if state["t"] is None:
-                g = torch.tensor(_GRID)[None, None, :, None]
-                b = P0[:, None, None] + 2 * g * A[:, None, None] + g**2 * Bv[:, None, None]
-                d = ((Pt[:, :, None] - b) ** 2).sum(-1)
-                t = torch.tensor(_GRID)[d.argmin(-1)]
+                g = torch.tensor(_GRID)[None, :, None]
+                b = P0p[:, None] + 2 * g * A[:, None] + g**2 * Bv[:, None]
+                t = torch.tensor(_GRID)[((Pt[:, None] - b) ** 2).sum(-1).argmin(-1)]
                 steps = 3
             else:
                 t, steps = state["t"], 2
             for _ in range(steps):
-                q = P0[:, None] + 2 * t[..., None] * A[:, None] + t[..., None] ** 2 * Bv[:, None] - Pt
-                d1 = 2 * (A[:, None] + t[..., None] * Bv[:, None])
+                q = P0p + 2 * t[:, None] * A + t[:, None] ** 2 * Bv - Pt
+                d1 = 2 * (A + t[:, None] * Bv)
                 f = (q * d1).sum(-1)
-                fp = (d1 * d1).sum(-1) + 2 * (q * Bv[:, None]).sum(-1)
+                fp = (d1 * d1).sum(-1) + 2 * (q * Bv).sum(-1)
                 t = (t - f / torch.where(fp.abs() > 1e-12, fp, torch.full_like(fp, 1e-12))).clamp(0, 1)
             state["t"] = t
             return t
@@ -197,8 +192,9 @@ def _polish_batch(segs, plists, params: FitParams, maxeval: int = 25):
         t = closest(P1.detach())
         A = P1 - P0
         Bv = P2 - 2 * P1 + P0
-        q = P0[:, None] + 2 * t[..., None] * A[:, None] + t[..., None] ** 2 * Bv[:, None] - Pt
-        fit = ((q * q).sum(-1) * Mk).sum()
+        tt = t[:, None]
+        q = P0p + 2 * tt * A[sid] + tt**2 * Bv[sid] - Pt
+        fit = (q * q).sum()
         d1 = 2 * (A[:, None] + ts * Bv[:, None])  # (S, T, 2)
         sp = torch.sqrt((d1 * d1).sum(-1) + 1e-6).clamp(min=1e-2)
         cross = d1[..., 0] * 2 * Bv[:, None, 1] - d1[..., 1] * 2 * Bv[:, None, 0]
