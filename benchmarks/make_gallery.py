@@ -9,12 +9,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import sketchify  # noqa: E402
-from sketchify.demo import contact_sheet, sample_photo  # noqa: E402
+from sketchify.demo import contact_sheet, sample_photo, stack_rows  # noqa: E402
 
 
 def main() -> None:
@@ -32,9 +31,7 @@ def main() -> None:
             tiles.append(sketchify.sketch(img, style=st).rendered)
             labels.append(st)
         rows.append(contact_sheet(tiles, labels, height=a.height))
-    w = max(r.shape[1] for r in rows)
-    rows = [np.pad(r, ((0, 8), (0, w - r.shape[1]), (0, 0)), constant_values=1.0) for r in rows]
-    sketchify.save_image(a.out, np.concatenate(rows, axis=0), quality=88)
+    sketchify.save_image(a.out, stack_rows(rows), quality=88)
     print(f"wrote {a.out}")
 
 

@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import sketchify  # noqa: E402
 import vectorize  # noqa: E402
-from sketchify.demo import contact_sheet, sample_photo  # noqa: E402
+from sketchify.demo import contact_sheet, sample_photo, stack_rows  # noqa: E402
 
 
 def main() -> None:
@@ -44,9 +44,7 @@ def main() -> None:
                   f"{dt:.1f}s"]
         rows.append(contact_sheet([img, 1 - ink, ren], labels, height=a.height))
         print(name, rep, f"{dt:.2f} s")
-    w = max(r.shape[1] for r in rows)
-    rows = [np.pad(r, ((0, 8), (0, w - r.shape[1]), (0, 0)), constant_values=1.0) for r in rows]
-    sketchify.save_image(a.out, np.concatenate(rows, axis=0), quality=88)
+    sketchify.save_image(a.out, stack_rows(rows), quality=88)
     print(f"wrote {a.out}")
 
 

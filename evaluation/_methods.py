@@ -22,6 +22,7 @@ import numpy as np
 
 import filters
 from filters._checks import as_gray
+from filters._gauss import gaussian
 
 __all__ = ["EDGE_METHODS", "edge_method", "dog_line_offset"]
 
@@ -66,10 +67,9 @@ def _xdog(img, *, mode="boundary", sigma=3.5, k=1.6, **kw):
     if mode == "ink":
         return filters.xdog(img, sigma=sigma, k=k, **kw)
     # the XDoG edge term: the negative lobe of G_sigma - G_{k sigma}, which the XDoG threshold
-    # turns into ink (dog(p=1) - dog(p=0) = G_sigma - G_{k sigma})
-    lo = filters.dog(img, sigma=sigma, k=k, p=1.0)
-    base = filters.dog(img, sigma=sigma, k=k, p=0.0)
-    strength = np.maximum(base - lo, 0.0)
+    # turns into ink
+    gray = as_gray(filters._checks.check_image(img))
+    strength = np.maximum(gaussian(gray, sigma * k) - gaussian(gray, sigma), 0.0)
     if mode == "boundary":
         strength = _recenter(strength, img, dog_line_offset(0.0, sigma, 1.0, k), sigma)
     return _normalize(strength)

@@ -131,7 +131,10 @@ def main(argv=None) -> int:
     params = {}
     for kv in a.set:
         k, _, v = kv.partition("=")
-        params[k] = json.loads(v) if v[:1] in "-0123456789[{tfn" else v
+        try:
+            params[k] = json.loads(v)
+        except json.JSONDecodeError:
+            params[k] = v
     rows = []
     for m in a.method:
         r = run_bsds(m, a.bsds, split=a.split, out_dir=a.out, subset=a.subset,

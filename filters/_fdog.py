@@ -12,11 +12,6 @@ from ._gauss import gaussian
 __all__ = ["edge_tangent_flow", "fdog"]
 
 
-def _shift(a: np.ndarray, d: int, axis: int) -> np.ndarray:
-    """a sampled at index + d along ``axis`` with edge replication (a is pre-padded)."""
-    return np.take(a, np.arange(a.shape[axis]) + d, axis=axis, mode="clip")
-
-
 def edge_tangent_flow(
     image: np.ndarray,
     *,
@@ -64,7 +59,6 @@ def edge_tangent_flow(
     inv = np.where(mag > 1e-12, 1.0 / np.maximum(mag, 1e-12), 0.0).astype(np.float32)
     tx = (-gy * inv).astype(np.float32)
     ty = (gx * inv).astype(np.float32)
-    h, w = img.shape
     for _ in range(iterations):
         for axis in (1, 0):
             n = img.shape[axis]

@@ -91,7 +91,7 @@ def pencil_texture(shape, *, rng=None, angle: float = 50.0, length: int | None =
         cv2.line(ker, (int(c - np.cos(th) * c), int(c + np.sin(th) * c)),
                  (int(c + np.cos(th) * c), int(c - np.sin(th) * c)), 1.0, 1, cv2.LINE_AA)
         ker /= ker.sum()
-        acc += wt * cv2.filter2D(noise, -1, ker, borderType=cv2.BORDER_WRAP if False else cv2.BORDER_REFLECT)
+        acc += wt * cv2.filter2D(noise, -1, ker, borderType=cv2.BORDER_REFLECT)
     grain = cv2.GaussianBlur(g.standard_normal((h, w), dtype=np.float32), (0, 0), 0.7)
     acc = (acc - acc.mean()) / (acc.std() + 1e-6) + 0.25 * grain
     ink = darkness + 0.18 * acc

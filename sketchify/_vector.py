@@ -13,17 +13,10 @@ __all__ = ["vectorize", "trace", "save_svg"]
 
 
 def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):
-    from vectorize import DETAIL_LEVELS, FitParams
+    from vectorize import detail_params
 
-    if detail not in DETAIL_LEVELS:
-        raise ValueError(f"detail must be one of {', '.join(map(repr, DETAIL_LEVELS))}, got {detail!r}")
-    tol, cnt, _ = DETAIL_LEVELS[detail]
-    base = FitParams(tolerance=tol, lam_count=cnt)
-    return FitParams(tolerance=base.tolerance if tolerance is None else tolerance,
-                     lam_len=base.lam_len if lam_len is None else lam_len,
-                     lam_curv=base.lam_curv if lam_curv is None else lam_curv,
-                     lam_count=base.lam_count if lam_count is None else lam_count,
-                     corner_angle=base.corner_angle, smooth=base.smooth)
+    return detail_params(detail, tolerance=tolerance, lam_len=lam_len, lam_curv=lam_curv,
+                         lam_count=lam_count)
 
 
 def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
@@ -45,9 +38,11 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
     if isinstance(drawing, (str, Path)):
         img = load_image(drawing, mode="gray")
     else:
+        from filters._checks import as_gray
+
         img = np.asarray(drawing, dtype=np.float32)
         if img.ndim == 3:
-            img = img[..., :3] @ np.array([0.299, 0.587, 0.114], np.float32)
+            img = as_gray(img[..., :3])
     if max_side is not None:
         img = resize_max_side(img, max_side)
     ink = np.clip(1.0 - img, 0, 1).astype(np.float32)

@@ -141,8 +141,6 @@ def cmd_convert(argv) -> int:
         return 2
     out = Path(a.output)
     single = len(files) == 1 and Path(a.inputs[0]).is_file() and out.suffix != "" and not out.is_dir()
-    if a.format == "svg" and not single:
-        pass
     if not single:
         if out.exists() and not out.is_dir():
             print(f"sketchify: error: {out} exists and is not a folder; with several inputs "

@@ -10,7 +10,7 @@ from ._api import sketch
 from ._io import save_image
 from ._styles import STYLES
 
-__all__ = ["sample_photo", "run_demo", "contact_sheet"]
+__all__ = ["sample_photo", "run_demo", "contact_sheet", "stack_rows"]
 
 SAMPLES = ("astronaut", "chelsea", "coffee", "rocket", "camera", "immunohistochemistry")
 
@@ -47,6 +47,13 @@ def contact_sheet(tiles, labels, *, height: int = 320, pad: int = 8) -> np.ndarr
     for c in cells:
         row += [c, gap]
     return np.concatenate(row, axis=1)
+
+
+def stack_rows(rows, *, gap: int = 8) -> np.ndarray:
+    """Contact-sheet rows one under another, right-padded with paper to the widest."""
+    w = max(r.shape[1] for r in rows)
+    rows = [np.pad(r, ((0, gap), (0, w - r.shape[1]), (0, 0)), constant_values=1.0) for r in rows]
+    return np.concatenate(rows, axis=0)
 
 
 def run_demo(out_dir="sketchify-demo", *, photo: str = "astronaut", styles=None) -> list[Path]:

@@ -4,7 +4,7 @@ Tracing, fitting and SVG need only NumPy/SciPy/scikit-image/nlopt; the rasterize
 refinement need torch (imported lazily).
 """
 
-from ._api import DETAIL_LEVELS, vectorize_ink
+from ._api import DETAIL_LEVELS, detail_params, vectorize_ink
 from ._fit import FitParams, fit_path, fit_paths
 from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
@@ -13,7 +13,7 @@ from ._trace import TracedPath, binarize, trace_paths
 
 __all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
            "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg",
-           "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS",
+           "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS", "detail_params",
            "rasterize", "rasterize_dense", "Rasterizer", "closest_t"]
 
 _RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points"}

@@ -9,10 +9,20 @@ from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
 from ._trace import trace_paths
 
-__all__ = ["vectorize_ink", "DETAIL_LEVELS"]
+__all__ = ["vectorize_ink", "DETAIL_LEVELS", "detail_params"]
 
 #: detail level -> (fit tolerance px, lam_count, min stroke length px)
 DETAIL_LEVELS = {"low": (2.0, 20.0, 16.0), "medium": (1.2, 6.0, 8.0), "high": (0.7, 2.0, 4.0)}
+
+
+def detail_params(detail: str = "medium", **overrides) -> FitParams:
+    """The :class:`FitParams` of a detail level, with any non-None field in ``overrides``."""
+    if detail not in DETAIL_LEVELS:
+        raise ValueError(f"detail must be one of {', '.join(map(repr, DETAIL_LEVELS))}, got {detail!r}")
+    tol, lam_count, _ = DETAIL_LEVELS[detail]
+    fields = {"tolerance": tol, "lam_count": lam_count}
+    fields.update({k: v for k, v in overrides.items() if v is not None})
+    return FitParams(**fields)
 
 
 def vectorize_ink(ink: np.ndarray, *, detail: str = "medium", min_length: float | None = None,
@@ -35,16 +45,14 @@ def vectorize_ink(ink: np.ndarray, *, detail: str = "medium", min_length: float 
     Returns:
         :class:`StrokeSet` in pixel coordinates (one ``group`` per chain).
     """
-    if detail not in DETAIL_LEVELS:
-        raise ValueError(f"detail must be one of {', '.join(map(repr, DETAIL_LEVELS))}, got {detail!r}")
+    default_fit = detail_params(detail)  # also validates `detail`
     a = np.asarray(ink)
     if a.ndim != 2:
         raise ValueError(f"ink must have shape (H, W), got {a.shape}")
     if not np.issubdtype(a.dtype, np.floating) or not np.all(np.isfinite(a)):
         raise ValueError("ink must be a finite float array in [0, 1]")
-    tol, lam_count, min_len = DETAIL_LEVELS[detail]
-    fit = fit or FitParams(tolerance=tol, lam_count=lam_count)
-    min_length = min_len if min_length is None else min_length
+    fit = fit or default_fit
+    min_length = DETAIL_LEVELS[detail][2] if min_length is None else min_length
     paths = trace_paths(a.astype(np.float32), threshold=threshold, min_length=min_length)
     strokes = fit_paths(paths, fit)
     if refine_steps and len(strokes):

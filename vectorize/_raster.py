@@ -254,7 +254,6 @@ def rasterize(control, radius, opacity, height: int, width: int, *, color=None,
     run_start = torch.cummax(torch.where(first, torch.arange(fs.numel(), device=dev),
                                          torch.zeros_like(fs)), 0).values
     before = torch.where(run_start > 0, csum[(run_start - 1).clamp(min=0)], torch.zeros_like(csum))
-    before = torch.where(run_start == 0, torch.zeros_like(csum), before)
     incl = csum - before
     suffix_excl = total[fs] - incl  # sum of log(1 - a) over later strokes at this pixel
     a = cov.reshape(-1)[order]

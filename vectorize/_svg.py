@@ -182,10 +182,8 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
            f'xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
            f'{size_attr} viewBox="{view}">',
            f"<title>{title}</title>",
-           f'<rect width="100%" height="100%" fill="none"/>' if False else "",
            f'<g id="drawing" data-source-size="{width} {height}" fill="none" '
            f'stroke-linecap="round" stroke-linejoin="round"{transform}>']
-    out = [o for o in out if o]
     chains = strokes.chains()
     by_layer: dict[int, list] = {}
     for c in chains:

@@ -108,8 +108,8 @@ def _walk_graph(skel):
                         if nxt is None or not node[nxt]:
                             nxt = (rr, cc2)
                         continue
-                    if not visited[rr, cc2] and (nxt is None or node[nxt] is False):
-                        nxt = (rr, cc2) if nxt is None else nxt
+                    if not visited[rr, cc2] and nxt is None:
+                        nxt = (rr, cc2)
                 if nxt is None:
                     break
                 path.append(nxt)

@@ -60,7 +60,6 @@ def test_pencil_texture_reproducible():
 
 
 def test_pencil_line_kernels():
-    ks = filters.line_kernels(9, 4) if hasattr(filters, "line_kernels") else None
     from filters._pencil import line_kernels
 
     ks = line_kernels(9, 4)
