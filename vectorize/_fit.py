@@ -95,21 +95,6 @@ def bezier_energy(ctrl, pts, params: FitParams, t0=None, return_t: bool = False)
     return fit, length, curv
 
 
-def _seed(pts):
-    """Closed-form least-squares P1 with fixed end points and chord-length parameters."""
-    p0, p2 = pts[0], pts[-1]
-    d = np.r_[0, np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))]
-    t = d / d[-1] if d[-1] > 0 else np.linspace(0, 1, len(pts))
-    for _ in range(2):
-        w = 2 * (1 - t) * t
-        r = pts - ((1 - t) ** 2)[:, None] * p0 - (t**2)[:, None] * p2
-        den = float((w * w).sum())
-        p1 = (w[:, None] * r).sum(0) / den if den > 1e-12 else (p0 + p2) / 2
-        ctrl = np.stack([p0, p1, p2])
-        t = _closest_t(ctrl, pts, t)
-    return ctrl
-
-
 def _refine_nlopt(ctrl, pts, params: FitParams):
     """Minimise the segment energy over P1 with nlopt (BOBYQA), end points fixed."""
     import nlopt
@@ -139,16 +124,44 @@ def _refine_nlopt(ctrl, pts, params: FitParams):
     return out if energy(out[1]) <= energy(ctrl[1]) else ctrl
 
 
+def _polish_energy(P0, P1, P2, pts, seg, t, params: FitParams):
+    """Summed segment energy and its gradient with respect to every P1 (S, 2), at fixed
+    closest parameters ``t`` (the envelope theorem makes this the exact gradient at the
+    optimum of t). Analytic, in numpy."""
+    S = len(P1)
+    A = P1 - P0
+    Bv = P2 - 2 * P1 + P0
+    tt = t[:, None]
+    q = P0[seg] + 2 * tt * A[seg] + tt**2 * Bv[seg] - pts
+    fit = float((q * q).sum())
+    w = 4 * t * (1 - t)  # d|q|^2/dq . dq/dP1 = 2 q * 2 t (1 - t)
+    g = np.stack([np.bincount(seg, w * q[:, i], S) for i in range(2)], 1)
+    ts = _TS[None, :, None]
+    d1 = 2 * (A[:, None] + ts * Bv[:, None])  # (S, T, 2)
+    raw = np.sqrt((d1 * d1).sum(-1) + 1e-6)
+    live = raw > 1e-2
+    sp = np.maximum(raw, 1e-2)
+    c = 2 * (1 - 2 * _TS)[None, :, None]  # d d1 / d P1 (times identity)
+    dsp = np.where(live[..., None], d1 / raw[..., None], 0.0) * c  # (S, T, 2)
+    cross = 2 * (d1[..., 0] * Bv[:, None, 1] - d1[..., 1] * Bv[:, None, 0])
+    dcross = np.stack([2 * (c[..., 0] * Bv[:, None, 1] + 2 * d1[..., 1]),
+                       -2 * (2 * d1[..., 0] + c[..., 0] * Bv[:, None, 0])], -1)
+    curv_t = cross**2 / sp**5
+    dcurv = (2 * cross / sp**5)[..., None] * dcross - (5 * cross**2 / sp**6)[..., None] * dsp
+    e = fit + params.lam_len * float((sp @ _W).sum()) + params.lam_curv * float((curv_t @ _W).sum())
+    g += params.lam_len * np.einsum("stk,t->sk", dsp, _W) + params.lam_curv * np.einsum("stk,t->sk", dcurv, _W)
+    return e, g
+
+
 def _polish_batch(segs, plists, params: FitParams, maxeval: int = 25):
     """Optimise the control points P1 of many segments at once with nlopt (L-BFGS).
 
     The energy is separable over segments, so one L-BFGS run over all P1 with the summed
-    energy minimises every segment's energy; gradients come from torch autograd at fixed
-    closest parameters (envelope theorem), which are re-projected (Newton, no gradient) at
-    every evaluation. Much faster than one derivative-free run per segment.
+    energy minimises every segment's energy; gradients are analytic at fixed closest
+    parameters (envelope theorem), which are re-projected (Newton, warm-started) at every
+    evaluation. Much faster than one derivative-free run per segment.
     """
     import nlopt
-    import torch
 
     idx = [k for k, pp in enumerate(plists) if len(pp) > 3]
     if not idx:
@@ -157,94 +170,43 @@ def _polish_batch(segs, plists, params: FitParams, maxeval: int = 25):
     # flat points with their segment index (no padding: segment lengths vary widely)
     seg_of = np.concatenate([np.full(len(plists[k]), r) for r, k in enumerate(idx)])
     pts = np.concatenate([plists[k] for k in idx]).astype(np.float64)
-    P0 = torch.tensor(np.array([segs[k][0] for k in idx]), dtype=torch.float64)
-    P2 = torch.tensor(np.array([segs[k][2] for k in idx]), dtype=torch.float64)
+    P0 = np.array([segs[k][0] for k in idx], dtype=np.float64)
+    P2 = np.array([segs[k][2] for k in idx], dtype=np.float64)
     x0 = np.array([segs[k][1] for k in idx], dtype=np.float64)
-    Pt = torch.tensor(pts)
-    sid = torch.tensor(seg_of, dtype=torch.long)
-    ts = torch.tensor(_TS)[None, :, None]
-    W = torch.tensor(_W)
-    P0p, P2p = P0[sid], P2[sid]
     state = {"t": None}
 
-    def closest(P1):
-        with torch.no_grad():
-            A = (P1 - P0)[sid]
-            Bv = (P2 - 2 * P1 + P0)[sid]
-            if state["t"] is None:
-                g = torch.tensor(_GRID)[None, :, None]
-                b = P0p[:, None] + 2 * g * A[:, None] + g**2 * Bv[:, None]
-                t = torch.tensor(_GRID)[((Pt[:, None] - b) ** 2).sum(-1).argmin(-1)]
-                steps = 3
-            else:
-                t, steps = state["t"], 2
-            for _ in range(steps):
-                q = P0p + 2 * t[:, None] * A + t[:, None] ** 2 * Bv - Pt
-                d1 = 2 * (A + t[:, None] * Bv)
-                f = (q * d1).sum(-1)
-                fp = (d1 * d1).sum(-1) + 2 * (q * Bv).sum(-1)
-                t = (t - f / torch.where(fp.abs() > 1e-12, fp, torch.full_like(fp, 1e-12))).clamp(0, 1)
-            state["t"] = t
-            return t
-
     def energy(x, grad):
-        P1 = torch.tensor(x.reshape(S, 2), requires_grad=True)
-        t = closest(P1.detach())
-        A = P1 - P0
-        Bv = P2 - 2 * P1 + P0
-        tt = t[:, None]
-        q = P0p + 2 * tt * A[sid] + tt**2 * Bv[sid] - Pt
-        fit = (q * q).sum()
-        d1 = 2 * (A[:, None] + ts * Bv[:, None])  # (S, T, 2)
-        sp = torch.sqrt((d1 * d1).sum(-1) + 1e-6).clamp(min=1e-2)
-        cross = d1[..., 0] * 2 * Bv[:, None, 1] - d1[..., 1] * 2 * Bv[:, None, 0]
-        kap2 = cross**2 / sp**6
-        e = fit + params.lam_len * (sp * W).sum() + params.lam_curv * (kap2 * sp * W).sum()
+        P1 = x.reshape(S, 2)
+        t = _closest_t_flat(P0[seg_of], P1[seg_of], P2[seg_of], pts, state["t"],
+                            steps=3 if state["t"] is None else 2)
+        state["t"] = t
+        e, g = _polish_energy(P0, P1, P2, pts, seg_of, t, params)
         if grad.size > 0:
-            (g,) = torch.autograd.grad(e, P1)
-            grad[:] = np.nan_to_num(g.numpy().ravel())
-        return float(e.detach())
+            grad[:] = np.nan_to_num(g.ravel())
+        return e
 
     opt = nlopt.opt(nlopt.LD_LBFGS, 2 * S)
     opt.set_min_objective(energy)
     opt.set_maxeval(maxeval)
     opt.set_ftol_rel(1e-6)
-    n_threads = torch.get_num_threads()
-    torch.set_num_threads(1)  # small tensors: threads only add synchronisation cost
     try:
         x = opt.optimize(x0.ravel())
     except Exception:  # nlopt raises its own runtime_error (not a RuntimeError) on failures
         return segs  # keep the closed-form fit; never fail the trace on a polish step
-    finally:
-        torch.set_num_threads(n_threads)
     x = np.asarray(x).reshape(S, 2)
+    orig = np.array([segs[k] for k in idx], dtype=np.float64)
+    cand = orig.copy()
+    cand[:, 1] = x
+    offs = np.cumsum([len(plists[k]) for k in idx]) - np.array([len(plists[k]) for k in idx])
+    e_new = _errors_flat(cand, pts, seg_of, offs)[0]
+    e_old = _errors_flat(orig, pts, seg_of, offs)[0]
+    # keep a polished curve only if it does not lower the fit quality below tolerance
+    good = e_new <= np.maximum(params.tolerance * 1.5, e_old)
     out = list(segs)
     for r, k in enumerate(idx):
-        cand = np.stack([segs[k][0], x[r], segs[k][2]])
-        # keep the polished curve only if it does not lower the fit quality below tolerance
-        if _max_err(cand, plists[k])[0] <= max(params.tolerance * 1.5, _max_err(segs[k], plists[k])[0]):
-            out[k] = cand
+        if good[r]:
+            out[k] = cand[r]
     return out
-
-
-def _max_err(ctrl, pts):
-    t = _closest_t(ctrl, pts)
-    e = np.linalg.norm(_bez(ctrl, t) - pts, axis=1)
-    return float(e.max()), int(np.argmax(e))
-
-
-def _fit_piece(pts, params: FitParams, depth=0):
-    """Recursive split: a list of (ctrl, lo, hi) point-index ranges."""
-    if len(pts) <= 3:
-        c = np.stack([pts[0], (pts[0] + pts[-1]) / 2, pts[-1]])
-        return [c]
-    # splitting is decided on the closed-form seed (cheap); nlopt polishes final segments
-    c = _seed(pts)
-    err, k = _max_err(c, pts)
-    if err <= params.tolerance or depth > 12 or len(pts) < 6:
-        return [c]
-    k = int(np.clip(k, 2, len(pts) - 3))
-    return _fit_piece(pts[: k + 1], params, depth + 1) + _fit_piece(pts[k:], params, depth + 1)
 
 
 def _smooth(pts, sigma):
@@ -252,7 +214,7 @@ def _smooth(pts, sigma):
         return pts
     from scipy.ndimage import gaussian_filter1d
 
-    closed = np.allclose(pts[0], pts[-1])
+    closed = abs(pts[0][0] - pts[-1][0]) + abs(pts[0][1] - pts[-1][1]) < 1e-6
     mode = "wrap" if closed else "nearest"
     body = pts[:-1] if closed else pts
     sm = np.stack([gaussian_filter1d(body[:, i], sigma, mode=mode) for i in range(2)], 1)
@@ -286,46 +248,6 @@ def _corners(pts, angle):
     return [i for i in idx if 2 <= i <= n - 3]
 
 
-def _merge_pass(segs, pts_list, params):
-    """Merge adjacent segments when one curve lowers the energy (count penalty included).
-
-    One left-to-right sweep: a merged segment is tried again with its next neighbour.
-    """
-
-    def e(cc, pp):
-        f, ln, cv = bezier_energy(cc, pp, params)
-        return f + params.lam_len * ln + params.lam_curv * cv
-
-    energies = [e(c, p) for c, p in zip(segs, pts_list)]
-    i = 0
-    while i < len(segs) - 1:
-        pa, pb = pts_list[i], pts_list[i + 1]
-        pts = np.vstack([pa, pb[1:]])
-        c = _seed(pts)
-        err, _ = _max_err(c, pts)
-        if err <= 2.0 * params.tolerance:  # cheap test before the energy comparison
-            em = e(c, pts)
-            if em <= energies[i] + energies[i + 1] + params.lam_count:
-                segs[i : i + 2] = [c]
-                pts_list[i : i + 2] = [pts]
-                energies[i : i + 2] = [em]
-                continue
-        i += 1
-    return segs, pts_list
-
-
-def _points_of(segs, pts):
-    """Split the piece's points among its segments by their end points."""
-    out, start = [], 0
-    for c in segs:
-        d = np.linalg.norm(pts[start:] - c[2], axis=1)
-        j = start + int(np.argmin(d))
-        j = max(j, start + 1)
-        out.append(pts[start : j + 1])
-        start = j
-    return out
-
-
 def _make_g1(segs):
     """Rotate the two control points around each join onto a common tangent line."""
     for i in range(len(segs) - 1):
@@ -346,92 +268,241 @@ def _make_g1(segs):
     return segs
 
 
-def fit_path(path: TracedPath, params: FitParams = FitParams(), *,
-             polish: str = "lbfgs", _pieces=None) -> tuple[np.ndarray, np.ndarray]:
-    """Fit one traced path with a chain of quadratic Béziers.
+# --- batched fitting: many point ranges of one flat point array at once ------------------
 
-    The path is smoothed (``params.smooth``) and cut at detected corners; each piece is split
-    recursively at its worst point while the closed-form least-squares segment misses a point
-    by more than ``params.tolerance``; adjacent segments are merged while one curve lowers the
-    energy (the ``lam_count`` saving included); each final segment's control point is then
-    optimised by nlopt on the full energy (``polish="lbfgs"``: gradient-based, all segments of
-    the path at once; ``"bobyqa"``: derivative-free, one segment at a time; ``"none"``), and
-    smooth joins are made G1.
+def _gather(starts, ends):
+    """Flat point indices of the inclusive ranges [starts, ends], their range ids and offsets."""
+    n = ends - starts + 1
+    seg = np.repeat(np.arange(len(n)), n)
+    offs = np.cumsum(n) - n
+    idx = starts[seg] + (np.arange(int(n.sum())) - offs[seg])
+    return idx, seg, offs
+
+
+def _closest_t_flat(c0, c1, c2, pts, t=None, steps: int = 3):
+    """:func:`_closest_t` with one control triple per point ((N, 2) each)."""
+    a = c1 - c0
+    bb = c2 - 2 * c1 + c0
+    if t is None:
+        g = _GRID[None, :, None]
+        b = c0[:, None] + 2 * g * a[:, None] + g**2 * bb[:, None]
+        t = _GRID[np.argmin(((pts[:, None] - b) ** 2).sum(-1), axis=1)]
+    for _ in range(steps):
+        tt = t[:, None]
+        q = c0 + 2 * tt * a + tt**2 * bb - pts
+        d1 = 2 * (a + tt * bb)
+        f = (q * d1).sum(1)
+        fp = (d1 * d1).sum(1) + 2 * (q * bb).sum(1)
+        t = np.clip(t - f / np.where(np.abs(fp) > 1e-12, fp, 1e-12), 0, 1)
+    return t
+
+
+def _seed_flat(P, starts, ends):
+    """Closed-form least-squares segments (see :func:`_seed`) of many ranges of ``P``.
+
+    Ranges of at most 3 points get a straight segment. Returns (ctrl (S, 3, 2), idx, seg,
+    offs, t) where ``idx``/``seg`` are the flat point indices and their range ids and ``t``
+    the closest parameters of the points on their segment (None if not computed).
+    """
+    idx, seg, offs = _gather(starts, ends)
+    pts = P[idx]
+    S = len(starts)
+    p0, p2 = P[starts], P[ends]
+    step = np.r_[0.0, np.linalg.norm(np.diff(pts, axis=0), axis=1)]
+    step[offs] = 0.0
+    cum = np.cumsum(step)
+    cum -= cum[offs][seg]
+    total = cum[offs + (ends - starts)]
+    n = ends - starts + 1
+    local = np.arange(len(idx)) - offs[seg]
+    t = np.where(total[seg] > 0, cum / np.where(total > 0, total, 1.0)[seg], local / np.maximum(n - 1, 1)[seg])
+    p1 = (p0 + p2) / 2
+    for _ in range(2):
+        w = 2 * (1 - t) * t
+        r = pts - ((1 - t) ** 2)[:, None] * p0[seg] - (t**2)[:, None] * p2[seg]
+        den = np.bincount(seg, w * w, S)
+        num = np.stack([np.bincount(seg, w * r[:, i], S) for i in range(2)], 1)
+        p1 = np.where((den > 1e-12)[:, None], num / np.maximum(den, 1e-12)[:, None], (p0 + p2) / 2)
+        t = _closest_t_flat(p0[seg], p1[seg], p2[seg], pts, t, steps=3)
+    straight = n <= 3
+    p1[straight] = (p0[straight] + p2[straight]) / 2
+    if straight.any():
+        t = None  # straight segments changed: re-project from the coarse grid
+    return np.stack([p0, p1, p2], 1), idx, seg, offs, t
+
+
+def _errors_flat(ctrl, pts, seg, offs, t=None):
+    """Per range: max distance, its local index, and the summed squared distance (closest
+    parameters ``t`` are computed when not given)."""
+    if t is None:
+        t = _closest_t_flat(ctrl[seg, 0], ctrl[seg, 1], ctrl[seg, 2], pts)
+    c = ctrl[seg]
+    bz = ((1 - t) ** 2)[:, None] * c[:, 0] + (2 * (1 - t) * t)[:, None] * c[:, 1] + (t**2)[:, None] * c[:, 2]
+    d2 = ((bz - pts) ** 2).sum(1)
+    emax2 = np.maximum.reduceat(d2, offs)
+    hit = np.flatnonzero(d2 >= emax2[seg])
+    _, first = np.unique(seg[hit], return_index=True)
+    arg = hit[first] - offs
+    return np.sqrt(emax2), arg, np.bincount(seg, d2, len(offs))
+
+
+def _curve_terms(ctrl):
+    """Length (px) and integrated squared curvature of many quadratic segments (S, 3, 2)."""
+    a = ctrl[:, 1] - ctrl[:, 0]
+    bb = ctrl[:, 2] - 2 * ctrl[:, 1] + ctrl[:, 0]
+    d1 = 2 * (a[:, None] + _TS[None, :, None] * bb[:, None])  # (S, T, 2)
+    sp = np.linalg.norm(d1, axis=2) + 1e-9
+    cross = np.abs(d1[..., 0] * 2 * bb[:, None, 1] - d1[..., 1] * 2 * bb[:, None, 0])
+    kappa = cross / sp**3
+    return sp @ _W, (kappa**2 * sp) @ _W
+
+
+def _energy_flat(P, starts, ends, params: FitParams):
+    ctrl, idx, seg, offs, t = _seed_flat(P, starts, ends)
+    emax, arg, fit = _errors_flat(ctrl, P[idx], seg, offs, t)
+    ln, cv = _curve_terms(ctrl)
+    return ctrl, emax, arg, fit + params.lam_len * ln + params.lam_curv * cv
+
+
+def _split_ranges(P, starts, ends, params: FitParams):
+    """Recursive splitting of every range at once, level by level: a range whose
+    closed-form segment misses a point by more than the tolerance is split at its worst
+    point. Returns the final ranges sorted by start."""
+    done_s, done_e = [], []
+    s, e = starts.astype(np.int64), ends.astype(np.int64)
+    for depth in range(14):
+        if not len(s):
+            break
+        n = e - s + 1
+        ctrl, idx, seg, offs, t = _seed_flat(P, s, e)
+        emax, arg, _ = _errors_flat(ctrl, P[idx], seg, offs, t)
+        split = (emax > params.tolerance) & (n >= 6) & (depth <= 12)
+        done_s.append(s[~split])
+        done_e.append(e[~split])
+        k = s[split] + np.clip(arg[split], 2, n[split] - 3)
+        s = np.concatenate([s[split], k])
+        e = np.concatenate([k, e[split]])
+    s_all = np.concatenate(done_s + [s])
+    e_all = np.concatenate(done_e + [e])
+    order = np.argsort(s_all, kind="stable")
+    return s_all[order], e_all[order]
+
+
+def _merge_ranges(P, starts, ends, piece, params: FitParams):
+    """Merge adjacent segments of the same piece while one curve lowers the energy (the
+    ``lam_count`` saving included), best merges first, in rounds of non-overlapping merges."""
+    s, e = starts.copy(), ends.copy()
+    _, _, _, en = _energy_flat(P, s, e, params)
+    for _ in range(64):
+        pair = np.flatnonzero(piece[:-1] == piece[1:])
+        if not len(pair):
+            break
+        _, emax, _, em = _energy_flat(P, s[pair], e[pair + 1], params)
+        gain = en[pair] + en[pair + 1] + params.lam_count - em
+        ok = (emax <= 2.0 * params.tolerance) & (gain >= 0)
+        if not ok.any():
+            break
+        g = np.full(len(s) + 1, -np.inf)  # gain of merging segment i with i + 1
+        g[pair[ok]] = gain[ok]
+        left = np.r_[-np.inf, g[:-1]]
+        cand = pair[ok]
+        # a merge goes ahead when it beats both overlapping neighbours (ties: the left one)
+        take = cand[(g[cand] > left[cand]) & (g[cand] >= g[cand + 1])]
+        if not len(take):
+            break
+        e[take] = e[take + 1]
+        en[take] = (em[ok])[np.searchsorted(cand, take)]
+        drop = np.zeros(len(s), bool)
+        drop[take + 1] = True
+        s, e, en, piece = s[~drop], e[~drop], en[~drop], piece[~drop]
+    return s, e, piece
+
+
+def _prepare(path: TracedPath, params: FitParams):
+    """Points (smoothed, duplicates removed), widths and corner cuts of one path."""
+    pts = np.asarray(path.points, dtype=np.float64)
+    widths = np.asarray(path.widths, dtype=np.float64)
+    if len(pts) < 2:
+        return None
+    keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9]
+    pts, widths = pts[keep], widths[keep]
+    if len(pts) < 2:
+        return None
+    pts = _smooth(pts, params.smooth)
+    cuts = [0] + _corners(pts, params.corner_angle) + [len(pts) - 1]
+    return pts, widths, cuts
+
+
+def fit_path(path: TracedPath, params: FitParams = FitParams(), *,
+             polish: str = "lbfgs") -> tuple[np.ndarray, np.ndarray]:
+    """Fit one traced path with a chain of quadratic Béziers (see :func:`fit_paths`).
 
     Returns:
         (control (K, 3, 2), radius (K, 2)) in pixels.
     """
-    pts = np.asarray(path.points, dtype=np.float64)
-    widths = np.asarray(path.widths, dtype=np.float64)
-    if len(pts) < 2:
-        return np.zeros((0, 3, 2), np.float32), np.zeros((0, 2), np.float32)
-    keep = np.r_[True, np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9]
-    pts, widths = pts[keep], widths[keep]
-    if len(pts) < 2:
-        return np.zeros((0, 3, 2), np.float32), np.zeros((0, 2), np.float32)
-    pts = _smooth(pts, params.smooth)
-    cuts = [0] + _corners(pts, params.corner_angle) + [len(pts) - 1]
-    ctrls, radii = [], []
-    pieces = _pieces if _pieces is not None else []
-    for lo, hi in zip(cuts[:-1], cuts[1:]):
-        piece = pts[lo : hi + 1]
-        if len(piece) < 2:
-            continue
-        segs = _fit_piece(piece, params)
-        plist = _points_of(segs, piece)
-        segs, plist = _merge_pass(segs, plist, params)
-        if polish == "bobyqa":
-            segs = [_refine_nlopt(sg, pp, params) if len(pp) > 3 else sg for sg, pp in zip(segs, plist)]
-        elif polish == "lbfgs":
-            segs = _polish_batch(segs, plist, params)
-        elif polish == "defer":
-            pieces.append((len(ctrls), segs, plist))
-        if polish != "defer":
-            segs = _make_g1([s.copy() for s in segs])
-        wpiece = widths[lo : hi + 1]
-        start = 0
-        for s, pp in zip(segs, plist):
-            n = len(pp)
-            w0 = float(np.median(wpiece[start : start + max(2, n // 3)]))
-            w1 = float(np.median(wpiece[max(start, start + n - max(2, n // 3)) : start + n]))
-            start += n - 1
-            ctrls.append(s)
-            radii.append([max(0.5, w0 / 2), max(0.5, w1 / 2)])
-    return np.asarray(ctrls, np.float32).reshape(-1, 3, 2), np.asarray(radii, np.float32).reshape(-1, 2)
+    s = fit_paths([path], params, polish=polish)
+    return s.control, s.radius
 
 
 def fit_paths(paths, params: FitParams = FitParams(), *, color=(0.0, 0.0, 0.0),
               polish: str = "lbfgs") -> StrokeSet:
-    """Fit every path; one chain (``group``) per path. See :func:`fit_path`."""
+    """Fit every traced path with a chain of quadratic Béziers; one chain (``group``) per path.
+
+    Each path is smoothed (``params.smooth``) and cut at detected corners; each piece is
+    split recursively at its worst point while the closed-form least-squares segment misses a
+    point by more than ``params.tolerance``; adjacent segments are merged while one curve
+    lowers the energy (the ``lam_count`` saving included); every final segment's control
+    point is then optimised by nlopt on the full energy (``polish="lbfgs"``: gradient-based,
+    all segments of all paths at once; ``"bobyqa"``: derivative-free, one segment at a time;
+    ``"none"``), and smooth joins are made G1. Splitting and merging run on all pieces of all
+    paths at once (vectorised over a flat point array).
+    """
     if polish not in ("lbfgs", "bobyqa", "none"):
         raise ValueError(f"polish must be 'lbfgs', 'bobyqa' or 'none', got {polish!r}")
-    ctrls, rads, groups = [], [], []
-    pieces = []  # (path index, offset in that path's segments, segs, point lists)
-    for g, p in enumerate(paths):
-        local: list = []
-        c, r = fit_path(p, params, polish="defer" if polish == "lbfgs" else polish, _pieces=local)
-        pieces += [(len(ctrls), off, sg, pl) for off, sg, pl in local]
-        if len(c):
-            ctrls.append(c)
-            rads.append(r)
-            groups.append(np.full(len(c), g, np.int64))
-        else:
-            ctrls.append(c)
-            rads.append(r)
-            groups.append(np.zeros(0, np.int64))
-    if polish == "lbfgs" and pieces:
-        # one L-BFGS run over every segment of every path (the energy is separable)
-        all_segs = [sg for _, _, segs_, _ in pieces for sg in segs_]
-        all_pts = [pp for _, _, _, pl in pieces for pp in pl]
-        polished = _polish_batch(all_segs, all_pts, params)
-        k = 0
-        for path_i, off, segs_, _ in pieces:
-            new = _make_g1([x.copy() for x in polished[k : k + len(segs_)]])
-            ctrls[path_i][off : off + len(segs_)] = np.asarray(new, np.float32)
-            k += len(segs_)
-    if not any(len(c) for c in ctrls):
+    flat, wflat, p_start, p_end, p_path = [], [], [], [], []
+    n0 = 0
+    for g, path in enumerate(paths):
+        prep = _prepare(path, params)
+        if prep is None:
+            continue
+        pts, widths, cuts = prep
+        flat.append(pts)
+        wflat.append(widths)
+        for lo, hi in zip(cuts[:-1], cuts[1:]):
+            if hi > lo:
+                p_start.append(n0 + lo)
+                p_end.append(n0 + hi)
+                p_path.append(g)
+        n0 += len(pts)
+    if not p_start:
         return StrokeSet.empty()
-    ctrl = np.concatenate(ctrls)
+    P = np.concatenate(flat)
+    Wd = np.concatenate(wflat)
+    p_start, p_end = np.asarray(p_start), np.asarray(p_end)
+    s, e = _split_ranges(P, p_start, p_end, params)
+    piece = np.searchsorted(p_start, s, side="right") - 1
+    s, e, piece = _merge_ranges(P, s, e, piece, params)
+    ctrl = _seed_flat(P, s, e)[0]
+    segs = list(ctrl)
+    plists = [P[a : b + 1] for a, b in zip(s, e)]
+    if polish == "bobyqa":
+        segs = [_refine_nlopt(sg, pp, params) if len(pp) > 3 else sg for sg, pp in zip(segs, plists)]
+    elif polish == "lbfgs":
+        segs = _polish_batch(segs, plists, params)
+    ctrl = np.asarray(segs, np.float64)
+    # G1 joins inside each corner-free piece
+    bounds = np.flatnonzero(np.r_[True, piece[1:] != piece[:-1], True])
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if b - a > 1:
+            ctrl[a:b] = _make_g1([c.copy() for c in ctrl[a:b]])
+    # width at each end: median over the first / last third of the points (at most 9)
+    m = np.clip((e - s + 1) // 3, 2, 9)
+    k = np.arange(9)[None]
+    inside = k < m[:, None]
+    w0 = np.where(inside, Wd[np.minimum(s[:, None] + k, e[:, None])], np.nan)
+    w1 = np.where(inside, Wd[np.maximum(e[:, None] - k, s[:, None])], np.nan)
+    radius = np.maximum(0.5, np.stack([np.nanmedian(w0, 1), np.nanmedian(w1, 1)], 1) / 2)
     n = len(ctrl)
-    return StrokeSet(ctrl, np.concatenate(rads), np.ones((n, 2), np.float32),
-                     np.tile(np.asarray(color, np.float32), (n, 1)), np.concatenate(groups))
+    return StrokeSet(ctrl.astype(np.float32), radius.astype(np.float32), np.ones((n, 2), np.float32),
+                     np.tile(np.asarray(color, np.float32), (n, 1)),
+                     np.asarray(p_path, np.int64)[piece])

@@ -29,19 +29,12 @@ def pen_travel(strokes: StrokeSet, order=None, reverse=None, start=(0.0, 0.0)) -
     chains, starts, ends = _chain_ends(strokes)
     if not chains:
         return 0.0
-    order = range(len(chains)) if order is None else order
-    pos = np.asarray(start, np.float64)
-    total = 0.0
-    for k, i in enumerate(order):
-        rev = bool(reverse[k]) if reverse is not None else False
-        a, b = (ends[i], starts[i]) if rev else (starts[i], ends[i])
-        total += float(np.linalg.norm(a - pos))
-        pos = b
-    return total
-
-
-def _reverse_chain(ctrl):
-    return ctrl[::-1, ::-1].copy()
+    order = np.arange(len(chains)) if order is None else np.asarray(order)
+    rev = np.zeros(len(order), bool) if reverse is None else np.asarray(reverse, bool)
+    down = np.where(rev[:, None], ends[order], starts[order])
+    up = np.where(rev[:, None], starts[order], ends[order])
+    prev = np.vstack([np.asarray(start, np.float64)[None], up[:-1]])
+    return float(_dist(down, prev).sum())
 
 
 def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True) -> tuple[StrokeSet, dict]:
@@ -70,47 +63,59 @@ def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True) 
             order.append(i_e); rev.append(True); pos = starts[i_e]; left[i_e] = False
     if two_opt and n <= 2000:
         order, rev = _two_opt(order, rev, starts, ends, np.asarray(start, np.float64))
-    parts, groups = [], []
+    # one permutation of the strokes: chains in the new order, reversed chains backwards
+    perm, flip, grp = [], [], []
     for g, (i, r) in enumerate(zip(order, rev)):
-        idx = chains[i]
-        sub = strokes.subset(idx)
-        if r:
-            sub = StrokeSet(_reverse_chain(sub.control), sub.radius[::-1, ::-1].copy(),
-                            sub.opacity[::-1, ::-1].copy(), sub.color[::-1].copy(), sub.group)
-        sub.group = np.full(len(sub), g, np.int64)
-        parts.append(sub)
-    out = StrokeSet(np.concatenate([p.control for p in parts]), np.concatenate([p.radius for p in parts]),
-                    np.concatenate([p.opacity for p in parts]), np.concatenate([p.color for p in parts]),
-                    np.concatenate([p.group for p in parts]), dict(strokes.meta))
+        idx = np.asarray(chains[i])
+        perm.append(idx[::-1] if r else idx)
+        flip.append(np.full(len(idx), bool(r)))
+        grp.append(np.full(len(idx), g, np.int64))
+    perm, flip = np.concatenate(perm), np.concatenate(flip)
+    ctrl = strokes.control[perm].copy()
+    ctrl[flip] = ctrl[flip][:, ::-1]
+    rad, opa = strokes.radius[perm].copy(), strokes.opacity[perm].copy()
+    rad[flip], opa[flip] = rad[flip][:, ::-1], opa[flip][:, ::-1]
+    out = StrokeSet(ctrl, rad, opa, strokes.color[perm], np.concatenate(grp), dict(strokes.meta))
     return out, {"travel_before": before, "travel_after": pen_travel(out, start=start)}
 
 
-def _two_opt(order, rev, starts, ends, start, max_rounds=3):
-    """2-opt on the sequence of chains: reverse a run (and each chain in it) if travel drops."""
-    def a_of(k):  # where the pen goes down for position k
-        i = order[k]
-        return ends[i] if rev[k] else starts[i]
+def _dist(a, b):
+    d = np.asarray(a) - np.asarray(b)
+    return np.hypot(d[..., 0], d[..., 1])
 
-    def b_of(k):  # where it comes up
-        i = order[k]
-        return starts[i] if rev[k] else ends[i]
 
+def _two_opt(order, rev, starts, ends, start, max_rounds=3, window: int = 60):
+    """2-opt on the sequence of chains: reverse a run (and each chain in it) if travel drops.
+
+    For each position i, every run i..j with j < i + ``window`` is scored at once (numpy) and
+    the best improving reversal is applied.
+    """
+    order = np.asarray(order)
+    rev = np.asarray(rev, bool)
+    A = np.where(rev[:, None], ends[order], starts[order])  # pen down at position k
+    B = np.where(rev[:, None], starts[order], ends[order])  # pen up at position k
     n = len(order)
     for _ in range(max_rounds):
         improved = False
         for i in range(n - 1):
-            prev = start if i == 0 else b_of(i - 1)
-            for j in range(i + 1, min(n, i + 60)):
-                nxt = a_of(j + 1) if j + 1 < n else None
-                old = np.linalg.norm(a_of(i) - prev) + (np.linalg.norm(nxt - b_of(j)) if nxt is not None else 0)
-                new = np.linalg.norm(b_of(j) - prev) + (np.linalg.norm(nxt - a_of(i)) if nxt is not None else 0)
-                if new < old - 1e-9:
-                    order[i : j + 1] = order[i : j + 1][::-1]
-                    rev[i : j + 1] = [not r for r in rev[i : j + 1][::-1]]
-                    improved = True
+            prev = start if i == 0 else B[i - 1]
+            j = np.arange(i + 1, min(n, i + window))
+            has_next = j + 1 < n
+            nxt = A[np.minimum(j + 1, n - 1)]
+            old = _dist(A[i], prev) + np.where(has_next, _dist(nxt, B[j]), 0)
+            new = _dist(B[j], prev) + np.where(has_next, _dist(nxt, A[i]), 0)
+            gain = old - new
+            k = int(np.argmax(gain))
+            if gain[k] > 1e-9:
+                jj = int(j[k])
+                sl = slice(i, jj + 1)
+                order[sl] = order[sl][::-1]
+                rev[sl] = ~rev[sl][::-1]
+                A[sl], B[sl] = B[sl][::-1].copy(), A[sl][::-1].copy()
+                improved = True
         if not improved:
             break
-    return order, rev
+    return order.tolist(), rev.tolist()
 
 
 def _fmt(v: float, precision: int) -> str:

@@ -12,6 +12,11 @@ __all__ = ["binarize", "trace_paths", "TracedPath"]
 _NB = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
 
 
+def _same(a, b) -> bool:
+    """Two 2-D points equal to 1e-6 px (np.allclose is slow on tiny arrays)."""
+    return abs(float(a[0]) - float(b[0])) + abs(float(a[1]) - float(b[1])) < 1e-6
+
+
 @dataclass
 class TracedPath:
     """One traced centerline: points (K, 2) as (x, y) pixel centres and widths (K,) in pixels."""
@@ -65,83 +70,90 @@ def _neighbors(skel):
 
 
 def _walk_graph(skel):
-    """Split a skeleton into edges between nodes (end points / junctions) and loose loops."""
+    """Split a skeleton into edges between nodes (end points / junctions) and loose loops.
+
+    Works on flat indices of the skeleton padded by one pixel (no bounds checks) with
+    Python sets and lists, which is several times faster than numpy scalar indexing.
+    """
     h, w = skel.shape
-    deg = _neighbors(skel)
-    node = skel & (deg != 2)
-    # label junction clusters so that touching junction pixels act as one node
-    jl, _ = ndi.label(node, structure=np.ones((3, 3)))
-    visited = np.zeros_like(skel, dtype=bool)  # visited non-node pixels
+    W = w + 2
+    pad = np.zeros((h + 2, W), bool)
+    pad[1:-1, 1:-1] = skel
+    deg = _neighbors(pad)
+    node_m = pad & (deg != 2)
+    jl_img, _ = ndi.label(node_m, structure=np.ones((3, 3)))
+    flat = np.flatnonzero(pad)
+    on = set(flat.tolist())
+    node_flat = np.flatnonzero(node_m)
+    node = set(node_flat.tolist())
+    jl = dict(zip(node_flat.tolist(), jl_img.ravel()[node_flat].tolist()))
+    offs = [dr * W + dc for dr, dc in _NB]
+    nb = {p: [p + o for o in offs if p + o in on] for p in flat.tolist()}
+    visited: set = set()  # visited non-node pixels
     used_steps = set()
     edges = []  # (list of (r, c), start node label, end node label)
 
-    def nbrs(r, c):
-        for dr, dc in _NB:
-            rr, cc = r + dr, c + dc
-            if 0 <= rr < h and 0 <= cc < w and skel[rr, cc]:
-                yield rr, cc
+    def rc(path):
+        return [(p // W - 1, p % W - 1) for p in path]
 
-    node_pixels = np.argwhere(node)
-    for r0, c0 in node_pixels:
-        for r1, c1 in nbrs(r0, c0):
-            if (r0, c0, r1, c1) in used_steps:
+    for p0 in node_flat.tolist():
+        for p1 in nb[p0]:
+            if (p0, p1) in used_steps:
                 continue
-            if node[r1, c1]:
-                if jl[r1, c1] == jl[r0, c0]:
+            if p1 in node:
+                if jl[p1] == jl[p0]:
                     continue  # inside one junction cluster
-                used_steps.add((r0, c0, r1, c1))
-                used_steps.add((r1, c1, r0, c0))
-                edges.append(([(r0, c0), (r1, c1)], jl[r0, c0], jl[r1, c1]))
+                used_steps.add((p0, p1))
+                used_steps.add((p1, p0))
+                edges.append((rc([p0, p1]), jl[p0], jl[p1]))
                 continue
-            if visited[r1, c1]:
+            if p1 in visited:
                 continue
-            path = [(r0, c0), (r1, c1)]
-            visited[r1, c1] = True
-            pr, pc, cr, cc = r0, c0, r1, c1
+            path = [p0, p1]
+            visited.add(p1)
+            prev, cur = p0, p1
             end_label = 0
             while True:
                 nxt = None
-                for rr, cc2 in nbrs(cr, cc):
-                    if (rr, cc2) == (pr, pc) or (rr, cc2) in path[-3:]:
+                recent = path[-3:]
+                for q in nb[cur]:
+                    if q == prev or q in recent:
                         continue
-                    if node[rr, cc2]:
-                        if nxt is None or not node[nxt]:
-                            nxt = (rr, cc2)
+                    if q in node:
+                        if nxt is None or nxt not in node:
+                            nxt = q
                         continue
-                    if not visited[rr, cc2] and nxt is None:
-                        nxt = (rr, cc2)
+                    if q not in visited and nxt is None:
+                        nxt = q
                 if nxt is None:
                     break
                 path.append(nxt)
-                if node[nxt]:
+                if nxt in node:
                     end_label = jl[nxt]
-                    used_steps.add((nxt[0], nxt[1], cr, cc))
+                    used_steps.add((nxt, cur))
                     break
-                visited[nxt] = True
-                pr, pc, cr, cc = cr, cc, nxt[0], nxt[1]
-            used_steps.add((r0, c0, r1, c1))
-            edges.append((path, jl[r0, c0], end_label))
+                visited.add(nxt)
+                prev, cur = cur, nxt
+            used_steps.add((p0, p1))
+            edges.append((rc(path), jl[p0], end_label))
     # loops without nodes (closed curves)
-    rest = skel & ~node & ~visited
-    while rest.any():
-        r0, c0 = map(int, np.argwhere(rest)[0])
-        path = [(r0, c0)]
-        rest[r0, c0] = False
-        cr, cc = r0, c0
+    rest = on - node - visited
+    for start in sorted(rest):
+        if start not in rest:
+            continue
+        path = [start]
+        rest.discard(start)
+        cur = start
         while True:
-            nxt = None
-            for rr, cc2 in nbrs(cr, cc):
-                if rest[rr, cc2]:
-                    nxt = (rr, cc2)
-                    break
+            nxt = next((q for q in nb[cur] if q in rest), None)
             if nxt is None:
                 break
-            rest[nxt] = False
+            rest.discard(nxt)
             path.append(nxt)
-            cr, cc = nxt
+            cur = nxt
         if len(path) > 2:
             path.append(path[0])
-        edges.append((path, -1, -1))
+        edges.append((rc(path), -1, -1))
     return edges
 
 
@@ -197,8 +209,9 @@ def trace_paths(
     edges = _walk_graph(skel)
     paths = []
     for pix, a, b in edges:
-        p = np.array([(c + 0.5, r + 0.5) for r, c in pix], dtype=np.float64)
-        wd = np.array([2.0 * dist[r, c] - 1.0 for r, c in pix], dtype=np.float64)
+        rc = np.asarray(pix, dtype=np.int64).reshape(-1, 2)
+        p = rc[:, ::-1] + 0.5
+        wd = 2.0 * dist[rc[:, 0], rc[:, 1]].astype(np.float64) - 1.0
         paths.append({"p": p, "w": wd, "a": int(a), "b": int(b)})
     # degree of junction labels
     deg: dict[int, int] = {}
@@ -317,7 +330,7 @@ def trace_paths(
             used[cur] = True
             e = paths[cur]
             pp, ww = (e["p"], e["w"]) if side_in == 0 else (e["p"][::-1], e["w"][::-1])
-            if pts and np.allclose(pts[-1][-1], pp[0]):
+            if pts and _same(pts[-1][-1], pp[0]):
                 pp, ww = pp[1:], ww[1:]
             pts.append(pp)
             wds.append(ww)
@@ -340,7 +353,7 @@ def trace_paths(
     out = []
     for e in paths:
         tp = TracedPath(e["p"].astype(np.float32), np.maximum(e["w"], 1.0).astype(np.float32),
-                        closed=bool(len(e["p"]) > 2 and np.allclose(e["p"][0], e["p"][-1])))
+                        closed=bool(len(e["p"]) > 2 and _same(e["p"][0], e["p"][-1])))
         if tp.length >= min_length:
             out.append(tp)
     out.sort(key=lambda t: -t.length)

@@ -128,3 +128,25 @@ def test_strokeset_contract(tmp_path):
     assert tt["control"].requires_grad and tt["control"].dtype == torch.float32
     u = StrokeSet.from_torch(tt["control"], tt["radius"])
     np.testing.assert_array_equal(u.control, s.control)
+
+
+def test_polish_gradient_matches_finite_differences():
+    from vectorize._fit import _polish_energy
+
+    rng = np.random.default_rng(0)
+    S = 4
+    P0, P1, P2 = (rng.normal(size=(S, 2)) * 5 for _ in range(3))
+    seg = np.repeat(np.arange(S), 6)
+    pts = rng.normal(size=(len(seg), 2)) * 5
+    t = rng.uniform(size=len(seg))
+    prm = FitParams(lam_len=0.3, lam_curv=2.0)
+    _, g = _polish_energy(P0, P1, P2, pts, seg, t, prm)
+    num = np.zeros_like(P1)
+    h = 1e-6
+    for s in range(S):
+        for i in range(2):
+            d = np.zeros_like(P1)
+            d[s, i] = h
+            num[s, i] = (_polish_energy(P0, P1 + d, P2, pts, seg, t, prm)[0]
+                         - _polish_energy(P0, P1 - d, P2, pts, seg, t, prm)[0]) / (2 * h)
+    np.testing.assert_allclose(g, num, rtol=1e-5, atol=1e-5)
