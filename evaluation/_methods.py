@@ -96,11 +96,26 @@ def _sobel(img, **kw):
     return filters.sobel(img, **params)[0]
 
 
+_TRANSLATORS: dict = {}
+
+
+def _learned(img, *, model=None, **kw):
+    """The outline head of the Stage B translator (``model``: checkpoint path, default the
+    shipped model). Soft outline probability, as the benchmark expects."""
+    from gan import Translator
+
+    key = str(model)
+    if key not in _TRANSLATORS:
+        _TRANSLATORS[key] = Translator(model)
+    return np.clip(_TRANSLATORS[key](img)["outline"], 0, 1).astype(np.float32)
+
+
 EDGE_METHODS: dict[str, Callable[..., np.ndarray]] = {
     "xdog": _xdog,
     "fdog": _fdog,
     "canny": _canny,
     "sobel": _sobel,
+    "learned": _learned,
 }
 
 

@@ -1,0 +1,28 @@
+"""Stage B: the learned outline/tone translator (U-Net + PatchGAN), its losses, data and training.
+
+Heavy imports (torch) happen on first use of a name, so ``import gan`` is cheap.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_NAMES = {
+    "UNetTranslator": "_nets", "PatchDiscriminator": "_nets", "init_weights": "_nets",
+    "GANLoss": "_losses", "tv_loss": "_losses", "balanced_bce": "_losses", "VGG16Features": "_losses",
+    "load_vgg16": "_losses", "PerceptualLoss": "_losses", "feature_matching_loss": "_losses",
+    "Pair": "_data", "bsds_pairs": "_data", "cufs_pairs": "_data", "cufs_split": "_data",
+    "synthetic_pairs": "_data", "pencil_pairs": "_data", "folder_pairs": "_data", "CropDataset": "_data",
+    "stage_a_maps": "_inputs", "make_input": "_inputs", "input_channels": "_inputs", "STAGE_A_MAPS": "_inputs",
+    "CheckpointError": "_model", "save_translator": "_model", "load_translator": "_model",
+    "Translator": "_model", "DEFAULT_MODEL": "_model",
+    "TrainConfig": "_train", "train": "_train", "build_datasets": "_train", "evaluate_translator": "_train",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name):
+    if name in _NAMES:
+        return getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+    raise AttributeError(f"module 'gan' has no attribute {name!r}")

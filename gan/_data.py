@@ -1,0 +1,233 @@
+"""Training data for Stage B: every source gives (photo, outline target?, tone target?).
+
+Sources (each a list of :class:`Pair`, read through path arguments, never copied):
+
+* :func:`bsds_pairs` — BSDS500 photos with the *mean of all annotators'* boundary maps as the
+  soft outline target (the fraction of people who drew a boundary there).
+* :func:`cufs_pairs` — CUFS face photos with the artist's pencil sketch as the tone target;
+  a seeded hold-out of the 88 pairs is kept apart for validation.
+* :func:`synthetic_pairs` — pyvista renders written by ``python -m gan.synth`` (silhouettes
+  and creases as outline, white-material shading as tone).
+* :func:`pencil_pairs` — any photo folder, with ``filters.pencil`` as a weak tone target.
+* :func:`folder_pairs` — a plain ``photos/`` + ``sketches/`` folder (same file stems) so that
+  users can train their own style.
+
+:class:`CropDataset` turns pairs into random crops (seeded per epoch and index) with flips,
+and computes the Stage A input maps once per photo.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ._inputs import make_input
+
+__all__ = ["Pair", "bsds_pairs", "cufs_pairs", "cufs_split", "synthetic_pairs", "pencil_pairs",
+           "folder_pairs", "CropDataset"]
+
+_IMG = (".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp")
+
+
+@dataclass
+class Pair:
+    """One training photo (float32 RGB (H, W, 3)) with optional ink targets (H, W)."""
+
+    photo: np.ndarray
+    outline: np.ndarray | None = None
+    tone: np.ndarray | None = None
+    name: str = ""
+
+
+def _load(path, mode="rgb"):
+    """Read a training image (8/16-bit, any PIL mode) as float32 RGB (H, W, 3) or gray (H, W).
+
+    ``gan`` may not import ``sketchify`` (layers only import downwards), so training data is
+    read here with PIL; user photos at inference time go through ``sketchify.load_image``.
+    """
+    from PIL import Image, ImageOps
+
+    try:
+        with Image.open(path) as im:
+            im = ImageOps.exif_transpose(im)
+            if im.mode in ("I;16", "I;16B", "I"):
+                a = np.asarray(im, np.float32)
+                a = a / (65535.0 if a.max() > 255 else 255.0)
+                return a if mode == "gray" else np.repeat(a[..., None], 3, axis=2)
+            if im.mode in ("RGBA", "LA", "PA") or (im.mode == "P" and "transparency" in im.info):
+                im = im.convert("RGBA")
+                bg = Image.new("RGBA", im.size, (255, 255, 255, 255))
+                im = Image.alpha_composite(bg, im)
+            a = np.asarray(im.convert("L" if mode == "gray" else "RGB"), np.float32) / 255.0
+    except OSError as e:
+        raise OSError(f"{path}: cannot read this image ({e})") from e
+    return a
+
+
+def _images(folder) -> list[Path]:
+    d = Path(folder)
+    if not d.is_dir():
+        raise FileNotFoundError(f"not a folder: {d}")
+    return sorted(p for p in d.iterdir() if p.suffix.lower() in _IMG)
+
+
+def bsds_pairs(root, split: str = "train", limit: int | None = None) -> list[Pair]:
+    """BSDS500 ``images/<split>`` with outline = mean over annotators of ``Boundaries``."""
+    from scipy.io import loadmat
+
+    root = Path(root)
+    gt_dir = root / "groundTruth" / split
+    imgs = _images(root / "images" / split)
+    if not gt_dir.is_dir():
+        raise FileNotFoundError(f"{root} is not a BSDS500 root: missing {gt_dir}")
+    out = []
+    for p in imgs[:limit]:
+        m = gt_dir / f"{p.stem}.mat"
+        if not m.exists():
+            continue
+        gt = loadmat(str(m))["groundTruth"]
+        b = np.mean([gt[0, j]["Boundaries"][0, 0].astype(np.float32) for j in range(gt.shape[1])], 0)
+        out.append(Pair(_load(p), outline=b.astype(np.float32), name=f"bsds/{p.stem}"))
+    if not out:
+        raise FileNotFoundError(f"no BSDS500 images with ground truth in {root}/images/{split}")
+    return out
+
+
+def cufs_split(root, holdout: int = 18, seed: int = 0) -> tuple[list[str], list[str]]:
+    """Seeded split of the CUFS pair ids into (train ids, held-out ids)."""
+    ids = sorted(p.stem for p in _images(Path(root) / "train" / "photos")
+                 if (Path(root) / "train" / "sketches" / p.name).exists())
+    if not ids:
+        raise FileNotFoundError(f"no CUFS pairs in {root}/train/photos + sketches")
+    perm = np.random.default_rng(seed).permutation(len(ids))
+    held = sorted(ids[i] for i in perm[:holdout])
+    return [i for i in ids if i not in set(held)], held
+
+
+def cufs_pairs(root, part: str = "train", holdout: int = 18, seed: int = 0) -> list[Pair]:
+    """CUFS photo -> artist sketch pairs; tone target = 1 - sketch (ink). ``part`` is
+    ``"train"`` or ``"val"`` (the held-out pairs of :func:`cufs_split`)."""
+    train, held = cufs_split(root, holdout, seed)
+    ids = {"train": train, "val": held}[part]
+    d = Path(root) / "train"
+    out = []
+    for i in ids:
+        ph = next((d / "photos").glob(f"{i}.*"))
+        sk = next((d / "sketches").glob(f"{i}.*"))
+        photo, sketch = _load(ph), _load(sk, mode="gray")
+        if sketch.shape != photo.shape[:2]:
+            import cv2
+
+            sketch = cv2.resize(sketch, photo.shape[1::-1], interpolation=cv2.INTER_AREA)
+        out.append(Pair(photo, tone=(1.0 - sketch).astype(np.float32), name=f"cufs/{i}"))
+    return out
+
+
+def synthetic_pairs(folder) -> list[Pair]:
+    """Renders of ``python -m gan.synth``: ``photos/``, ``outline/`` and ``tone/`` (ink PNGs)."""
+    d = Path(folder)
+    out = []
+    for p in _images(d / "photos"):
+        o, t = d / "outline" / f"{p.stem}.png", d / "tone" / f"{p.stem}.png"
+        if o.exists() and t.exists():
+            out.append(Pair(_load(p), outline=1.0 - _load(o, mode="gray"), tone=1.0 - _load(t, mode="gray"),
+                            name=f"synth/{p.stem}"))
+    if not out:
+        raise FileNotFoundError(f"no synthetic renders in {d} (make them with python -m gan.synth --out {d})")
+    return out
+
+
+def pencil_pairs(folder, limit: int | None = None, rng=0) -> list[Pair]:
+    """Any photo folder with the procedural pencil drawing (``filters.pencil``) as tone."""
+    import filters
+
+    out = []
+    for k, p in enumerate(_images(folder)[:limit]):
+        photo = _load(p)
+        out.append(Pair(photo, tone=filters.pencil(photo, rng=(rng, k) if isinstance(rng, int) else rng),
+                        name=f"pencil/{p.stem}"))
+    return out
+
+
+def folder_pairs(folder, target: str = "tone") -> list[Pair]:
+    """A paired folder ``photos/<stem>.*`` + ``sketches/<stem>.*``; the sketch (dark lines on
+    light paper) becomes the ``target`` head's ink (``"tone"`` or ``"outline"``)."""
+    if target not in ("tone", "outline"):
+        raise ValueError(f"target must be 'tone' or 'outline', got {target!r}")
+    d = Path(folder)
+    sketches = {p.stem: p for p in _images(d / "sketches")}
+    out = []
+    for p in _images(d / "photos"):
+        if p.stem not in sketches:
+            continue
+        photo, sk = _load(p), _load(sketches[p.stem], mode="gray")
+        if sk.shape != photo.shape[:2]:
+            raise ValueError(f"{sketches[p.stem]}: size {sk.shape[::-1]} differs from its photo {photo.shape[1::-1]}")
+        out.append(Pair(photo, **{target: (1.0 - sk).astype(np.float32)}, name=f"folder/{p.stem}"))
+    if not out:
+        raise FileNotFoundError(f"no photo/sketch pairs with matching names in {d}/photos and {d}/sketches")
+    return out
+
+
+class CropDataset(torch.utils.data.Dataset):
+    """Random ``crop`` x ``crop`` windows (with horizontal flips) of a list of pairs.
+
+    Each item is a dict: ``x`` (C, crop, crop) network input, ``outline`` and ``tone``
+    (1, crop, crop) targets (zeros when absent) and ``has_outline``/``has_tone`` flags.
+    Crops are drawn from ``np.random.default_rng((seed, epoch, index))``, so a run is
+    reproducible; call :meth:`set_epoch` every epoch. ``repeat`` lists each pair that many
+    times per epoch (to balance sources).
+    """
+
+    def __init__(self, pairs: list[Pair], crop: int = 128, *, use_stage_a: bool = True,
+                 seed: int = 0, repeat: int = 1, train: bool = True):
+        if not pairs:
+            raise ValueError("no training pairs")
+        self.crop, self.seed, self.repeat, self.train = int(crop), int(seed), int(repeat), train
+        self.epoch = 0
+        self.items = []
+        for p in pairs:
+            x = make_input(p.photo, use_stage_a)
+            h, w = x.shape[1:]
+            if min(h, w) < self.crop:  # upscale small photos so that a crop fits
+                import cv2
+
+                s = self.crop / min(h, w)
+                size = (int(np.ceil(w * s)), int(np.ceil(h * s)))
+                x = np.stack([cv2.resize(c, size, interpolation=cv2.INTER_LINEAR) for c in x])
+                p = Pair(p.photo, *(None if a is None else cv2.resize(a, size, interpolation=cv2.INTER_LINEAR)
+                                    for a in (p.outline, p.tone)), name=p.name)
+            self.items.append((x, p.outline, p.tone, p.name))
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = int(epoch)
+
+    def __len__(self) -> int:
+        return len(self.items) * self.repeat
+
+    def __getitem__(self, i: int) -> dict:
+        x, o, t, _ = self.items[i % len(self.items)]
+        h, w = x.shape[1:]
+        c = self.crop
+        if self.train:
+            rng = np.random.default_rng((self.seed, self.epoch, i))
+            r0, c0 = int(rng.integers(0, h - c + 1)), int(rng.integers(0, w - c + 1))
+            flip = bool(rng.integers(0, 2))
+        else:
+            r0, c0, flip = (h - c) // 2, (w - c) // 2, False
+
+        def cut(a):
+            a = a[..., r0 : r0 + c, c0 : c0 + c]
+            return np.ascontiguousarray(a[..., ::-1]) if flip else np.ascontiguousarray(a)
+
+        zero = np.zeros((1, c, c), np.float32)
+        return {
+            "x": torch.from_numpy(cut(x)),
+            "outline": torch.from_numpy(cut(o[None])) if o is not None else torch.from_numpy(zero),
+            "tone": torch.from_numpy(cut(t[None])) if t is not None else torch.from_numpy(zero),
+            "has_outline": torch.tensor(float(o is not None)),
+            "has_tone": torch.tensor(float(t is not None)),
+        }

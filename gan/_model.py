@@ -1,0 +1,91 @@
+"""Checkpoints of the translator and inference on photos."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ._inputs import make_input
+from ._nets import UNetTranslator
+
+__all__ = ["CheckpointError", "save_translator", "load_translator", "Translator", "DEFAULT_MODEL"]
+
+#: the model shipped with the package (see gan/weights/MODEL_CARD.md)
+DEFAULT_MODEL = Path(__file__).resolve().parent / "weights" / "learned.pt"
+_FORMAT = "sketchify-translator"
+
+
+class CheckpointError(ValueError):
+    """A missing, corrupt or foreign checkpoint file."""
+
+
+def save_translator(path, net: UNetTranslator, *, use_stage_a: bool, extra: dict | None = None,
+                    half: bool = False) -> Path:
+    """Write a generator-only checkpoint (atomically): weights, architecture, and ``extra``
+    (config, validation numbers...). ``half`` stores float16 weights (half the size)."""
+    path = Path(path)
+    sd = {k: (v.half() if half and v.is_floating_point() else v).cpu() for k, v in net.state_dict().items()}
+    blob = {"format": _FORMAT, "version": 1,
+            "arch": {"in_channels": net.in_channels, "base": net.base, "depth": net.depth,
+                     "use_stage_a": bool(use_stage_a)},
+            "model": sd, "extra": json.loads(json.dumps(extra or {}, default=str))}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(blob, tmp)
+    tmp.replace(path)
+    return path
+
+
+def _read(path) -> dict:
+    p = Path(path)
+    if not p.is_file():
+        hint = (" (the shipped model is missing from this install; reinstall sketchify or pass "
+                "--model PATH)") if p == DEFAULT_MODEL else ""
+        raise CheckpointError(f"model file not found: {p}{hint}")
+    try:
+        blob = torch.load(p, map_location="cpu", weights_only=True)
+    except Exception as e:  # noqa: BLE001 - any unpickling error means a bad file
+        raise CheckpointError(f"{p}: not a readable checkpoint ({type(e).__name__}: {e})") from e
+    if not isinstance(blob, dict) or blob.get("format") not in (_FORMAT, "sketchify-train"):
+        raise CheckpointError(f"{p}: not a sketchify translator checkpoint")
+    return blob
+
+
+def load_translator(path=None, device="cpu") -> tuple[UNetTranslator, dict]:
+    """(network in eval mode, checkpoint metadata) from a file of :func:`save_translator` or a
+    training checkpoint. Raises :class:`CheckpointError` with the file and the reason."""
+    blob = _read(DEFAULT_MODEL if path is None else path)
+    arch = blob.get("arch", {})
+    try:
+        net = UNetTranslator(arch["in_channels"], arch["base"], arch["depth"])
+        net.load_state_dict({k: v.float() for k, v in blob["model"].items()})
+    except (KeyError, RuntimeError, TypeError) as e:
+        raise CheckpointError(f"{path}: checkpoint does not match the translator ({e})") from e
+    return net.to(device).eval(), {"arch": arch, **blob.get("extra", {})}
+
+
+class Translator:
+    """Photo -> (outline ink, tone ink) with a trained :class:`UNetTranslator`.
+
+    Example:
+        >>> import numpy as np
+        >>> from gan import Translator
+        >>> tr = Translator()  # the shipped model
+        >>> out = tr(np.full((64, 80, 3), 0.5, np.float32))
+        >>> out["outline"].shape, out["tone"].shape
+        ((64, 80), (64, 80))
+    """
+
+    def __init__(self, path=None, device="cpu"):
+        self.net, self.meta = load_translator(path, device)
+        self.device = device
+        self.use_stage_a = bool(self.meta["arch"].get("use_stage_a", True))
+
+    @torch.no_grad()
+    def __call__(self, image: np.ndarray) -> dict[str, np.ndarray]:
+        x = torch.from_numpy(make_input(image, self.use_stage_a))[None].to(self.device)
+        out = self.net(x)
+        return {k: out[k][0, 0].float().cpu().numpy() for k in ("outline", "tone")}

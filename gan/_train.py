@@ -1,0 +1,408 @@
+"""Training the translator: typed config, seeds, resume, validation, sample grids, DDP.
+
+Single process::
+
+    sketchify train --bsds ../shared/data/bsds500 --cufs ../shared/data/cufs_student \
+        --synth data/synth --steps 3000 --out runs/learned
+
+Several processes (CPU with gloo, or GPUs with NCCL)::
+
+    torchrun --nproc_per_node 2 -m gan.train --bsds ... --out runs/ddp
+
+Every checkpoint has its :class:`TrainConfig` beside it (``config.json``) and inside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from ._data import CropDataset, bsds_pairs, cufs_pairs, folder_pairs, pencil_pairs, synthetic_pairs
+from ._inputs import input_channels
+from ._losses import GANLoss, PerceptualLoss, balanced_bce, tv_loss
+from ._model import save_translator
+from ._nets import PatchDiscriminator, UNetTranslator, init_weights
+
+__all__ = ["TrainConfig", "train", "build_datasets", "evaluate_translator"]
+
+
+@dataclass
+class TrainConfig:
+    """Everything a training run depends on (saved as ``config.json`` beside checkpoints).
+
+    Data (any subset; at least one): ``bsds`` root (train split for training, val for
+    validation), ``cufs`` root (seeded hold-out of ``cufs_holdout`` pairs), ``synth`` folder of
+    ``python -m gan.synth``, ``pencil`` photo folder (procedural pencil tone), ``pairs`` folder
+    (``photos/`` + ``sketches/``, the sketch trains ``pairs_target``). ``*_repeat`` balance the
+    sources per epoch.
+
+    Model: ``base``/``depth`` of the U-Net, ``use_stage_a`` (photo + Stage A maps, or photo
+    only). Losses: ``w_bce`` (balanced BCE on the outline), ``w_l1`` (tone), ``w_tv``, ``w_gan``
+    (0 disables the discriminators), ``gan_mode`` (``lsgan``/``vanilla``), ``w_perc`` with
+    ``perceptual`` = ``disc-features`` (no weights needed), ``vgg16`` (needs ``vgg_weights``)
+    or ``none``.
+    """
+
+    out: str = "runs/learned"
+    bsds: str | None = None
+    cufs: str | None = None
+    synth: str | None = None
+    pencil: str | None = None
+    pairs: str | None = None
+    pairs_target: str = "tone"
+    bsds_repeat: int = 4
+    cufs_repeat: int = 4
+    synth_repeat: int = 1
+    pencil_repeat: int = 1
+    pairs_repeat: int = 1
+    cufs_holdout: int = 18
+    bsds_limit: int | None = None
+    use_stage_a: bool = True
+    base: int = 16
+    depth: int = 4
+    crop: int = 128
+    batch: int = 8
+    steps: int = 3000
+    lr: float = 2e-4
+    beta1: float = 0.5
+    beta2: float = 0.999
+    w_bce: float = 1.0
+    w_l1: float = 10.0
+    w_tv: float = 0.02
+    w_gan: float = 0.05
+    gan_mode: str = "lsgan"
+    w_perc: float = 1.0
+    perceptual: str = "disc-features"
+    vgg_weights: str | None = None
+    disc_width: int = 32
+    seed: int = 0
+    device: str = "cpu"
+    threads: int = 0
+    val_every: int = 250
+    save_every: int = 500
+    val_images: int = 8
+    resume: bool = True
+
+    def __post_init__(self):
+        for k in ("base", "depth", "crop", "batch", "steps", "val_every", "save_every"):
+            if int(getattr(self, k)) < 1:
+                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
+        if self.crop % (2**self.depth):
+            raise ValueError(f"crop ({self.crop}) must be a multiple of 2**depth ({2**self.depth})")
+        for k in ("lr", "w_bce", "w_l1", "w_tv", "w_gan", "w_perc"):
+            v = float(getattr(self, k))
+            if not math.isfinite(v) or v < 0 or (k == "lr" and v == 0):
+                raise ValueError(f"{k} must be a finite number {'> 0' if k == 'lr' else '>= 0'}, got {v!r}")
+        if self.gan_mode not in ("lsgan", "vanilla"):
+            raise ValueError(f"gan_mode must be 'lsgan' or 'vanilla', got {self.gan_mode!r}")
+        if self.perceptual not in ("disc-features", "vgg16", "none"):
+            raise ValueError(f"perceptual must be 'disc-features', 'vgg16' or 'none', got {self.perceptual!r}")
+        if self.perceptual == "disc-features" and self.w_gan == 0 and self.w_perc > 0:
+            raise ValueError("perceptual 'disc-features' needs the discriminator (w_gan > 0); "
+                             "use --perceptual none or vgg16")
+        if not any((self.bsds, self.cufs, self.synth, self.pencil, self.pairs)):
+            raise ValueError("no training data: give at least one of bsds, cufs, synth, pencil, pairs")
+
+    def save(self, path) -> None:
+        Path(path).write_text(json.dumps(dataclasses.asdict(self), indent=2) + "\n")
+
+    @classmethod
+    def load(cls, path) -> "TrainConfig":
+        d = json.loads(Path(path).read_text())
+        names = {f.name for f in dataclasses.fields(cls)}
+        return cls(**{k: v for k, v in d.items() if k in names})
+
+
+def build_datasets(cfg: TrainConfig):
+    """(training CropDataset, validation dict of name -> list of Pair)."""
+    pairs, reps = [], []
+    val: dict = {}
+    if cfg.bsds:
+        pairs.append(bsds_pairs(cfg.bsds, "train", limit=cfg.bsds_limit))
+        reps.append(cfg.bsds_repeat)
+        try:
+            val["bsds"] = bsds_pairs(cfg.bsds, "val", limit=cfg.val_images)
+        except FileNotFoundError:
+            pass
+    if cfg.cufs:
+        pairs.append(cufs_pairs(cfg.cufs, "train", cfg.cufs_holdout, cfg.seed))
+        reps.append(cfg.cufs_repeat)
+        if cfg.cufs_holdout > 0:
+            val["cufs"] = cufs_pairs(cfg.cufs, "val", cfg.cufs_holdout, cfg.seed)
+    if cfg.synth:
+        pairs.append(synthetic_pairs(cfg.synth))
+        reps.append(cfg.synth_repeat)
+    if cfg.pencil:
+        pairs.append(pencil_pairs(cfg.pencil, rng=cfg.seed))
+        reps.append(cfg.pencil_repeat)
+    if cfg.pairs:
+        pairs.append(folder_pairs(cfg.pairs, cfg.pairs_target))
+        reps.append(cfg.pairs_repeat)
+    sets = [CropDataset(p, cfg.crop, use_stage_a=cfg.use_stage_a, seed=cfg.seed + 7919 * i, repeat=r)
+            for i, (p, r) in enumerate(zip(pairs, reps))]
+    return torch.utils.data.ConcatDataset(sets), val
+
+
+@torch.no_grad()
+def evaluate_translator(net, val: dict, use_stage_a: bool, device="cpu") -> dict:
+    """Validation numbers: balanced BCE and best-threshold F (1-px tolerance proxy, not the
+    BSDS protocol) of the outline on BSDS val images; L1 and SSIM of the tone on held-out CUFS."""
+    from scipy import ndimage as ndi
+    from skimage.metrics import structural_similarity
+
+    from ._inputs import make_input
+
+    was = net.training
+    net.eval()
+    res = {}
+    if val.get("bsds"):
+        bces, fs = [], []
+        for p in val["bsds"]:
+            x = torch.from_numpy(make_input(p.photo, use_stage_a))[None].to(device)
+            out = net(x)
+            t = torch.from_numpy(p.outline)[None, None].to(device)
+            bces.append(float(balanced_bce(out["outline_logit"], t)))
+            o = out["outline"][0, 0].cpu().numpy()
+            gt = p.outline > 0
+            near_gt = ndi.binary_dilation(gt, iterations=1)
+            best = 0.0
+            for th in (0.3, 0.5, 0.7, 0.85):
+                pr = o >= th
+                if not pr.any():
+                    continue
+                prec = float((pr & near_gt).sum()) / pr.sum()
+                rec = float((ndi.binary_dilation(pr, iterations=1) & gt).sum()) / max(gt.sum(), 1)
+                best = max(best, 2 * prec * rec / max(prec + rec, 1e-9))
+            fs.append(best)
+        res["bsds_val_bce"] = float(np.mean(bces))
+        res["bsds_val_f_proxy"] = float(np.mean(fs))
+    if val.get("cufs"):
+        l1s, ss = [], []
+        for p in val["cufs"]:
+            x = torch.from_numpy(make_input(p.photo, use_stage_a))[None].to(device)
+            tone = net(x)["tone"][0, 0].cpu().numpy()
+            l1s.append(float(np.abs(tone - p.tone).mean()))
+            ss.append(float(structural_similarity(1 - tone, 1 - p.tone, data_range=1.0)))
+        res["cufs_val_l1"] = float(np.mean(l1s))
+        res["cufs_val_ssim"] = float(np.mean(ss))
+    net.train(was)
+    return res
+
+
+def _grid(batch, out, path):
+    """Sample grid: input photo | outline target | outline | tone target | tone (rows = samples)."""
+    from PIL import Image
+
+    n = min(4, batch["x"].shape[0])
+    rows = []
+    for i in range(n):
+        ph = batch["x"][i, :3].permute(1, 2, 0).cpu().numpy()
+        cols = [ph] + [np.repeat(1 - a[i, 0].detach().cpu().numpy()[..., None], 3, 2)
+                       for a in (batch["outline"], out["outline"], batch["tone"], out["tone"])]
+        rows.append(np.hstack(cols))
+    img = (np.clip(np.vstack(rows), 0, 1) * 255 + 0.5).astype(np.uint8)
+    tmp = Path(path).with_name(f".{Path(path).name}.tmp.png")
+    Image.fromarray(img).save(tmp)
+    tmp.replace(path)
+
+
+def _dist_info():
+    ws = int(os.environ.get("WORLD_SIZE", "1"))
+    return ws, int(os.environ.get("RANK", "0")), int(os.environ.get("LOCAL_RANK", "0"))
+
+
+def train(cfg: TrainConfig, progress: bool = True) -> dict:
+    """Train (or resume) the translator. Returns the last validation numbers.
+
+    Writes into ``cfg.out``: ``config.json``, ``last.pt`` (full state for resuming),
+    ``model.pt`` (generator only, for inference), ``log.jsonl`` (losses and validation) and
+    ``samples_<step>.png``. Under ``torchrun`` (``WORLD_SIZE`` > 1) it runs DDP: gloo on CPU,
+    NCCL on CUDA; rank 0 writes the files.
+    """
+    import torch.distributed as dist
+    from tqdm import tqdm
+
+    world, rank, local_rank = _dist_info()
+    device = torch.device(cfg.device)
+    if world > 1:
+        if not dist.is_initialized():
+            dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
+        if device.type == "cuda":
+            device = torch.device("cuda", local_rank)
+            torch.cuda.set_device(device)
+    if cfg.threads > 0:
+        torch.set_num_threads(cfg.threads)
+    out = Path(cfg.out)
+    if rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+        cfg.save(out / "config.json")
+    gen = torch.Generator().manual_seed(cfg.seed)
+    torch.manual_seed(cfg.seed)  # dropout-free nets; BN and cuDNN only (no global use elsewhere)
+    c_in = input_channels(cfg.use_stage_a)
+    G = init_weights(UNetTranslator(c_in, cfg.base, cfg.depth), generator=gen).to(device)
+    use_gan = cfg.w_gan > 0
+    Ds = nn.ModuleDict({h: init_weights(PatchDiscriminator(3 + 1, cfg.disc_width), generator=gen)
+                        for h in ("outline", "tone")}).to(device) if use_gan else None
+    opt_g = torch.optim.Adam(G.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
+    opt_d = torch.optim.Adam(Ds.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2)) if use_gan else None
+    perc = PerceptualLoss(cfg.perceptual, cfg.vgg_weights).to(device) if cfg.perceptual != "none" else None
+    gan_loss = GANLoss(cfg.gan_mode)
+    step = 0
+    ckpt = out / "last.pt"
+    if cfg.resume and ckpt.exists():
+        blob = torch.load(ckpt, map_location=device, weights_only=False)
+        G.load_state_dict(blob["model"])
+        opt_g.load_state_dict(blob["opt_g"])
+        if use_gan and blob.get("disc") is not None:
+            Ds.load_state_dict(blob["disc"])
+            opt_d.load_state_dict(blob["opt_d"])
+        step = int(blob["step"])
+    Gm, Dm = G, Ds
+    if world > 1:
+        from torch.nn.parallel import DistributedDataParallel as DDP
+
+        ids = [device.index] if device.type == "cuda" else None
+        Gm = DDP(G, device_ids=ids)
+        Dm = DDP(Ds, device_ids=ids) if use_gan else None
+    data, val = build_datasets(cfg)
+    if world > 1:
+        sampler = torch.utils.data.distributed.DistributedSampler(data, world, rank, shuffle=True, seed=cfg.seed)
+    else:
+        sampler = torch.utils.data.RandomSampler(data, generator=torch.Generator().manual_seed(cfg.seed))
+    loader = torch.utils.data.DataLoader(data, batch_size=cfg.batch, sampler=sampler, drop_last=True,
+                                         num_workers=0)
+    steps_per_epoch = max(1, len(loader))
+    last_val: dict = {}
+    logf = open(out / "log.jsonl", "a") if rank == 0 else None
+    bar = tqdm(total=cfg.steps, initial=step, desc="train", disable=not progress or rank != 0)
+    t0 = time.time()
+
+    def d_of(head):
+        return Dm.module[head] if hasattr(Dm, "module") else Dm[head]
+
+    def masked(batch, key):
+        return batch[f"has_{key}"].to(device) > 0
+
+    while step < cfg.steps:
+        epoch = step // steps_per_epoch
+        for ds in data.datasets:
+            ds.set_epoch(epoch)
+        if hasattr(sampler, "set_epoch"):
+            sampler.set_epoch(epoch)
+        for batch in loader:
+            if step >= cfg.steps:
+                break
+            x = batch["x"].to(device)
+            photo = x[:, :3]
+            pred = Gm(x)
+            targets = {h: batch[h].to(device) for h in ("outline", "tone")}
+            sel = {h: masked(batch, h) for h in ("outline", "tone")}
+            # --- discriminators
+            logs = {}
+            if use_gan:
+                opt_d.zero_grad(set_to_none=True)
+                ld = 0.0
+                for h in ("outline", "tone"):
+                    if sel[h].any():
+                        D = d_of(h)
+                        c, r, f = photo[sel[h]], targets[h][sel[h]], pred[h][sel[h]].detach()
+                        ld = ld + 0.5 * (gan_loss(D(c, r), True) + gan_loss(D(c, f), False))
+                if torch.is_tensor(ld):
+                    ld.backward()
+                    opt_d.step()
+                    logs["d"] = float(ld)
+            # --- generator
+            opt_g.zero_grad(set_to_none=True)
+            lg = pred["outline"].sum() * 0.0
+            if sel["outline"].any():
+                m = sel["outline"][:, None, None, None].float()
+                lb = balanced_bce(pred["outline_logit"], targets["outline"], mask=m.expand_as(targets["outline"]))
+                lg = lg + cfg.w_bce * lb
+                logs["bce"] = float(lb)
+            if sel["tone"].any():
+                s = sel["tone"]
+                l1 = (pred["tone"][s] - targets["tone"][s]).abs().mean()
+                lg = lg + cfg.w_l1 * l1
+                logs["l1"] = float(l1)
+                if perc is not None and cfg.w_perc > 0:
+                    lp = perc(pred["tone"][s], targets["tone"][s], disc=d_of("tone") if use_gan else None,
+                              cond=photo[s])
+                    lg = lg + cfg.w_perc * lp
+                    logs["perc"] = float(lp)
+            lg = lg + cfg.w_tv * (tv_loss(pred["outline"]) + tv_loss(pred["tone"]))
+            if use_gan:
+                la = 0.0
+                for h in ("outline", "tone"):
+                    if sel[h].any():
+                        la = la + gan_loss(d_of(h)(photo[sel[h]], pred[h][sel[h]]), True)
+                if torch.is_tensor(la):
+                    lg = lg + cfg.w_gan * la
+                    logs["g_adv"] = float(la)
+            lg.backward()
+            opt_g.step()
+            step += 1
+            bar.update(1)
+            bar.set_postfix({k: f"{v:.3f}" for k, v in logs.items()})
+            if rank == 0:
+                if step % cfg.val_every == 0 or step == cfg.steps:
+                    last_val = evaluate_translator(G, val, cfg.use_stage_a, device)
+                    logf.write(json.dumps({"step": step, "time_s": round(time.time() - t0, 1), **logs,
+                                           **last_val}) + "\n")
+                    logf.flush()
+                    _grid({k: batch[k] for k in ("x", "outline", "tone")}, pred, out / f"samples_{step:06d}.png")
+                if step % cfg.save_every == 0 or step == cfg.steps:
+                    blob = {"format": "sketchify-train", "version": 1, "step": step,
+                            "config": dataclasses.asdict(cfg), "model": G.state_dict(),
+                            "opt_g": opt_g.state_dict(), "disc": Ds.state_dict() if use_gan else None,
+                            "opt_d": opt_d.state_dict() if use_gan else None,
+                            "arch": {"in_channels": c_in, "base": cfg.base, "depth": cfg.depth,
+                                     "use_stage_a": cfg.use_stage_a},
+                            "extra": {"config": dataclasses.asdict(cfg), "step": step, "val": last_val}}
+                    tmp = out / ".last.pt.tmp"
+                    torch.save(blob, tmp)
+                    tmp.replace(ckpt)
+                    save_translator(out / "model.pt", G, use_stage_a=cfg.use_stage_a,
+                                    extra={"config": dataclasses.asdict(cfg), "step": step, "val": last_val,
+                                           "train_time_s": round(time.time() - t0, 1)})
+    bar.close()
+    if logf:
+        logf.close()
+    if world > 1:
+        dist.barrier()
+    return last_val
+
+
+def config_from_args(argv=None) -> TrainConfig:
+    """Build a :class:`TrainConfig` from ``--field value`` flags (every field is a flag)."""
+    ap = argparse.ArgumentParser(prog="sketchify train", description="Train the Stage B translator.")
+    ap.add_argument("--config", help="a config.json to start from (flags override it)")
+    for f in dataclasses.fields(TrainConfig):
+        flag = "--" + f.name.replace("_", "-")
+        if f.type in ("bool", bool):
+            ap.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes", "on"), default=None,
+                            metavar="BOOL")
+        elif f.type in ("int", int):
+            ap.add_argument(flag, type=int, default=None)
+        elif f.type in ("float", float):
+            ap.add_argument(flag, type=float, default=None)
+        elif "int" in str(f.type):
+            ap.add_argument(flag, type=int, default=None)
+        else:
+            ap.add_argument(flag, default=None)
+    a = ap.parse_args(argv)
+    base = dataclasses.asdict(TrainConfig.load(a.config)) if a.config else {}
+    over = {f.name: getattr(a, f.name) for f in dataclasses.fields(TrainConfig) if getattr(a, f.name) is not None}
+    try:
+        return TrainConfig(**{**base, **over})
+    except ValueError as e:
+        ap.error(str(e))
