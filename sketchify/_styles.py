@@ -9,7 +9,7 @@ import numpy as np
 
 import filters
 
-__all__ = ["Style", "STYLES", "get_style"]
+__all__ = ["Style", "STYLES", "get_style", "DEFAULT_REFINE_STEPS"]
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,59 @@ def _shaded(img, *, tone_levels, tone_weight, tone_gamma, **p):
     return 1.0 - (1.0 - lines) * (1.0 - tone_weight * tone)
 
 
+def _nms(strength: np.ndarray) -> np.ndarray:
+    """Keep a pixel of a soft edge map only where it is a maximum across the edge (along its
+    gradient direction, quantised to 4 directions): crisp one-pixel lines."""
+    import cv2
+
+    s = strength.astype(np.float32)
+    sm = cv2.GaussianBlur(s, (0, 0), 1.0)
+    gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3)
+    ang = (np.rad2deg(np.arctan2(gy, gx)) + 180.0) % 180.0
+    p = np.pad(s, 1, mode="edge")
+    h, w = s.shape
+
+    def at(dy, dx):
+        return p[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+
+    keep = np.zeros_like(s, bool)
+    for lo, hi, (dy, dx) in ((0, 22.5, (0, 1)), (157.5, 180.1, (0, 1)), (22.5, 67.5, (1, 1)),
+                             (67.5, 112.5, (1, 0)), (112.5, 157.5, (1, -1))):
+        sel = (ang >= lo) & (ang < hi)
+        keep |= sel & (s >= at(dy, dx)) & (s >= at(-dy, -dx))
+    return np.where(keep, s, 0.0).astype(np.float32)
+
+
+def _learned(img, *, model, line_low, line_high, line_blur, tone_weight):
+    """Outline (and tone) of the Stage B translator, drawn as crisp lines."""
+    import cv2
+
+    try:
+        from gan import Translator
+    except ImportError as e:  # pragma: no cover - depends on the install
+        raise ValueError("the 'learned' style needs torch: pip install 'sketchify[torch]'") from e
+    from gan._model import CheckpointError
+
+    if not 0 <= line_low < line_high <= 1:
+        raise ValueError(f"need 0 <= line_low < line_high <= 1, got {line_low!r}, {line_high!r}")
+    if not 0 <= tone_weight <= 1:
+        raise ValueError(f"tone_weight must be in [0, 1], got {tone_weight!r}")
+    key = str(model)
+    if key not in _TRANSLATORS:
+        try:
+            _TRANSLATORS[key] = Translator(model)
+        except CheckpointError as e:
+            raise ValueError(str(e)) from e
+    out = _TRANSLATORS[key](img)
+    lines = np.clip((_nms(out["outline"]) - line_low) / (line_high - line_low), 0, 1)
+    if line_blur > 0:
+        lines = np.clip(cv2.GaussianBlur(lines, (0, 0), line_blur) * 2.0, 0, 1)
+    return 1.0 - (1.0 - lines) * (1.0 - tone_weight * out["tone"])
+
+
+_TRANSLATORS: dict = {}
+
 STYLES: dict[str, Style] = {
     s.name: s
     for s in [
@@ -97,8 +150,19 @@ STYLES: dict[str, Style] = {
             _shaded,
             "illustrations that need light and shade with clean lines",
         ),
+        Style(
+            "learned",
+            "the Stage B translator (U-Net trained on human boundaries, artist sketches and 3D "
+            "renders): the outlines a person would draw, thinned, plus optional learned tone",
+            dict(model=None, line_low=0.2, line_high=0.55, line_blur=0.6, tone_weight=0.0),
+            _learned,
+            "object outlines without texture clutter; photos of scenes and things; vector output",
+        ),
     ]
 }
+
+#: gradient refinement steps that vector output uses by default, per style (0 = none)
+DEFAULT_REFINE_STEPS = {"learned": 30}
 
 
 def get_style(name: str) -> Style:

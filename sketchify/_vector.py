@@ -55,8 +55,12 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
 def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: float | None = None,
               tolerance: float | None = None, lam_len: float | None = None,
               lam_curv: float | None = None, lam_count: float | None = None,
-              refine_steps: int = 0, max_side: int | None = None, **overrides):
+              refine_steps: int | None = None, max_side: int | None = None, **overrides):
     """Photo -> line drawing (``style``) -> strokes.
+
+    ``refine_steps=None`` takes the style's default (:data:`sketchify.DEFAULT_REFINE_STEPS`:
+    the ``learned`` style refines its strokes against the network's outline through the soft
+    rasterizer; the classical styles do not).
 
     Returns:
         (strokes, ink): the :class:`vectorize.StrokeSet` in pixels and the ink map.
@@ -70,7 +74,11 @@ def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: 
     """
     from vectorize import vectorize_ink
 
+    from ._styles import DEFAULT_REFINE_STEPS
+
     res = sketch(image, style=style, max_side=max_side, **overrides)
+    if refine_steps is None:
+        refine_steps = DEFAULT_REFINE_STEPS.get(style, 0)
     fit = _fit_params(tolerance, lam_len, lam_curv, lam_count, detail)
     strokes = vectorize_ink(res.ink, detail=detail, min_length=min_length, fit=fit,
                             refine_steps=refine_steps)

@@ -3,6 +3,8 @@
     sketchify INPUT... -o OUT [--style NAME] [--max-side N] [--set KEY=VALUE ...]
     sketchify demo [-o DIR]
     sketchify styles
+    sketchify trace DRAWING... -o OUT.svg
+    sketchify train --bsds ROOT --cufs ROOT --synth DIR --out RUN_DIR [--steps N ...]
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from . import __version__
 from ._errors import SketchifyError
 from ._io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
-SUBCOMMANDS = ("demo", "styles", "trace")
+SUBCOMMANDS = ("demo", "styles", "trace", "train")
 
 
 def _parse_value(text: str):
@@ -82,8 +84,9 @@ def _vector_options(ap) -> None:
     g.add_argument("--lam-len", type=float, default=None, help="length regularizer weight")
     g.add_argument("--lam-curv", type=float, default=None, help="curvature regularizer weight")
     g.add_argument("--lam-count", type=float, default=None, help="cost of one more segment")
-    g.add_argument("--refine-steps", type=int, default=0,
-                   help="gradient refinement steps through the soft rasterizer (needs torch)")
+    g.add_argument("--refine-steps", type=int, default=None,
+                   help="gradient refinement steps through the soft rasterizer (needs torch; "
+                        "default: 30 for --style learned, else 0)")
     g.add_argument("--paper", default=None, help="physical size: a3, a4, a5, a6, letter, legal")
     g.add_argument("--margin-mm", type=float, default=10.0)
     g.add_argument("--stroke-width", type=float, default=None,
@@ -108,7 +111,7 @@ def _check_vector_args(a) -> None:
         v = getattr(a, name)
         if v is not None and not (v >= 0):
             raise SketchifyError(f"--{name.replace('_', '-')} must be >= 0, got {v}")
-    if a.refine_steps < 0:
+    if a.refine_steps is not None and a.refine_steps < 0:
         raise SketchifyError(f"--refine-steps must be >= 0, got {a.refine_steps}")
 
 
@@ -271,10 +274,29 @@ def cmd_trace(argv) -> int:
     return _report_failures("sketchify trace", failures, len(files))
 
 
+def cmd_train(argv) -> int:
+    """Train the Stage B translator (every TrainConfig field is a flag; see gan._train)."""
+    try:
+        from gan._train import config_from_args, train
+    except ImportError as exc:
+        print(f"sketchify train: error: needs torch ({exc}); pip install 'sketchify[torch]'", file=sys.stderr)
+        return 2
+    cfg = config_from_args(argv)
+    try:
+        res = train(cfg)
+    except (FileNotFoundError, ValueError, OSError) as exc:
+        print(f"sketchify train: error: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(res, indent=2))
+    print(f"model: {Path(cfg.out) / 'model.pt'} (use it with --style learned --set model=PATH)")
+    return 0
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
-        return {"demo": cmd_demo, "styles": cmd_styles, "trace": cmd_trace}[argv[0]](argv[1:])
+        return {"demo": cmd_demo, "styles": cmd_styles, "trace": cmd_trace,
+                "train": cmd_train}[argv[0]](argv[1:])
     if not argv:
         _main_parser().print_help()
         return 2

@@ -194,3 +194,18 @@ def test_ddp_two_cpu_processes_gloo(tmp_path):
     blob = torch.load(tmp_path / "ddp" / "last.pt", weights_only=False)
     assert blob["step"] == 4
     assert (tmp_path / "ddp" / "model.pt").exists()
+
+
+def test_synthetic_scene_is_reproducible_with_targets():
+    pytest.importorskip("pyvista")
+    from gan.synth import render_scene
+
+    a = render_scene(3, size=64)
+    b = render_scene(3, size=64)
+    photo, outline, tone = a
+    assert photo.shape == (64, 64, 3) and outline.shape == tone.shape == (64, 64)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+    assert 0 < outline.mean() < 0.3  # some silhouette / crease lines, mostly paper
+    assert set(np.unique(outline)) <= {0.0, 1.0}
+    assert tone.max() > 0.05  # shading on the objects

@@ -1,0 +1,138 @@
+"""Similarity to artist sketches on photo -> sketch pairs (CUFS held-out pairs by default).
+
+    python -m evaluation.cufs --cufs ../shared/data/cufs_student --methods learned pencil xdog gray
+
+For each method the rendered sketch (paper = 1) is compared with the artist's sketch (gray):
+SSIM (scikit-image, data range 1) and an edge-aware score, the F-measure of the two drawings'
+Canny edges matched within 2 px. The CUFS pairs held apart from training are the seeded
+hold-out of :func:`gan.cufs_split` (18 of the 88, seed 0), the same as the trainer's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["SKETCH_METHODS", "ssim", "edge_f", "score_pairs", "load_pairs"]
+
+
+def ssim(a: np.ndarray, b: np.ndarray) -> float:
+    """SSIM of two gray images in [0, 1] (Wang et al. 2004, scikit-image)."""
+    from skimage.metrics import structural_similarity
+
+    return float(structural_similarity(np.asarray(a, np.float64), np.asarray(b, np.float64), data_range=1.0))
+
+
+def _edges(img: np.ndarray) -> np.ndarray:
+    import cv2
+
+    u8 = (np.clip(img, 0, 1) * 255 + 0.5).astype(np.uint8)
+    return cv2.Canny(cv2.GaussianBlur(u8, (0, 0), 1.0), 40, 100) > 0
+
+
+def edge_f(a: np.ndarray, b: np.ndarray, tol: float = 2.0) -> float:
+    """F-measure of the Canny edges of ``a`` against those of ``b``, each edge pixel matched if
+    the other drawing has an edge within ``tol`` px (1 for two empty edge maps)."""
+    from scipy import ndimage as ndi
+
+    ea, eb = _edges(a), _edges(b)
+    if not ea.any() and not eb.any():
+        return 1.0
+    if not ea.any() or not eb.any():
+        return 0.0
+    da, db = ndi.distance_transform_edt(~ea), ndi.distance_transform_edt(~eb)
+    prec = float((db[ea] <= tol).mean())
+    rec = float((da[eb] <= tol).mean())
+    return 0.0 if prec + rec == 0 else 2 * prec * rec / (prec + rec)
+
+
+def _gray(img):
+    from filters._checks import as_gray
+
+    return as_gray(img)
+
+
+def _style(name, **kw):
+    def f(img):
+        import sketchify
+
+        return sketchify.sketch(img, style=name, **kw).rendered
+    return f
+
+
+def _learned_tone(img, model=None):
+    from gan import Translator
+
+    key = str(model)
+    if key not in _CACHE:
+        _CACHE[key] = Translator(model)
+    return 1.0 - _CACHE[key](img)["tone"]
+
+
+_CACHE: dict = {}
+
+#: rendered-sketch methods (photo float32 RGB -> gray (H, W), paper = 1)
+SKETCH_METHODS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    "gray": _gray,
+    "pencil": _style("pencil"),
+    "xdog": _style("xdog"),
+    "ink": _style("ink"),
+    "learned": _learned_tone,
+}
+
+
+def load_pairs(root, part: str = "val", holdout: int = 18, seed: int = 0):
+    """(name, photo, sketch gray) of the CUFS ``part`` (``val`` = held-out pairs)."""
+    from gan import cufs_pairs
+
+    return [(p.name, p.photo, 1.0 - p.tone) for p in cufs_pairs(root, part, holdout, seed)]
+
+
+def score_pairs(methods: dict, pairs) -> dict:
+    """Mean SSIM, edge F and time per image of every method over ``(name, photo, sketch)``."""
+    out = {}
+    for m, fn in methods.items():
+        s, f, t = [], [], []
+        for _, photo, sk in pairs:
+            t0 = time.perf_counter()
+            r = np.clip(fn(photo), 0, 1)
+            t.append(time.perf_counter() - t0)
+            s.append(ssim(r, sk))
+            f.append(edge_f(r, sk))
+        out[m] = {"ssim": float(np.mean(s)), "edge_f": float(np.mean(f)),
+                  "seconds_per_image": float(np.median(t)), "n": len(s)}
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m evaluation.cufs", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--cufs", required=True)
+    ap.add_argument("--methods", nargs="+", default=list(SKETCH_METHODS))
+    ap.add_argument("--model", default=None, help="translator checkpoint for 'learned' (default: shipped)")
+    ap.add_argument("--part", default="val", choices=["val", "train"])
+    ap.add_argument("--out", default=None, help="write the results as JSON here")
+    a = ap.parse_args(argv)
+    bad = [m for m in a.methods if m not in SKETCH_METHODS]
+    if bad:
+        ap.error(f"unknown method(s) {bad}; choose from {list(SKETCH_METHODS)}")
+    methods = {m: SKETCH_METHODS[m] for m in a.methods}
+    if "learned" in methods:
+        methods["learned"] = lambda img: _learned_tone(img, a.model)
+    res = score_pairs(methods, load_pairs(a.cufs, a.part))
+    print("| method | SSIM | edge F (2 px) | s/image |\n|---|---|---|---|")
+    for m, r in res.items():
+        print(f"| {m} | {r['ssim']:.3f} | {r['edge_f']:.3f} | {r['seconds_per_image']:.3f} |")
+    if a.out:
+        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.out).write_text(json.dumps({"part": a.part, "model": a.model, "results": res}, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
