@@ -14,17 +14,12 @@ Ratios are to autotrace centerline, measured in one run.
 from __future__ import annotations
 
 import argparse
-import io
-import re
-import shutil
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-from scipy import ndimage as ndi
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -32,94 +27,8 @@ import sketchify  # noqa: E402
 import vectorize  # noqa: E402
 from sketchify import load_image  # noqa: E402
 
-_NUM = r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-_ARGS = {"m": 2, "l": 2, "h": 1, "v": 1, "c": 6, "s": 4, "q": 4, "t": 2, "a": 7, "z": 0}
-
-
-def count_paths_segments(svg: str) -> tuple[int, int]:
-    """Number of <path> elements and of drawing segments (every L/H/V/C/S/Q/T/A, implicit
-    repetitions included; a moveto's extra pairs count as lines)."""
-    paths = re.findall(r'<path[^>]*\sd="([^"]*)"', svg)
-    segs = 0
-    for d in paths:
-        for cmd, args in re.findall(r"([MmLlHhVvCcSsQqTtAaZz])([^MmLlHhVvCcSsQqTtAaZz]*)", d):
-            n = len(re.findall(_NUM, args))
-            k = _ARGS[cmd.lower()]
-            if k == 0:
-                continue
-            reps = n // k
-            segs += reps - 1 if cmd.lower() == "m" else reps
-    return len(paths), segs
-
-
-def render(svg: str, w: int, h: int) -> np.ndarray:
-    """Re-render with cairosvg (it accepts potrace's pt-sized SVG, which resvg-py 0.5 rejects)."""
-    import cairosvg
-    from PIL import Image
-
-    png = cairosvg.svg2png(bytestring=svg.encode(), output_width=w, output_height=h,
-                           background_color="#ffffff")
-    return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("L"), np.float32) / 255.0 < 0.5
-
-
-def fidelity(mask: np.ndarray, ren: np.ndarray) -> tuple[float, float]:
-    inter = float((mask & ren).sum())
-    union = float((mask | ren).sum())
-    if not ren.any() or not mask.any():
-        return (1.0 if union == 0 else 0.0), float("inf") if union else 0.0
-    dm = ndi.distance_transform_edt(~mask)
-    dr = ndi.distance_transform_edt(~ren)
-    return inter / union, float((dm[ren].mean() + dr[mask].mean()) / 2)
-
-
-def run_sketchify(mask, tmp):
-    strokes, ink = sketchify.trace((~mask).astype(np.float32), threshold=0.5)
-    svg, _ = vectorize.to_svg(strokes, mask.shape[1], mask.shape[0])
-    return svg
-
-
-def run_potrace(mask, tmp):
-    from PIL import Image
-
-    src = Path(tmp) / "in.pbm"
-    Image.fromarray(~mask).convert("1").save(src)
-    out = Path(tmp) / "potrace.svg"
-    subprocess.run(["potrace", "-s", "-o", str(out), str(src)], check=True, capture_output=True)
-    return out.read_text()
-
-
-def run_autotrace(mask, tmp):
-    import autotrace
-
-    rgb = np.repeat(np.where(mask, 0, 255).astype(np.uint8)[..., None], 3, axis=2)
-    v = autotrace.Bitmap(rgb).trace(centerline=True, background_color=(255, 255, 255))
-    return v.encode(autotrace.VectorFormat.SVG).decode()
-
-
-def run_vtracer(mask, tmp):
-    import vtracer
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(np.where(mask, 0, 255).astype(np.uint8)).convert("RGB").save(buf, format="PNG")
-    return vtracer.convert_raw_image_to_svg(buf.getvalue(), img_format="png", colormode="binary",
-                                            mode="spline")
-
-
-TRACERS = {"sketchify": run_sketchify, "autotrace-centerline": run_autotrace,
-           "potrace": run_potrace, "vtracer": run_vtracer}
-
-
-def available():
-    ok = {"sketchify": True, "potrace": shutil.which("potrace") is not None}
-    for name, mod in (("autotrace-centerline", "autotrace"), ("vtracer", "vtracer")):
-        try:
-            __import__(mod)
-            ok[name] = True
-        except ImportError:
-            ok[name] = False
-    return ok
-
+from evaluation._tracers import (TRACERS, available, count_paths_segments, fidelity,  # noqa: E402
+                                 render_svg as render)
 
 def inputs(a):
     import cv2

@@ -51,7 +51,7 @@ def balanced_bce(logit: torch.Tensor, target: torch.Tensor, mask: torch.Tensor |
     soft boundary targets (the fraction of annotators who drew a boundary): pixels above
     ``threshold`` count as edge, below as non-edge, each class weighted by the other's share;
     pixels in between weigh nothing; ``mask`` (B, 1, H, W) selects the samples that have an
-    outline target."""
+    outline target. Returns the weighted mean, ~0.69 for an uninformed prediction."""
     pos = (target >= threshold).float()
     neg = (target <= 0).float()
     if mask is not None:
@@ -61,10 +61,10 @@ def balanced_bce(logit: torch.Tensor, target: torch.Tensor, mask: torch.Tensor |
     if total <= 0:
         return logit.sum() * 0.0
     w = pos * (n_neg / total) + neg * (1.1 * n_pos / total)
-    # the soft target itself (not its threshold) as the label: consensus edges weigh more
-    loss = nn.functional.binary_cross_entropy_with_logits(logit, torch.where(pos > 0, torch.ones_like(target), target),
-                                                          weight=w, reduction="sum")
-    return loss / total.clamp(min=1.0)
+    loss = nn.functional.binary_cross_entropy_with_logits(logit, pos, weight=w, reduction="sum")
+    # a weighted *mean* (HED sums; a mean keeps the scale independent of the crop size and
+    # comparable with the other loss terms, which a plain mean over all pixels is not)
+    return loss / w.sum().clamp(min=1e-6)
 
 
 _VGG16_CFG = [64, 64, "M", 128, 128, "M", 256, 256, 256, "M", 512, 512, 512, "M", 512, 512, 512, "M"]

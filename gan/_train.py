@@ -20,7 +20,7 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -76,7 +76,7 @@ class TrainConfig:
     lr: float = 2e-4
     beta1: float = 0.5
     beta2: float = 0.999
-    w_bce: float = 1.0
+    w_bce: float = 2.0
     w_l1: float = 10.0
     w_tv: float = 0.02
     w_gan: float = 0.05
@@ -339,7 +339,8 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
                               cond=photo[s])
                     lg = lg + cfg.w_perc * lp
                     logs["perc"] = float(lp)
-            lg = lg + cfg.w_tv * (tv_loss(pred["outline"]) + tv_loss(pred["tone"]))
+            # TV smooths the tone only: on the outline it fights thin lines
+            lg = lg + cfg.w_tv * tv_loss(pred["tone"])
             if use_gan:
                 la = 0.0
                 for h in ("outline", "tone"):

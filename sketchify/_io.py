@@ -107,8 +107,6 @@ def load_image(path, *, mode: str = "rgb", max_pixels: int | None = DEFAULT_MAX_
 
 
 def _to_float(im, data: bytes, p: Path) -> np.ndarray:
-    from PIL import Image
-
     m = im.mode
     if m in ("RGB", "RGBA") and _png_bit_depth(data) == 16:
         import cv2
@@ -201,6 +199,27 @@ def _umask() -> int:
     old = os.umask(0)
     os.umask(old)
     return old
+
+
+def _atomic_write_bytes(path, data: bytes, *, protect=()) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary file beside it, fsync, rename)."""
+    p = Path(path)
+    refuse_protected(p, protect)
+    parent = p.parent if str(p.parent) else Path(".")
+    parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=parent)
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return p
 
 
 def save_image(path, image: np.ndarray, *, quality: int = 95, protect=()) -> Path:

@@ -5,6 +5,8 @@
     sketchify styles
     sketchify trace DRAWING... -o OUT.svg
     sketchify train --bsds ROOT --cufs ROOT --synth DIR --out RUN_DIR [--steps N ...]
+    sketchify compare PHOTOS... [--methods ...] [--bsds ROOT --split val | --gt DIR | --pairs DIR
+                      | --cufs ROOT] -o REPORT_DIR
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from . import __version__
 from ._errors import SketchifyError
 from ._io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
-SUBCOMMANDS = ("demo", "styles", "trace", "train")
+SUBCOMMANDS = ("demo", "styles", "trace", "train", "compare")
 
 
 def _parse_value(text: str):
@@ -292,11 +294,60 @@ def cmd_train(argv) -> int:
     return 0
 
 
+def cmd_compare(argv) -> int:
+    """Side-by-side comparison of methods on photos, with a report (see evaluation.compare)."""
+    from evaluation.compare import DEFAULT_METHODS, METHODS, compare
+
+    ap = argparse.ArgumentParser(
+        prog="sketchify compare",
+        description="Run methods side by side on photos and write report.md / report.html / results.json.")
+    ap.add_argument("photos", nargs="*", metavar="PHOTO", help="photos or folders (default: the ground truth's)")
+    ap.add_argument("-o", "--output", required=True, help="report folder")
+    ap.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS),
+                    help=f"any of: {', '.join(METHODS)}")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--bsds", help="BSDS500 root: score boundaries (ODS/OIS/AP) on --split")
+    g.add_argument("--gt", help="folder of BSDS-style .mat boundary files named like the photos")
+    g.add_argument("--pairs", help="folder with photos/ and sketches/ (same names): SSIM and edge F")
+    g.add_argument("--cufs", help="CUFS root: the 18 held-out photo -> sketch pairs")
+    ap.add_argument("--split", default="val")
+    ap.add_argument("--subset", type=int, default=None, help="only the first N photos")
+    ap.add_argument("--thresholds", type=int, default=15, help="boundary thresholds (99 = full protocol)")
+    ap.add_argument("--nproc", type=int, default=1)
+    ap.add_argument("--max-side", type=int, default=None)
+    ap.add_argument("-q", "--quiet", action="store_true")
+    a = ap.parse_args(argv)
+    bad = [m for m in a.methods if m not in METHODS]
+    if bad:
+        print(f"sketchify compare: error: unknown method(s) {bad}; choose from {list(METHODS)}", file=sys.stderr)
+        return 2
+    if a.subset is not None and a.subset < 1 or a.thresholds < 1 or a.nproc < 1:
+        print("sketchify compare: error: --subset, --thresholds and --nproc must be >= 1", file=sys.stderr)
+        return 2
+    photos = _expand_inputs(a.photos)
+    if not photos and not (a.bsds or a.pairs or a.cufs):
+        print("sketchify compare: error: give photos, or --bsds / --pairs / --cufs", file=sys.stderr)
+        return 2
+    try:
+        res = compare(photos, a.methods, a.output, bsds=a.bsds, split=a.split, gt_dir=a.gt, pairs_dir=a.pairs,
+                      cufs=a.cufs, subset=a.subset, thresholds=a.thresholds, nproc=a.nproc,
+                      max_side=a.max_side, progress=not a.quiet)
+    except (FileNotFoundError, ValueError, OSError) as exc:
+        print(f"sketchify compare: error: {exc}", file=sys.stderr)
+        return 2
+    for m, why in res["skipped"].items():
+        print(f"skipped {m}: {why}", file=sys.stderr)
+    for f in res["failures"]:
+        print(f"failed {f['photo']}{' / ' + f['method'] if f['method'] else ''}: {f['error']}", file=sys.stderr)
+    print(f"wrote {Path(a.output) / 'report.md'} ({len(res['photos'])} photos, {len(res['table'])} methods)")
+    return 1 if res["failures"] else 0
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
         return {"demo": cmd_demo, "styles": cmd_styles, "trace": cmd_trace,
-                "train": cmd_train}[argv[0]](argv[1:])
+                "train": cmd_train, "compare": cmd_compare}[argv[0]](argv[1:])
     if not argv:
         _main_parser().print_help()
         return 2
