@@ -320,7 +320,7 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
                 if torch.is_tensor(ld):
                     ld.backward()
                     opt_d.step()
-                    logs["d"] = float(ld)
+                    logs["d"] = float(ld.detach())
             # --- generator
             opt_g.zero_grad(set_to_none=True)
             lg = pred["outline"].sum() * 0.0
@@ -328,17 +328,17 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
                 m = sel["outline"][:, None, None, None].float()
                 lb = balanced_bce(pred["outline_logit"], targets["outline"], mask=m.expand_as(targets["outline"]))
                 lg = lg + cfg.w_bce * lb
-                logs["bce"] = float(lb)
+                logs["bce"] = float(lb.detach())
             if sel["tone"].any():
                 s = sel["tone"]
                 l1 = (pred["tone"][s] - targets["tone"][s]).abs().mean()
                 lg = lg + cfg.w_l1 * l1
-                logs["l1"] = float(l1)
+                logs["l1"] = float(l1.detach())
                 if perc is not None and cfg.w_perc > 0:
                     lp = perc(pred["tone"][s], targets["tone"][s], disc=d_of("tone") if use_gan else None,
                               cond=photo[s])
                     lg = lg + cfg.w_perc * lp
-                    logs["perc"] = float(lp)
+                    logs["perc"] = float(lp.detach())
             # TV smooths the tone only: on the outline it fights thin lines
             lg = lg + cfg.w_tv * tv_loss(pred["tone"])
             if use_gan:
@@ -348,7 +348,7 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
                         la = la + gan_loss(d_of(h)(photo[sel[h]], pred[h][sel[h]]), True)
                 if torch.is_tensor(la):
                     lg = lg + cfg.w_gan * la
-                    logs["g_adv"] = float(la)
+                    logs["g_adv"] = float(la.detach())
             lg.backward()
             opt_g.step()
             step += 1

@@ -7,6 +7,8 @@
     sketchify train --bsds ROOT --cufs ROOT --synth DIR --out RUN_DIR [--steps N ...]
     sketchify compare PHOTOS... [--methods ...] [--bsds ROOT --split val | --gt DIR | --pairs DIR
                       | --cufs ROOT] -o REPORT_DIR
+    sketchify paint PHOTO... -o painting.png|.svg [--strokes 300 --style medium --animation a.gif]
+    sketchify train-painter --photos DIR --out RUN_DIR [--strokes 300 --decoder fc|lstm ...]
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from . import __version__
 from ._errors import SketchifyError
 from ._io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
-SUBCOMMANDS = ("demo", "styles", "trace", "train", "compare")
+SUBCOMMANDS = ("demo", "styles", "trace", "train", "compare", "paint", "train-painter")
 
 
 def _parse_value(text: str):
@@ -343,11 +345,125 @@ def cmd_compare(argv) -> int:
     return 1 if res["failures"] else 0
 
 
+def cmd_paint(argv) -> int:
+    """Paint photos with a few hundred brush strokes (raster or SVG by extension)."""
+    from tqdm import tqdm
+
+    from ._paint import paint, save_painting
+
+    ap = argparse.ArgumentParser(prog="sketchify paint",
+                                 description="Paint a photo with a few hundred coloured brush strokes (Im2Painting).")
+    ap.add_argument("inputs", nargs="+", metavar="PHOTO")
+    ap.add_argument("-o", "--output", required=True, help="painting.png|.jpg|.svg, or a folder")
+    ap.add_argument("--strokes", type=int, default=300)
+    ap.add_argument("--style", default="medium",
+                    choices=["smooth", "medium", "coarse", "short", "thin", "short-thin", "noisy"])
+    ap.add_argument("--size", type=int, default=128, help="optimisation canvas, longer side (px)")
+    ap.add_argument("--steps", type=int, default=200, help="optimisation steps")
+    ap.add_argument("--width", type=int, default=512, help="output width (px); height keeps the aspect")
+    ap.add_argument("--format", default="png", choices=["png", "jpg", "svg"], help="format when writing a folder")
+    ap.add_argument("--perceptual", default="none", choices=["none", "vgg16"])
+    ap.add_argument("--vgg-weights", default=None, help="torchvision VGG16 state dict for --perceptual vgg16")
+    ap.add_argument("--painter", default=None, help="painter network of 'sketchify train-painter' (+100-step fine-tune)")
+    ap.add_argument("--animation", default=None, help="also write the painting process as this .gif")
+    ap.add_argument("--frames-every", type=int, default=10, help="animation: a frame every N strokes")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS)
+    ap.add_argument("-q", "--quiet", action="store_true")
+    a = ap.parse_args(argv)
+    try:
+        from vectorize import PaintParams
+
+        PaintParams(strokes=a.strokes, style=a.style, size=a.size, steps=a.steps)
+        if a.width < 8 or a.frames_every < 1:
+            raise ValueError("--width must be >= 8 and --frames-every >= 1")
+        if a.perceptual == "vgg16":
+            from gan import load_vgg16
+
+            load_vgg16(a.vgg_weights)
+        if a.painter:
+            from gan import load_painter
+
+            load_painter(a.painter)
+    except (ValueError, FileNotFoundError, ImportError) as exc:
+        print(f"sketchify paint: error: {exc}", file=sys.stderr)
+        return 2
+    files = _expand_inputs(a.inputs)
+    out = Path(a.output)
+    single = len(files) == 1 and out.suffix.lower() in (".png", ".jpg", ".jpeg", ".svg")
+    if not single:
+        out.mkdir(parents=True, exist_ok=True)
+    from ._io import load_image
+
+    failures = []
+    for f in tqdm(files, desc="paint", unit="img", disable=a.quiet or len(files) < 2, file=sys.stderr):
+        target = out if single else out / f"{f.stem}.{a.format}"
+        try:
+            img = load_image(f, max_pixels=a.max_pixels)
+            p = paint(img, strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, perceptual=a.perceptual,
+                      vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed,
+                      progress=not a.quiet and len(files) == 1)
+            anim = None
+            if a.animation:
+                anim = Path(a.animation) if single else out / f"{f.stem}.gif"
+            save_painting(target, p, width=a.width, protect=files, animation=anim, frames_every=a.frames_every)
+            if not a.quiet:
+                print(f"wrote {target}: {len(p.strokes)} strokes, L1 {p.info['l1']:.4f} at "
+                      f"{p.info['width']}x{p.info['height']}, {p.info['seconds']:.1f} s")
+        except (SketchifyError, ValueError, OSError, MemoryError) as exc:
+            failures.append((f, str(exc) or type(exc).__name__))
+    return _report_failures("sketchify paint", failures, len(files))
+
+
+def cmd_train_painter(argv) -> int:
+    """Train the feed-forward painter network (no stroke supervision)."""
+    import dataclasses
+
+    try:
+        import torch
+
+        from gan import PainterConfig, train_painter
+        from vectorize import PAINT_STYLES, paint_guidance, params_to_strokes
+    except ImportError as exc:
+        print(f"sketchify train-painter: error: needs torch ({exc})", file=sys.stderr)
+        return 2
+    ap = argparse.ArgumentParser(prog="sketchify train-painter", description=cmd_train_painter.__doc__)
+    for f in dataclasses.fields(PainterConfig):
+        typ = {"int": int, "float": float, "bool": lambda s: s.lower() in ("1", "true", "yes")}.get(str(f.type), str)
+        ap.add_argument("--" + f.name.replace("_", "-"), type=typ, default=f.default)
+    a = ap.parse_args(argv)
+    try:
+        cfg = PainterConfig(**vars(a))
+        if cfg.style not in PAINT_STYLES:
+            raise ValueError(f"style must be one of {list(PAINT_STYLES)}")
+    except ValueError as exc:
+        print(f"sketchify train-painter: error: {exc}", file=sys.stderr)
+        return 2
+    frac = PAINT_STYLES[cfg.style][0]
+    every = cfg.strokes if frac is None else max(1, round(frac * cfg.strokes))
+
+    def loss_fn(params, photos):
+        total = 0.0
+        for p, x in zip(params, photos):
+            ctrl, rad, op, col = params_to_strokes(p, cfg.size, cfg.size)
+            total = total + paint_guidance(ctrl, rad, op, col, x[None], every=every)[1]
+        return total / len(params)
+
+    try:
+        res = train_painter(cfg, loss_fn)
+    except (FileNotFoundError, ValueError, OSError) as exc:
+        print(f"sketchify train-painter: error: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(res))
+    return 0
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] in SUBCOMMANDS:
         return {"demo": cmd_demo, "styles": cmd_styles, "trace": cmd_trace,
-                "train": cmd_train, "compare": cmd_compare}[argv[0]](argv[1:])
+                "train": cmd_train, "compare": cmd_compare, "paint": cmd_paint,
+                "train-painter": cmd_train_painter}[argv[0]](argv[1:])
     if not argv:
         _main_parser().print_help()
         return 2

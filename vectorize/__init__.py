@@ -14,9 +14,13 @@ from ._trace import TracedPath, binarize, trace_paths
 __all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
            "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg",
            "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS", "detail_params",
-           "rasterize", "rasterize_dense", "Rasterizer", "closest_t"]
+           "rasterize", "rasterize_dense", "Rasterizer", "closest_t", "paint_guidance",
+           "PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
+           "params_to_strokes"]
 
-_RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points"}
+_RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points", "paint_guidance"}
+_PAINT = {"PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
+          "params_to_strokes"}
 
 
 def __getattr__(name):
@@ -24,4 +28,8 @@ def __getattr__(name):
         from . import _raster
 
         return getattr(_raster, name)
+    if name in _PAINT:
+        from . import _paint
+
+        return getattr(_paint, name)
     raise AttributeError(f"module 'vectorize' has no attribute {name!r}")

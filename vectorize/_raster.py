@@ -14,7 +14,7 @@ import math
 import torch
 from torch import nn
 
-__all__ = ["closest_t", "bezier_points", "rasterize", "rasterize_dense", "Rasterizer"]
+__all__ = ["closest_t", "bezier_points", "rasterize", "rasterize_dense", "Rasterizer", "paint_guidance"]
 
 
 def bezier_points(control: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
@@ -282,3 +282,87 @@ class Rasterizer(nn.Module):
 
     def extra_repr(self) -> str:
         return f"{self.height}x{self.width}, softness={self.softness}, mode={self.mode!r}"
+
+
+def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, softness: float = 0.5,
+                   background=None, tile: int = 8, reach: float = 6.0):
+    """Final paint canvas C_T and the guidance loss ``mean_t L1(target, C_t)`` over the
+    intermediate canvases t = every, 2 every, ..., T (and T itself), without materialising them.
+
+    Each pixel's canvas only changes when a stroke whose culled tiles reach it is laid, so the
+    canvas sequence of a pixel is piecewise constant: the strokes touching it are sorted, the
+    recurrence ``C = C (1 - a) + a rgb`` runs over them (vectorised over pixels, one step per
+    overlap depth), and each value is weighted by how many of the chosen canvases show it.
+    Equal, up to floating-point, to the mean over ``rasterize_dense(..., return_all=True)``
+    frames (tested). ``every=T`` is the "coarse" guidance (last canvas only).
+
+    Args:
+        target: (1, 3, H, W) image in [0, 1].
+        every: guidance on every k-th intermediate canvas (the last one always counts).
+
+    Returns:
+        (canvas (1, 3, H, W), guidance scalar: mean absolute error per pixel and channel,
+        averaged over the chosen canvases).
+    """
+    height, width = int(target.shape[-2]), int(target.shape[-1])
+    _check(control, radius, opacity, color, height, width, softness, "paint")
+    if int(every) < 1:
+        raise ValueError(f"every must be >= 1, got {every!r}")
+    dev, dt = control.device, control.dtype
+    n = control.shape[0]
+    tgt = target.reshape(3, -1).to(dt)
+    bg = _background(background, height, width, control).reshape(3, -1)
+    ck = torch.arange(int(every), n + 1, int(every), device=dev)
+    if n == 0 or ck.numel() == 0 or int(ck[-1]) != n:
+        ck = torch.cat([ck, torch.tensor([n], device=dev)])
+    M = ck.numel()
+    base = (tgt - bg).abs().sum(0)  # per pixel, for canvases that show the background
+    if n == 0:
+        return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width)
+    sidx, py, px, _, _ = _tile_pairs(control, radius, height, width, tile, softness, reach)
+    off = torch.arange(tile, device=dev)
+    oy, ox = torch.meshgrid(off, off, indexing="ij")
+    gy = (py[:, None] * tile + oy.reshape(1, -1)).reshape(-1)
+    gx = (px[:, None] * tile + ox.reshape(1, -1)).reshape(-1)
+    s_of = sidx[:, None].expand(-1, tile * tile).reshape(-1)
+    inside = (gy < height) & (gx < width)
+    gy, gx, s_of = gy[inside], gx[inside], s_of[inside]
+    pix = torch.stack([gx.to(dt) + 0.5, gy.to(dt) + 0.5], -1)[:, None]
+    a = _coverage(control[s_of][:, None], radius[s_of][:, None], opacity[s_of][:, None], pix, softness)
+    a = a.reshape(-1)
+    flat = gy * width + gx
+    order = torch.argsort(flat * n + s_of)
+    flat, s_of, a = flat[order], s_of[order], a[order]
+    first = torch.ones_like(flat, dtype=torch.bool)
+    first[1:] = flat[1:] != flat[:-1]
+    run = torch.cumsum(first.long(), 0) - 1
+    R = int(run[-1]) + 1
+    starts = torch.nonzero(first).reshape(-1)
+    pos = torch.arange(flat.numel(), device=dev) - starts[run]
+    K = int(pos.max()) + 1
+    slot = run * K + pos
+    A = torch.zeros(R * K, device=dev, dtype=dt).index_put((slot,), a).reshape(R, K)
+    RGB = torch.zeros(R * K, 3, device=dev, dtype=dt).index_put((slot,), color[s_of]).reshape(R, K, 3)
+    S = torch.full((R * K,), n, device=dev, dtype=torch.long).index_put((slot,), s_of).reshape(R, K)
+    rpix = flat[starts]  # the pixel of each run
+    T = tgt[:, rpix].t()  # (R, 3)
+    V = bg[:, rpix].t()
+
+    def count(lo, hi):  # number of chosen canvases t with lo <= t <= hi
+        return (torch.searchsorted(ck, hi, right=True) - torch.searchsorted(ck, lo, right=False)).clamp(min=0)
+
+    A, RGB, S = A.t().contiguous(), RGB.transpose(0, 1).contiguous(), S.t().contiguous()  # depth first
+    one = torch.ones(R, device=dev, dtype=torch.long)
+    loss = (count(one, S[0]) * (T - V).abs().sum(1)).sum()
+    last = torch.full_like(S[0], n)
+    for k in range(K):
+        ak = A[k][:, None]
+        V = V * (1 - ak) + ak * RGB[k]
+        nxt = S[k + 1] if k + 1 < K else last
+        dur = torch.where(S[k] < n, count(S[k] + 1, nxt), torch.zeros_like(nxt))
+        loss = loss + (dur * (T - V).abs().sum(1)).sum()
+    untouched = torch.ones(height * width, device=dev, dtype=torch.bool)
+    untouched[rpix] = False
+    loss = loss + M * base[untouched].sum()
+    canvas = bg.clone().index_put((torch.arange(3, device=dev)[:, None], rpix[None]), V.t())
+    return canvas.reshape(1, 3, height, width), loss / (M * 3 * height * width)

@@ -21,7 +21,7 @@ def test_translator_shapes_any_size():
     net = UNetTranslator(in_channels=8, base=4, depth=3).eval()
     out = net(torch.rand(2, 8, 37, 45))
     assert out["outline"].shape == (2, 1, 37, 45) and out["tone"].shape == (2, 1, 37, 45)
-    assert float(out["outline"].min()) >= 0 and float(out["tone"].max()) <= 1
+    assert float(out["outline"].detach().min()) >= 0 and float(out["tone"].detach().max()) <= 1
     with pytest.raises(ValueError, match="expected input"):
         net(torch.rand(1, 3, 32, 32))
 

@@ -1,0 +1,228 @@
+"""The feed-forward painter of Im2Painting: photo -> T strokes x 13 parameters in one pass.
+
+Encoder: ResNet-18-style (BasicBlocks 2-2-2-2, 64-128-256-512 channels) on a 128x128 photo,
+ending in 512 x 4 x 4 features. Decoders: ``fc`` (D_FC, two fully connected layers; for
+abstraction) or ``lstm`` (D_LSTM: FC -> bidirectional LSTM over the T strokes -> FC; for precise
+paintings and styles). Sigmoid outputs: (B, T, 13) stroke parameters in [0, 1], in the layout
+of :mod:`vectorize._paint`. Trained without stroke supervision: the loss renders the strokes
+(a callable given by the caller, e.g. ``vectorize.paint_guidance``; ``gan`` does not import
+``vectorize``) and compares them with the photo.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+__all__ = ["PainterNet", "PainterConfig", "train_painter", "save_painter", "load_painter"]
+
+
+class _Basic(nn.Module):
+    def __init__(self, cin, cout, stride):
+        super().__init__()
+        self.c1 = nn.Conv2d(cin, cout, 3, stride, 1, bias=False)
+        self.b1 = nn.BatchNorm2d(cout)
+        self.c2 = nn.Conv2d(cout, cout, 3, 1, 1, bias=False)
+        self.b2 = nn.BatchNorm2d(cout)
+        self.skip = (nn.Sequential(nn.Conv2d(cin, cout, 1, stride, bias=False), nn.BatchNorm2d(cout))
+                     if stride != 1 or cin != cout else nn.Identity())
+
+    def forward(self, x):
+        y = torch.relu(self.b1(self.c1(x)))
+        return torch.relu(self.b2(self.c2(y)) + self.skip(x))
+
+
+class PainterNet(nn.Module):
+    """ResNet-18-style encoder + ``fc`` or ``lstm`` decoder -> (B, strokes, 13) in [0, 1].
+
+    ``width`` scales the channels (64 in ResNet-18); inputs are resized to ``size`` (128)."""
+
+    def __init__(self, strokes: int = 300, decoder: str = "fc", width: int = 64, size: int = 128,
+                 hidden: int = 512):
+        super().__init__()
+        if decoder not in ("fc", "lstm"):
+            raise ValueError(f"decoder must be 'fc' or 'lstm', got {decoder!r}")
+        if strokes < 1 or width < 1 or size < 32:
+            raise ValueError("strokes, width must be >= 1 and size >= 32")
+        self.strokes, self.decoder, self.width, self.size, self.hidden = strokes, decoder, width, size, hidden
+        w = width
+        self.stem = nn.Sequential(nn.Conv2d(3, w, 7, 2, 3, bias=False), nn.BatchNorm2d(w), nn.ReLU(True),
+                                  nn.MaxPool2d(3, 2, 1))
+        layers, c = [], w
+        for i, cout in enumerate((w, 2 * w, 4 * w, 8 * w)):
+            layers += [_Basic(c, cout, 1 if i == 0 else 2), _Basic(cout, cout, 1)]
+            c = cout
+        self.layers = nn.Sequential(*layers)
+        self.pool = nn.AdaptiveAvgPool2d(4)  # 512 x 4 x 4 for a 128 x 128 input at width 64
+        feat = 8 * w * 16
+        if decoder == "fc":
+            self.head = nn.Sequential(nn.Linear(feat, hidden), nn.ReLU(True), nn.Linear(hidden, strokes * 13))
+        else:
+            self.fc_in = nn.Linear(feat, hidden)
+            self.pos = nn.Parameter(torch.randn(strokes, hidden) * 0.02)
+            self.lstm = nn.LSTM(hidden, hidden // 2, batch_first=True, bidirectional=True)
+            self.fc_out = nn.Linear(hidden, 13)
+
+    def forward(self, photo: torch.Tensor) -> torch.Tensor:
+        x = nn.functional.interpolate(photo, size=(self.size, self.size), mode="bilinear", align_corners=False)
+        f = self.pool(self.layers(self.stem(x * 2 - 1))).flatten(1)
+        if self.decoder == "fc":
+            out = self.head(f).view(-1, self.strokes, 13)
+        else:
+            h = torch.relu(self.fc_in(f))[:, None] + self.pos[None]
+            out = self.fc_out(self.lstm(h)[0])
+        return torch.sigmoid(out)
+
+    @torch.no_grad()
+    def paint(self, image: np.ndarray, size: int | None = None) -> torch.Tensor:
+        """(T, 13) stroke parameters for one float32 RGB photo (H, W, 3)."""
+        self.eval()
+        x = torch.from_numpy(np.ascontiguousarray(np.asarray(image, np.float32)[..., :3].transpose(2, 0, 1)))[None]
+        return self(x)[0]
+
+
+@dataclass
+class PainterConfig:
+    """Training settings of ``sketchify train-painter`` (saved as ``config.json``)."""
+
+    photos: str = ""
+    out: str = "runs/painter"
+    strokes: int = 300
+    decoder: str = "fc"
+    width: int = 64
+    size: int = 128
+    style: str = "medium"
+    batch: int = 8
+    steps: int = 2000
+    lr: float = 2e-4
+    beta1: float = 0.5
+    beta2: float = 0.99
+    seed: int = 0
+    device: str = "cpu"
+    threads: int = 0
+    save_every: int = 250
+    resume: bool = True
+
+    def __post_init__(self):
+        if not self.photos:
+            raise ValueError("give a folder of training photos (photos=...)")
+        for k in ("strokes", "width", "batch", "steps", "save_every"):
+            if int(getattr(self, k)) < 1:
+                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
+        if self.decoder not in ("fc", "lstm"):
+            raise ValueError(f"decoder must be 'fc' or 'lstm', got {self.decoder!r}")
+        if not (math.isfinite(self.lr) and self.lr > 0):
+            raise ValueError(f"lr must be > 0, got {self.lr!r}")
+
+
+def save_painter(path, net: PainterNet, extra: dict | None = None) -> Path:
+    path = Path(path)
+    blob = {"format": "sketchify-painter", "version": 1,
+            "arch": {"strokes": net.strokes, "decoder": net.decoder, "width": net.width, "size": net.size,
+                     "hidden": net.hidden},
+            "model": net.state_dict(), "extra": json.loads(json.dumps(extra or {}, default=str))}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(blob, tmp)
+    tmp.replace(path)
+    return path
+
+
+def load_painter(path) -> tuple[PainterNet, dict]:
+    from ._model import CheckpointError
+
+    p = Path(path)
+    if not p.is_file():
+        raise CheckpointError(f"painter model not found: {p}")
+    try:
+        blob = torch.load(p, map_location="cpu", weights_only=True)
+    except Exception as e:  # noqa: BLE001
+        raise CheckpointError(f"{p}: not a readable checkpoint ({type(e).__name__}: {e})") from e
+    if not isinstance(blob, dict) or blob.get("format") != "sketchify-painter":
+        raise CheckpointError(f"{p}: not a sketchify painter checkpoint")
+    net = PainterNet(**blob["arch"])
+    net.load_state_dict(blob["model"])
+    return net.eval(), blob.get("extra", {})
+
+
+def _photo_batches(folder, size, batch, seed):
+    """Endless random batches of ``size`` x ``size`` crops (resized) of the photos in ``folder``."""
+    import cv2
+
+    from ._data import _images, _load
+
+    files = _images(folder)
+    if not files:
+        raise FileNotFoundError(f"no photos in {folder}")
+    imgs = []
+    for f in files:
+        im = _load(f)
+        s = size * 1.25 / min(im.shape[:2])
+        imgs.append(cv2.resize(im, (max(size, round(im.shape[1] * s)), max(size, round(im.shape[0] * s))),
+                               interpolation=cv2.INTER_AREA))
+    rng = np.random.default_rng(seed)
+    while True:
+        out = []
+        for i in rng.integers(0, len(imgs), batch):
+            im = imgs[i]
+            r, c = rng.integers(0, im.shape[0] - size + 1), rng.integers(0, im.shape[1] - size + 1)
+            crop = im[r : r + size, c : c + size]
+            if rng.random() < 0.5:
+                crop = crop[:, ::-1]
+            out.append(np.ascontiguousarray(crop.transpose(2, 0, 1)))
+        yield torch.from_numpy(np.stack(out))
+
+
+def train_painter(cfg: PainterConfig, loss_fn, progress: bool = True) -> dict:
+    """Train the painter without stroke supervision: ``loss_fn(params (B, T, 13), photos (B, 3,
+    S, S)) -> scalar`` renders the strokes and compares (e.g. the guidance L1 of the style).
+    Adam (lr 2e-4, betas 0.5/0.99 as the paper). Writes ``config.json``, ``last.pt`` (resume),
+    ``painter.pt`` and ``log.jsonl`` into ``cfg.out``."""
+    from tqdm import tqdm
+
+    if cfg.threads > 0:
+        torch.set_num_threads(cfg.threads)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2) + "\n")
+    torch.manual_seed(cfg.seed)
+    net = PainterNet(cfg.strokes, cfg.decoder, cfg.width, cfg.size).to(cfg.device)
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
+    step = 0
+    if cfg.resume and (out / "last.pt").exists():
+        blob = torch.load(out / "last.pt", map_location=cfg.device, weights_only=False)
+        net.load_state_dict(blob["model"])
+        opt.load_state_dict(blob["opt"])
+        step = int(blob["step"])
+    batches = _photo_batches(cfg.photos, cfg.size, cfg.batch, cfg.seed + step)
+    t0 = time.time()
+    last = {}
+    with open(out / "log.jsonl", "a") as log, tqdm(total=cfg.steps, initial=step, desc="painter",
+                                                    disable=not progress) as bar:
+        while step < cfg.steps:
+            x = next(batches).to(cfg.device)
+            net.train()
+            loss = loss_fn(net(x), x)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            step += 1
+            bar.update(1)
+            bar.set_postfix(loss=f"{float(loss.detach()):.4f}")
+            last = {"step": step, "loss": float(loss.detach()), "time_s": round(time.time() - t0, 1)}
+            if step % cfg.save_every == 0 or step == cfg.steps:
+                log.write(json.dumps(last) + "\n")
+                log.flush()
+                tmp = out / ".last.pt.tmp"
+                torch.save({"step": step, "model": net.state_dict(), "opt": opt.state_dict()}, tmp)
+                tmp.replace(out / "last.pt")
+                save_painter(out / "painter.pt", net, {"config": dataclasses.asdict(cfg), **last})
+    return last

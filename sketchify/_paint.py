@@ -1,0 +1,121 @@
+"""Public API: photo -> painting of a few hundred coloured brush strokes (Im2Painting)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ._io import load_image
+
+__all__ = ["Painting", "paint", "save_painting"]
+
+
+class Painting(NamedTuple):
+    """Result of :func:`paint`: the strokes (pixels of the optimisation canvas, ``meta`` has
+    its width/height) and ``info`` (loss history, final L1, time)."""
+
+    strokes: object
+    info: dict
+
+    def render(self, width: int | None = None, height: int | None = None, **kw):
+        from vectorize import render_painting
+
+        return render_painting(self.strokes, width, height, **kw)
+
+    def svg(self, width: int | None = None) -> str:
+        from vectorize import painting_svg
+
+        return painting_svg(self.strokes, width)
+
+
+def _perceptual(kind: str, vgg_weights=None):
+    if kind == "none":
+        return None
+    from gan import PerceptualLoss
+
+    if kind == "vgg16":
+        loss = PerceptualLoss("vgg16", vgg_weights)
+        return lambda pred, target: loss(pred, target)
+    raise ValueError(f"perceptual must be 'none' or 'vgg16' for painting, got {kind!r} "
+                     "(the discriminator features of training need a discriminator)")
+
+
+def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, steps: int = 200,
+          lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
+          finetune_steps: int = 100, seed: int = 0, progress: bool = False) -> Painting:
+    """Paint a photo with ``strokes`` brush strokes.
+
+    Args:
+        image: a path or float32 RGB (H, W, 3) in [0, 1].
+        style: ``smooth``, ``medium``, ``coarse``, ``short``, ``thin``, ``short-thin`` or
+            ``noisy`` (see :mod:`vectorize._paint`).
+        size: longer side of the optimisation canvas (the paper: 128); the result renders at
+            any size and keeps the photo's aspect ratio.
+        steps: direct-optimisation steps from the grid initialisation (ignored with
+            ``painter``, which runs ``finetune_steps`` from the network's strokes instead).
+        perceptual: ``"none"`` (guidance L1 only) or ``"vgg16"`` with ``vgg_weights`` (a
+            torchvision state dict the user gives; nothing is downloaded).
+        painter: a painter-network checkpoint of ``sketchify train-painter`` (optional).
+
+    Example:
+        >>> import sketchify
+        >>> from sketchify.demo import sample_photo
+        >>> p = sketchify.paint(sample_photo("coffee"), strokes=16, size=32, steps=5)
+        >>> p.render(64).shape
+        (48, 64, 3)
+    """
+    import time
+
+    from vectorize import PaintParams, paint_optimize
+
+    img = load_image(image) if isinstance(image, (str, Path)) else np.asarray(image, np.float32)
+    if img.ndim == 2:
+        img = np.repeat(img[..., None], 3, axis=2)
+    if img.ndim != 3 or img.shape[2] not in (3, 4) or not np.issubdtype(img.dtype, np.floating):
+        raise ValueError(f"image must be float RGB (H, W, 3) in [0, 1], got {img.shape} {img.dtype}")
+    img = img[..., :3]
+    init = None
+    t0 = time.perf_counter()
+    if painter is not None:
+        from gan import load_painter
+
+        net, meta = load_painter(painter)
+        if net.strokes != strokes:
+            strokes = net.strokes
+        init = net.paint(img, size=size)
+        steps = finetune_steps
+    params = PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed)
+    s, info = paint_optimize(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
+                             progress=progress)
+    info["seconds"] = time.perf_counter() - t0
+    info.pop("params", None)
+    return Painting(s, info)
+
+
+def save_painting(path, painting: Painting, *, width: int | None = None, protect=(),
+                  animation=None, frames_every: int = 10) -> Path:
+    """Write a painting as PNG/JPEG (rendered at ``width``) or SVG (by extension), atomically;
+    ``animation`` (a .gif path) also writes the painting process, a frame every
+    ``frames_every`` strokes."""
+    from ._io import _atomic_write_bytes, save_image
+
+    p = Path(path)
+    w = width or 512
+    if p.suffix.lower() == ".svg":
+        _atomic_write_bytes(p, painting.svg(w).encode(), protect=protect)
+    else:
+        save_image(p, painting.render(w), protect=protect)
+    if animation is not None:
+        import io
+
+        from PIL import Image
+
+        _, frames = painting.render(w, frames_every=frames_every)
+        ims = [Image.fromarray((np.clip(f, 0, 1) * 255 + 0.5).astype(np.uint8)) for f in frames]
+        ims += [ims[-1]] * 5  # hold the finished painting
+        buf = io.BytesIO()
+        ims[0].save(buf, format="GIF", save_all=True, append_images=ims[1:], duration=80, loop=0)
+        _atomic_write_bytes(animation, buf.getvalue(), protect=protect)
+    return p

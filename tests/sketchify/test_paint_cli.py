@@ -1,0 +1,73 @@
+"""``sketchify paint`` / ``train-painter`` as a user runs them, and the painter network."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+torch = pytest.importorskip("torch")
+
+import sketchify  # noqa: E402
+from gan import PainterNet, load_painter  # noqa: E402
+from test_cli import run  # noqa: E402
+
+
+@pytest.fixture
+def photo_file(tmp_path, photo):
+    p = tmp_path / "photo.png"
+    Image.fromarray((photo * 255).astype(np.uint8)).save(p)
+    return p
+
+
+def test_paint_png_svg_and_animation(tmp_path, photo_file):
+    r = run("paint", str(photo_file), "-o", str(tmp_path / "p.png"), "--strokes", "16", "--size", "32",
+            "--steps", "5", "--width", "128", "--animation", str(tmp_path / "a.gif"), "--frames-every", "4")
+    assert r.returncode == 0, r.stderr
+    assert Image.open(tmp_path / "p.png").size == (128, 96)  # 128 x 96 photo keeps its aspect
+    gif = Image.open(tmp_path / "a.gif")
+    assert gif.n_frames >= 4
+    r = run("paint", str(photo_file), "-o", str(tmp_path / "p.svg"), "--strokes", "16", "--size", "32",
+            "--steps", "5", "--style", "short-thin")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "p.svg").read_text().count("<path") == 16
+
+
+def test_paint_batch_continues_past_bad_file_and_rejects_nonsense(tmp_path, photo_file):
+    d = tmp_path / "in"
+    d.mkdir()
+    (d / "a.png").write_bytes(photo_file.read_bytes())
+    (d / "b.png").write_bytes(b"broken")
+    r = run("paint", str(d), "-o", str(tmp_path / "out"), "--strokes", "9", "--size", "32", "--steps", "2")
+    assert r.returncode == 1 and "b.png" in r.stderr
+    assert (tmp_path / "out" / "a.png").exists()
+    r = run("paint", str(photo_file), "-o", str(tmp_path / "x.png"), "--style", "cubist")
+    assert r.returncode == 2
+    r = run("paint", str(photo_file), "-o", str(tmp_path / "x.png"), "--strokes", "0")
+    assert r.returncode == 2 and "strokes" in r.stderr
+    r = run("paint", str(photo_file), "-o", str(tmp_path / "x.png"), "--perceptual", "vgg16")
+    assert r.returncode == 2 and "--vgg-weights" in r.stderr
+
+
+@pytest.mark.parametrize("decoder", ["fc", "lstm"])
+def test_painter_network_shapes(decoder):
+    net = PainterNet(strokes=20, decoder=decoder, width=8, size=64).eval()
+    out = net(torch.rand(2, 3, 50, 70))
+    assert out.shape == (2, 20, 13) and float(out.min()) >= 0 and float(out.max()) <= 1
+    full = PainterNet(strokes=4, width=64, size=128)
+    feats = full.pool(full.layers(full.stem(torch.rand(1, 3, 128, 128))))
+    assert feats.shape == (1, 512, 4, 4)  # the paper's 512 x 4 x 4 encoder output
+
+
+def test_train_painter_then_paint_with_it(tmp_path, photo_file):
+    d = tmp_path / "photos"
+    d.mkdir()
+    for i in range(2):
+        (d / f"{i}.png").write_bytes(photo_file.read_bytes())
+    r = run("train-painter", "--photos", str(d), "--out", str(tmp_path / "run"), "--strokes", "8",
+            "--width", "4", "--size", "32", "--batch", "2", "--steps", "3", "--save-every", "3", "--threads", "1")
+    assert r.returncode == 0, r.stderr
+    net, meta = load_painter(tmp_path / "run" / "painter.pt")
+    assert net.strokes == 8 and meta["step"] == 3
+    p = sketchify.paint(str(photo_file), painter=str(tmp_path / "run" / "painter.pt"), size=32, finetune_steps=2)
+    assert len(p.strokes) == 8
+    r = run("train-painter", "--out", str(tmp_path / "bad"))
+    assert r.returncode == 2 and "photos" in r.stderr

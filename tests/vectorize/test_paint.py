@@ -1,0 +1,108 @@
+"""Painting: the guidance loss against the dense reference, direct optimisation, SVG, animation."""
+
+import io
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from vectorize import (PaintParams, paint_guidance, paint_optimize, painting_svg, rasterize,  # noqa: E402
+                       rasterize_dense, render_painting)
+from vectorize._paint import grid_init  # noqa: E402
+
+
+def _strokes(n=30, h=33, w=29, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    ctrl = torch.rand(n, 3, 2, generator=g, dtype=torch.float64) * torch.tensor([w, h], dtype=torch.float64)
+    rad = torch.rand(n, 2, generator=g, dtype=torch.float64) * 3 + 0.5
+    op = torch.rand(n, 2, generator=g, dtype=torch.float64) * 0.8 + 0.2
+    col = torch.rand(n, 3, generator=g, dtype=torch.float64)
+    tgt = torch.rand(1, 3, h, w, generator=g, dtype=torch.float64)
+    return ctrl, rad, op, col, tgt
+
+
+@pytest.mark.parametrize("every", [1, 6, 30])
+def test_guidance_equals_mean_over_dense_frames(every):
+    ctrl, rad, op, col, tgt = _strokes()
+    canvas, g = paint_guidance(ctrl, rad, op, col, tgt, every=every, reach=80)
+    ref, frames = rasterize_dense(ctrl, rad, op, 33, 29, color=col, mode="paint", return_all=True)
+    ck = list(range(every, 31, every)) or [30]
+    ck = ck if ck[-1] == 30 else ck + [30]
+    want = torch.stack([(frames[t - 1] - tgt[0]).abs().mean() for t in ck]).mean()
+    assert torch.allclose(canvas, ref, atol=1e-10)
+    assert float(g) == pytest.approx(float(want), rel=1e-9)
+
+
+def test_guidance_gradients_flow_and_match_culled_canvas():
+    ctrl, rad, op, col, tgt = _strokes(12)
+    for t in (ctrl, rad, op, col):
+        t.requires_grad_(True)
+    canvas, g = paint_guidance(ctrl, rad, op, col, tgt, every=1)
+    g.backward()
+    assert all(t.grad is not None and torch.isfinite(t.grad).all() for t in (ctrl, rad, op, col))
+    plain = rasterize(ctrl, rad, op, 33, 29, color=col, mode="paint")
+    assert torch.allclose(canvas, plain, atol=1e-9)
+
+
+def test_grid_init_layout():
+    tgt = torch.rand(1, 3, 20, 30)
+    p = grid_init(tgt, 10, generator=torch.Generator().manual_seed(0))
+    assert p.shape == (10, 13) and float(p.min()) >= 0 and float(p.max()) <= 1
+
+
+@pytest.fixture
+def photo_small(photo):
+    return photo[:48, :64]
+
+
+def test_direct_optimisation_lowers_l1_and_keeps_aspect(photo_small):
+    strokes, info = paint_optimize(photo_small, PaintParams(strokes=36, size=48, steps=40, lr=0.08))
+    assert (info["width"], info["height"]) == (48, 36)  # 64 x 48 photo, longer side 48
+    assert info["loss"][-1] < 0.7 * info["loss"][0]
+    big = render_painting(strokes, 200)
+    assert big.shape == (150, 200, 3)
+
+
+@pytest.mark.parametrize("style", ["coarse", "short-thin", "noisy"])
+def test_styles_run(photo_small, style):
+    strokes, info = paint_optimize(photo_small, PaintParams(strokes=16, size=32, steps=5, style=style))
+    assert len(strokes) == 16
+
+
+def test_shape_penalties_make_short_thin_strokes(photo_small):
+    base = PaintParams(strokes=16, size=32, steps=60, lr=0.1, style="medium", init_std=0.3)
+    st = PaintParams(strokes=16, size=32, steps=60, lr=0.1, style="short-thin", init_std=0.3, lam_shape=5.0)
+    _, a = paint_optimize(photo_small, base)
+    _, b = paint_optimize(photo_small, st)
+    arc = lambda p: (np.linalg.norm(p[:, 0:2] - p[:, 2:4], axis=1) + np.linalg.norm(p[:, 2:4] - p[:, 4:6], axis=1))  # noqa: E731
+    assert arc(b["params"]).mean() < arc(a["params"]).mean()
+    assert b["params"][:, 6:8].mean() < a["params"][:, 6:8].mean() + 1e-6
+
+
+def test_svg_matches_raster_render(photo_small):
+    cairosvg = pytest.importorskip("cairosvg")
+    from PIL import Image
+
+    strokes, _ = paint_optimize(photo_small, PaintParams(strokes=25, size=48, steps=30))
+    ras = render_painting(strokes, 192)
+    svg = painting_svg(strokes, 192)
+    png = cairosvg.svg2png(bytestring=svg.encode(), output_width=ras.shape[1], output_height=ras.shape[0])
+    ren = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), np.float32) / 255
+    assert svg.count("<path") == 25
+    assert np.abs(ren - ras).mean() < 0.04
+    assert painting_svg(strokes, 192) == svg  # byte-stable
+
+
+def test_animation_frames(photo_small):
+    strokes, _ = paint_optimize(photo_small, PaintParams(strokes=20, size=32, steps=3))
+    img, frames = render_painting(strokes, 64, frames_every=6)
+    assert len(frames) == 4  # after 6, 12, 18 and 20 strokes
+    np.testing.assert_allclose(frames[-1], img, atol=2e-3)  # incremental vs one pass: float rounding
+
+
+def test_bad_params():
+    with pytest.raises(ValueError, match="style"):
+        PaintParams(style="cubist")
+    with pytest.raises(ValueError, match="strokes"):
+        PaintParams(strokes=0)
