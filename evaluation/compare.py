@@ -99,6 +99,13 @@ def _needs_model():
     return None if DEFAULT_MODEL.exists() else f"the shipped model {DEFAULT_MODEL} is missing"
 
 
+def _learned_tone(photo):
+    from .cufs import _learned_tone as tone
+
+    r = np.clip(tone(photo), 0, 1).astype(np.float32)
+    return Output(r, None)
+
+
 def _cv2_pencil(photo):
     import cv2
 
@@ -180,6 +187,8 @@ def _registry() -> dict[str, Method]:
         Method("pencil", "raster", "the pencil style (Lu et al. 2012)", _style("pencil")),
         Method("learned", "raster", "the Stage B translator's outline, thinned (shipped model)",
                _style("learned", "learned"), _needs_model),
+        Method("learned (tone)", "raster", "the Stage B translator's tone head (pencil shading)",
+               _learned_tone, _needs_model),
         Method("ink (vector)", "vector", "ink style -> Sketchify strokes -> SVG, re-rendered",
                _vector("ink"), _cairo_needed),
         Method("cv2.pencilSketch", "outside", "OpenCV's pencil sketch (gray output)", _cv2_pencil),

@@ -78,9 +78,12 @@ def _nms(strength: np.ndarray) -> np.ndarray:
     return np.where(keep, s, 0.0).astype(np.float32)
 
 
-def _learned(img, *, model, line_low, line_high, line_blur, tone_weight):
-    """Outline (and tone) of the Stage B translator, drawn as crisp lines."""
+def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_weight):
+    """Outline (and tone) of the Stage B translator, drawn as crisp lines: non-maximum
+    suppression across the outline, hysteresis between ``line_low`` and ``line_high`` (weak
+    pixels kept only where connected to strong ones, as in Canny), ``line_width`` dilations."""
     import cv2
+    from skimage.filters import apply_hysteresis_threshold
 
     try:
         from gan import Translator
@@ -98,10 +101,16 @@ def _learned(img, *, model, line_low, line_high, line_blur, tone_weight):
             _TRANSLATORS[key] = Translator(model)
         except CheckpointError as e:
             raise ValueError(str(e)) from e
+    if int(line_width) != line_width or not 0 <= line_width <= 8:
+        raise ValueError(f"line_width must be an integer in 0..8, got {line_width!r}")
     out = _TRANSLATORS[key](img)
-    lines = np.clip((_nms(out["outline"]) - line_low) / (line_high - line_low), 0, 1)
+    nms = _nms(out["outline"])
+    keep = apply_hysteresis_threshold(nms, line_low, line_high)
+    lines = (np.clip((nms - line_low) / (line_high - line_low), 0, 1) * keep).astype(np.float32)
+    if line_width > 0:
+        lines = cv2.dilate(lines, np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8), iterations=int(line_width))
     if line_blur > 0:
-        lines = np.clip(cv2.GaussianBlur(lines, (0, 0), line_blur) * 2.0, 0, 1)
+        lines = np.clip(cv2.GaussianBlur(lines, (0, 0), line_blur) * 1.5, 0, 1)
     return 1.0 - (1.0 - lines) * (1.0 - tone_weight * out["tone"])
 
 
@@ -154,7 +163,7 @@ STYLES: dict[str, Style] = {
             "learned",
             "the Stage B translator (U-Net trained on human boundaries, artist sketches and 3D "
             "renders): the outlines a person would draw, thinned, plus optional learned tone",
-            dict(model=None, line_low=0.2, line_high=0.55, line_blur=0.6, tone_weight=0.0),
+            dict(model=None, line_low=0.35, line_high=0.6, line_width=1, line_blur=0.7, tone_weight=0.0),
             _learned,
             "object outlines without texture clutter; photos of scenes and things; vector output",
         ),

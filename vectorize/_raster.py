@@ -351,13 +351,16 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
     def count(lo, hi):  # number of chosen canvases t with lo <= t <= hi
         return (torch.searchsorted(ck, hi, right=True) - torch.searchsorted(ck, lo, right=False)).clamp(min=0)
 
-    A, RGB, S = A.t().contiguous(), RGB.transpose(0, 1).contiguous(), S.t().contiguous()  # depth first
+    # depth first, and unbind (not A[k]): its backward stacks the K gradients once instead of
+    # scattering each into a zero (K, R) tensor
+    As, RGBs = A.t().unbind(0), RGB.transpose(0, 1).unbind(0)
+    S = S.t().contiguous()
     one = torch.ones(R, device=dev, dtype=torch.long)
     loss = (count(one, S[0]) * (T - V).abs().sum(1)).sum()
     last = torch.full_like(S[0], n)
     for k in range(K):
-        ak = A[k][:, None]
-        V = V * (1 - ak) + ak * RGB[k]
+        ak = As[k][:, None]
+        V = V * (1 - ak) + ak * RGBs[k]
         nxt = S[k + 1] if k + 1 < K else last
         dur = torch.where(S[k] < n, count(S[k] + 1, nxt), torch.zeros_like(nxt))
         loss = loss + (dur * (T - V).abs().sum(1)).sum()

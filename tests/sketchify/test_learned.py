@@ -36,15 +36,15 @@ def test_learned_style_errors_are_clear(photo, tmp_path):
         sketchify.sketch(photo, style="learned", model=str(tmp_path / "none.pt"), line_low=0.9, line_high=0.1)
 
 
-def test_learned_vector_output_is_refined_by_default(tmp_path, photo, tiny_model):
+def test_learned_vector_output_is_refined_by_default(tmp_path, photo):
+    pytest.importorskip("gan").DEFAULT_MODEL.exists() or pytest.skip("no shipped model")
     src = tmp_path / "p.png"
     Image.fromarray((photo * 255).astype(np.uint8)).save(src)
     out = tmp_path / "o.svg"
-    r = run(str(src), "-o", str(out), "--style", "learned", "--set", f"model={tiny_model}")
+    r = run(str(src), "-o", str(out), "--style", "learned")  # the shipped model
     assert r.returncode == 0, r.stderr
     out0 = tmp_path / "o0.svg"
-    r = run(str(src), "-o", str(out0), "--style", "learned", "--set", f"model={tiny_model}",
-            "--refine-steps", "0")
+    r = run(str(src), "-o", str(out0), "--style", "learned", "--refine-steps", "0")
     assert r.returncode == 0, r.stderr
     strokes, strokes0 = vectorize.read_svg(out)[0], vectorize.read_svg(out0)[0]
     assert len(strokes0) > 0

@@ -106,3 +106,27 @@ def test_bad_params():
         PaintParams(style="cubist")
     with pytest.raises(ValueError, match="strokes"):
         PaintParams(strokes=0)
+
+
+def test_thirteen_parameter_mapping():
+    from vectorize import params_to_strokes
+
+    p = torch.tensor([[0.0, 0.0, 0.5, 0.5, 1.0, 1.0, 0.1, 0.2, 0.3, 0.9, 1.0, 0.5, 0.0]])
+    ctrl, rad, op, col = params_to_strokes(p, 200, 100)
+    assert ctrl.tolist() == [[[0.0, 0.0], [100.0, 50.0], [200.0, 100.0]]]  # x by width, y by height
+    assert rad[0].tolist() == pytest.approx([0.1 * 200 + 0.25, 0.2 * 200 + 0.25])  # of the longer side
+    assert op[0].tolist() == pytest.approx([0.3, 0.9]) and col[0].tolist() == [1.0, 0.5, 0.0]
+
+
+def test_shape_penalty_values_on_hand_made_strokes():
+    from vectorize._paint import _shape_penalty
+
+    p = torch.zeros(2, 13)
+    p[0, :6] = torch.tensor([0.0, 0.0, 0.3, 0.4, 0.3, 0.8])  # polygon 0.5 + 0.4 = 0.9 -> 0.6 over
+    p[1, :6] = torch.tensor([0.5, 0.5, 0.6, 0.5, 0.6, 0.6])  # 0.1 + 0.1 = 0.2 -> under the limit
+    p[0, 6:8] = torch.tensor([0.04, 0.08])  # mean 0.06 -> 0.01 over 0.05
+    p[1, 6:8] = torch.tensor([0.01, 0.01])
+    assert float(_shape_penalty(p, ("length",), 0.3, 0.05)) == pytest.approx(0.6)
+    assert float(_shape_penalty(p, ("radius",), 0.3, 0.05)) == pytest.approx(0.01)
+    assert float(_shape_penalty(p, ("length", "radius"), 0.3, 0.05)) == pytest.approx(0.61)
+    assert float(_shape_penalty(p, (), 0.3, 0.05)) == 0.0

@@ -1,0 +1,70 @@
+"""Painting benchmark: mean L1 between photo and painting, and time per image, for direct
+optimisation at several step counts (and the painter network if one is given).
+
+    python benchmarks/bench_paint.py --bsds ../shared/data/bsds500 --n 5 --strokes 300 --steps 100 300 1000
+
+Photos: the first ``--n`` BSDS500 *val* photos resized to 128x128 (natural scenes, like the
+paper's landscapes). L1 is the mean absolute difference per pixel and channel in [0, 1] at
+128x128, the paper's measure (its table, landscapes, 300 strokes: network 0.048, +100-step
+fine-tune 0.023; Learning to Paint 0.041, Stylized Neural Painting 0.055, Paint Transformer
+0.092). Each step count is its own run from the grid initialisation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+
+def main() -> None:
+    import torch
+
+    from sketchify import load_image, paint
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bsds", required=True)
+    ap.add_argument("--n", type=int, default=5)
+    ap.add_argument("--strokes", type=int, default=300)
+    ap.add_argument("--steps", type=int, nargs="+", default=[100, 300, 1000])
+    ap.add_argument("--style", default="medium")
+    ap.add_argument("--painter", default=None)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--out", default=None, help="write results JSON here")
+    a = ap.parse_args()
+    torch.set_num_threads(a.threads)
+    files = sorted((Path(a.bsds) / "images" / "val").glob("*.jpg"))[: a.n]
+    photos = [cv2.resize(load_image(f), (128, 128), interpolation=cv2.INTER_AREA) for f in files]
+    rows = {}
+    runs = [(f"direct, {s} steps", dict(steps=s)) for s in a.steps]
+    if a.painter:
+        runs += [("painter network", dict(painter=a.painter, finetune_steps=0)),
+                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100))]
+    for name, kw in runs:
+        l1s, ts = [], []
+        for ph in photos:
+            t0 = time.perf_counter()
+            p = paint(ph, strokes=a.strokes, style=a.style, size=128, **kw)
+            ts.append(time.perf_counter() - t0)
+            l1s.append(p.info["l1"])
+        rows[name] = {"l1": float(np.mean(l1s)), "seconds": float(np.mean(ts))}
+        print(name, rows[name], flush=True)
+    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, style {a.style}; "
+          f"{platform.machine()}, torch threads {a.threads}\n")
+    print("| method | L1 | s/image |\n|---|---|---|")
+    for n, r in rows.items():
+        print(f"| {n} | {r['l1']:.4f} | {r['seconds']:.1f} |")
+    if a.out:
+        Path(a.out).write_text(json.dumps({"args": vars(a), "rows": rows}, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
