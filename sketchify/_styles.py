@@ -167,11 +167,18 @@ STYLES: dict[str, Style] = {
             _learned,
             "object outlines without texture clutter; photos of scenes and things; vector output",
         ),
+        Style(
+            "learned-pencil",
+            "the translator's outlines over its learned pencil tone (trained on artist sketches)",
+            dict(model=None, line_low=0.35, line_high=0.6, line_width=0, line_blur=0.6, tone_weight=0.9),
+            _learned,
+            "portraits and faces: the closest to an artist's pencil sketch on CUFS (SSIM)",
+        ),
     ]
 }
 
 #: gradient refinement steps that vector output uses by default, per style (0 = none)
-DEFAULT_REFINE_STEPS = {"learned": 30}
+DEFAULT_REFINE_STEPS = {"learned": 30, "learned-pencil": 30}
 
 
 def get_style(name: str) -> Style:
