@@ -11,10 +11,10 @@ from ._api import Sketch, sketch
 from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError, SketchifyError
 from ._io import DEFAULT_MAX_PIXELS, load_image, save_image
 from ._paint import Painting, paint, save_painting
-from ._styles import DEFAULT_REFINE_STEPS, STYLES, Style, get_style
+from ._styles import DEFAULT_REFINE_STEPS, STYLES, Style, default_style, get_style
 from ._vector import save_svg, trace, vectorize
 
-__all__ = ["sketch", "Sketch", "vectorize", "trace", "save_svg", "paint", "Painting", "save_painting", "STYLES", "DEFAULT_REFINE_STEPS", "Style", "get_style", "load_image", "save_image",
+__all__ = ["sketch", "Sketch", "vectorize", "trace", "save_svg", "paint", "Painting", "save_painting", "STYLES", "DEFAULT_REFINE_STEPS", "default_style", "Style", "get_style", "load_image", "save_image",
            "DEFAULT_MAX_PIXELS", "SketchifyError", "ImageReadError", "ImageTooLargeError",
            "ImageWriteError"]
 __version__ = "0.1.0"

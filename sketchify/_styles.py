@@ -9,7 +9,7 @@ import numpy as np
 
 import filters
 
-__all__ = ["Style", "STYLES", "get_style", "DEFAULT_REFINE_STEPS"]
+__all__ = ["Style", "STYLES", "get_style", "DEFAULT_REFINE_STEPS", "default_style"]
 
 
 @dataclass(frozen=True)
@@ -187,3 +187,20 @@ def get_style(name: str) -> Style:
         return STYLES[name]
     except KeyError:
         raise ValueError(f"style must be one of {', '.join(map(repr, STYLES))}, got {name!r}") from None
+
+
+def default_style() -> str:
+    """The style ``sketchify photo.jpg`` uses when none is given.
+
+    ``learned``: on BSDS500 val its outlines score ODS 0.642 against 0.598 for the best
+    classical filter (docs/results.md), so it is the default wherever torch and the shipped
+    model are installed; without them (the NumPy/OpenCV core install) it is ``ink``.
+    """
+    try:
+        import torch  # noqa: F401
+
+        from gan import DEFAULT_MODEL
+    except ImportError:
+        return "ink"
+    return "learned" if DEFAULT_MODEL.exists() else "ink"
+

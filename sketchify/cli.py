@@ -63,7 +63,9 @@ def _main_parser() -> argparse.ArgumentParser:
     ap.add_argument("inputs", nargs="+", metavar="INPUT", help="image files or folders")
     ap.add_argument("-o", "--output", required=True,
                     help="output file (one input) or folder (several inputs, or a folder)")
-    ap.add_argument("-s", "--style", default="ink", help="style preset (see 'sketchify styles')")
+    ap.add_argument("-s", "--style", default=None,
+                    help="style preset (see 'sketchify styles'); default: 'learned' where torch is "
+                         "installed (best BSDS500 boundaries), else 'ink'")
     ap.add_argument("--max-side", type=int, default=None,
                     help="downscale so the longer side is at most N pixels")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -127,6 +129,10 @@ def cmd_convert(argv) -> int:
     from ._styles import get_style
 
     a = _main_parser().parse_args(argv)
+    if a.style is None:
+        from ._styles import default_style
+
+        a.style = default_style()
     try:
         get_style(a.style)
         overrides = _parse_overrides(a.overrides)

@@ -43,7 +43,7 @@ def test_overrides_and_max_side(tmp_path, photo_file):
 
 
 def test_bad_parameter_fails_fast(tmp_path, photo_file):
-    r = run(str(photo_file), "-o", str(tmp_path / "x.png"), "--set", "sigma_c=-2")
+    r = run(str(photo_file), "-o", str(tmp_path / "x.png"), "--style", "ink", "--set", "sigma_c=-2")
     assert r.returncode == 2 and "sigma_c" in r.stderr
     r = run(str(photo_file), "-o", str(tmp_path / "x.png"), "--set", "nonsense=1")
     assert r.returncode == 2 and "unknown parameter" in r.stderr

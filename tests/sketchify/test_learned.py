@@ -76,3 +76,12 @@ def test_cli_train_writes_a_usable_model(tmp_path, photo):
     assert ink.shape == photo.shape[:2]
     r = run("train", "--steps", "0", "--pairs", str(d), "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "steps" in r.stderr
+
+
+def test_default_style_follows_the_measurement(monkeypatch):
+    import gan
+
+    assert sketchify.default_style() == ("learned" if gan.DEFAULT_MODEL.exists() else "ink")
+    monkeypatch.setattr(gan._model, "DEFAULT_MODEL", gan.DEFAULT_MODEL.with_name("absent.pt"))
+    monkeypatch.setattr(gan, "DEFAULT_MODEL", gan.DEFAULT_MODEL.with_name("absent.pt"), raising=False)
+    assert sketchify.default_style() == "ink"
