@@ -96,18 +96,12 @@ def _sobel(img, **kw):
     return filters.sobel(img, **params)[0]
 
 
-_TRANSLATORS: dict = {}
-
-
 def _learned(img, *, model=None, **kw):
     """The outline head of the Stage B translator (``model``: checkpoint path, default the
     shipped model). Soft outline probability, as the benchmark expects."""
-    from gan import Translator
+    from gan import cached_translator
 
-    key = str(model)
-    if key not in _TRANSLATORS:
-        _TRANSLATORS[key] = Translator(model)
-    return np.clip(_TRANSLATORS[key](img)["outline"], 0, 1).astype(np.float32)
+    return np.clip(cached_translator(model)(img)["outline"], 0, 1).astype(np.float32)
 
 
 EDGE_METHODS: dict[str, Callable[..., np.ndarray]] = {

@@ -231,15 +231,11 @@ def _sheet(photo, outs: dict, path: Path, height: int = 200):
     save_image(path, stack_rows(rows), quality=85)
 
 
-def _pairs_from(pairs_dir=None, cufs=None):
-    """name -> sketch gray for photo -> sketch pairs."""
-    out = {}
-    if cufs:
-        from .cufs import load_pairs
+def _cufs_pairs(cufs):
+    """stem -> (photo, sketch gray) of the held-out CUFS pairs."""
+    from .cufs import load_pairs
 
-        for name, photo, sk in load_pairs(cufs, "val"):
-            out[name.split("/")[-1]] = (photo, sk)
-    return out
+    return {name.split("/")[-1]: (photo, sk) for name, photo, sk in load_pairs(cufs, "val")}
 
 
 def compare(photos, methods=DEFAULT_METHODS, out_dir="compare-report", *, bsds=None, split="val",
@@ -269,7 +265,7 @@ def compare(photos, methods=DEFAULT_METHODS, out_dir="compare-report", *, bsds=N
             photos = sorted(q for q in (pd / "photos").iterdir() if q.is_file())
         for q in (pd / "sketches").iterdir():
             sketches[q.stem] = q
-    cufs_pairs = _pairs_from(cufs=cufs) if cufs else {}
+    cufs_pairs = _cufs_pairs(cufs) if cufs else {}
     if bsds and not photos:
         from .bsds import list_bsds_images
 

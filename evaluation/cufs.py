@@ -67,15 +67,9 @@ def _style(name, **kw):
 
 
 def _learned_tone(img, model=None):
-    from gan import Translator
+    from gan import cached_translator
 
-    key = str(model)
-    if key not in _CACHE:
-        _CACHE[key] = Translator(model)
-    return 1.0 - _CACHE[key](img)["tone"]
-
-
-_CACHE: dict = {}
+    return 1.0 - cached_translator(model)(img)["tone"]
 
 #: rendered-sketch methods (photo float32 RGB -> gray (H, W), paper = 1)
 SKETCH_METHODS: dict[str, Callable[[np.ndarray], np.ndarray]] = {

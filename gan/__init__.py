@@ -15,7 +15,7 @@ _NAMES = {
     "synthetic_pairs": "_data", "pencil_pairs": "_data", "folder_pairs": "_data", "CropDataset": "_data",
     "stage_a_maps": "_inputs", "make_input": "_inputs", "input_channels": "_inputs", "STAGE_A_MAPS": "_inputs",
     "CheckpointError": "_model", "save_translator": "_model", "load_translator": "_model",
-    "Translator": "_model", "DEFAULT_MODEL": "_model",
+    "Translator": "_model", "cached_translator": "_model", "DEFAULT_MODEL": "_model",
     "PainterNet": "_painter", "PainterConfig": "_painter", "train_painter": "_painter",
     "save_painter": "_painter", "load_painter": "_painter",
     "TrainConfig": "_train", "train": "_train", "build_datasets": "_train", "evaluate_translator": "_train",

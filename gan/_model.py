@@ -11,7 +11,8 @@ import torch
 from ._inputs import make_input
 from ._nets import UNetTranslator
 
-__all__ = ["CheckpointError", "save_translator", "load_translator", "Translator", "DEFAULT_MODEL"]
+__all__ = ["CheckpointError", "save_translator", "load_translator", "Translator", "cached_translator",
+           "DEFAULT_MODEL"]
 
 #: the model shipped with the package (see gan/weights/MODEL_CARD.md)
 DEFAULT_MODEL = Path(__file__).resolve().parent / "weights" / "learned.pt"
@@ -83,9 +84,32 @@ class Translator:
         self.net, self.meta = load_translator(path, device)
         self.device = device
         self.use_stage_a = bool(self.meta["arch"].get("use_stage_a", True))
+        self._last = (None, None)  # (digest of the last image, its result)
 
     @torch.no_grad()
     def __call__(self, image: np.ndarray) -> dict[str, np.ndarray]:
-        x = torch.from_numpy(make_input(image, self.use_stage_a))[None].to(self.device)
+        """Outline and tone of ``image``; the same image twice in a row (e.g. a style and an
+        edge map of one photo) runs the network once (keyed by a digest of the pixels)."""
+        import hashlib
+
+        a = np.ascontiguousarray(image)
+        key = (a.shape, a.dtype.str, hashlib.blake2b(a.tobytes(), digest_size=16).digest())
+        if self._last[0] == key:
+            return {k: v.copy() for k, v in self._last[1].items()}
+        x = torch.from_numpy(make_input(a, self.use_stage_a))[None].to(self.device)
         out = self.net(x)
-        return {k: out[k][0, 0].float().cpu().numpy() for k in ("outline", "tone")}
+        res = {k: out[k][0, 0].float().cpu().numpy() for k in ("outline", "tone")}
+        self._last = (key, res)
+        return {k: v.copy() for k, v in res.items()}
+
+
+_CACHE: dict = {}
+
+
+def cached_translator(path=None) -> Translator:
+    """One :class:`Translator` per checkpoint path per process (styles, benchmarks and the
+    comparison share it instead of loading the model again)."""
+    key = str(DEFAULT_MODEL if path is None else Path(path).resolve())
+    if key not in _CACHE:
+        _CACHE[key] = Translator(path)
+    return _CACHE[key]

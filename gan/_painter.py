@@ -82,7 +82,7 @@ class PainterNet(nn.Module):
         return torch.sigmoid(out)
 
     @torch.no_grad()
-    def paint(self, image: np.ndarray, size: int | None = None) -> torch.Tensor:
+    def paint(self, image: np.ndarray) -> torch.Tensor:
         """(T, 13) stroke parameters for one float32 RGB photo (H, W, 3)."""
         self.eval()
         x = torch.from_numpy(np.ascontiguousarray(np.asarray(image, np.float32)[..., :3].transpose(2, 0, 1)))[None]

@@ -154,9 +154,12 @@ def build_datasets(cfg: TrainConfig):
 
 
 @torch.no_grad()
-def evaluate_translator(net, val: dict, use_stage_a: bool, device="cpu") -> dict:
+def evaluate_translator(net, val: dict, use_stage_a: bool, device="cpu", inputs: dict | None = None) -> dict:
     """Validation numbers: balanced BCE and best-threshold F (1-px tolerance proxy, not the
-    BSDS protocol) of the outline on BSDS val images; L1 and SSIM of the tone on held-out CUFS."""
+    BSDS protocol) of the outline on BSDS val images; L1 and SSIM of the tone on held-out CUFS.
+
+    ``inputs`` (a dict kept by the caller) caches the network inputs per pair name, so that
+    periodic validation computes the Stage A maps once per run, not once per validation."""
     from scipy import ndimage as ndi
     from skimage.metrics import structural_similarity
 
@@ -165,10 +168,17 @@ def evaluate_translator(net, val: dict, use_stage_a: bool, device="cpu") -> dict
     was = net.training
     net.eval()
     res = {}
+    inputs = {} if inputs is None else inputs
+
+    def x_of(p):
+        if p.name not in inputs:
+            inputs[p.name] = torch.from_numpy(make_input(p.photo, use_stage_a))[None].to(device)
+        return inputs[p.name]
+
     if val.get("bsds"):
         bces, fs = [], []
         for p in val["bsds"]:
-            x = torch.from_numpy(make_input(p.photo, use_stage_a))[None].to(device)
+            x = x_of(p)
             out = net(x)
             t = torch.from_numpy(p.outline)[None, None].to(device)
             bces.append(float(balanced_bce(out["outline_logit"], t)))
@@ -189,7 +199,7 @@ def evaluate_translator(net, val: dict, use_stage_a: bool, device="cpu") -> dict
     if val.get("cufs"):
         l1s, ss = [], []
         for p in val["cufs"]:
-            x = torch.from_numpy(make_input(p.photo, use_stage_a))[None].to(device)
+            x = x_of(p)
             tone = net(x)["tone"][0, 0].cpu().numpy()
             l1s.append(float(np.abs(tone - p.tone).mean()))
             ss.append(float(structural_similarity(1 - tone, 1 - p.tone, data_range=1.0)))
@@ -283,6 +293,7 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
                                          num_workers=0)
     steps_per_epoch = max(1, len(loader))
     last_val: dict = {}
+    val_inputs: dict = {}  # network inputs of the validation pairs, computed once
     logf = open(out / "log.jsonl", "a") if rank == 0 else None
     bar = tqdm(total=cfg.steps, initial=step, desc="train", disable=not progress or rank != 0)
     t0 = time.time()
@@ -356,7 +367,7 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
             bar.set_postfix({k: f"{v:.3f}" for k, v in logs.items()})
             if rank == 0:
                 if step % cfg.val_every == 0 or step == cfg.steps:
-                    last_val = evaluate_translator(G, val, cfg.use_stage_a, device)
+                    last_val = evaluate_translator(G, val, cfg.use_stage_a, device, val_inputs)
                     logf.write(json.dumps({"step": step, "time_s": round(time.time() - t0, 1), **logs,
                                            **last_val}) + "\n")
                     logf.flush()

@@ -81,10 +81,9 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
     if painter is not None:
         from gan import load_painter
 
-        net, meta = load_painter(painter)
-        if net.strokes != strokes:
-            strokes = net.strokes
-        init = net.paint(img, size=size)
+        net, _ = load_painter(painter)
+        strokes = net.strokes  # the network decides the stroke count
+        init = net.paint(img)
         steps = finetune_steps
     params = PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed)
     s, info = paint_optimize(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,

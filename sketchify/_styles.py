@@ -86,7 +86,7 @@ def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_wei
     from skimage.filters import apply_hysteresis_threshold
 
     try:
-        from gan import Translator
+        from gan import cached_translator
     except ImportError as e:  # pragma: no cover - depends on the install
         raise ValueError("the 'learned' style needs torch: pip install 'sketchify[torch]'") from e
     from gan._model import CheckpointError
@@ -95,15 +95,12 @@ def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_wei
         raise ValueError(f"need 0 <= line_low < line_high <= 1, got {line_low!r}, {line_high!r}")
     if not 0 <= tone_weight <= 1:
         raise ValueError(f"tone_weight must be in [0, 1], got {tone_weight!r}")
-    key = str(model)
-    if key not in _TRANSLATORS:
-        try:
-            _TRANSLATORS[key] = Translator(model)
-        except CheckpointError as e:
-            raise ValueError(str(e)) from e
     if int(line_width) != line_width or not 0 <= line_width <= 8:
         raise ValueError(f"line_width must be an integer in 0..8, got {line_width!r}")
-    out = _TRANSLATORS[key](img)
+    try:
+        out = cached_translator(model)(img)
+    except CheckpointError as e:
+        raise ValueError(str(e)) from e
     nms = _nms(out["outline"])
     keep = apply_hysteresis_threshold(nms, line_low, line_high)
     lines = (np.clip((nms - line_low) / (line_high - line_low), 0, 1) * keep).astype(np.float32)
@@ -113,8 +110,6 @@ def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_wei
         lines = np.clip(cv2.GaussianBlur(lines, (0, 0), line_blur) * 1.5, 0, 1)
     return 1.0 - (1.0 - lines) * (1.0 - tone_weight * out["tone"])
 
-
-_TRANSLATORS: dict = {}
 
 STYLES: dict[str, Style] = {
     s.name: s

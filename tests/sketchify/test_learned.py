@@ -17,7 +17,7 @@ import vectorize  # noqa: E402
 def tiny_model(tmp_path):
     net = init_weights(UNetTranslator(input_channels(True), base=4, depth=2),
                        generator=torch.Generator().manual_seed(0)).eval()
-    with torch.no_grad():  # make the outline head draw: strong response to the Sobel channel
+    with torch.no_grad():  # no sparse-ink prior: the untrained outline sits near 0.5
         net.outline_head.bias.fill_(0.0)
     return save_translator(tmp_path / "tiny.pt", net, use_stage_a=True)
 
