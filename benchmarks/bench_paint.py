@@ -2,12 +2,17 @@
 optimisation at several step counts (and the painter network if one is given).
 
     python benchmarks/bench_paint.py --bsds ../shared/data/bsds500 --n 5 --strokes 300 --steps 100 300 1000
+    python benchmarks/bench_paint.py --bsds ../shared/data/bsds500 --n 3 --backends --steps 30
 
 Photos: the first ``--n`` BSDS500 *val* photos resized to 128x128 (natural scenes, like the
 paper's landscapes). L1 is the mean absolute difference per pixel and channel in [0, 1] at
 128x128, the paper's measure (its table, landscapes, 300 strokes: network 0.048, +100-step
 fine-tune 0.023; Learning to Paint 0.041, Stylized Neural Painting 0.055, Paint Transformer
 0.092). Each step count is its own run from the grid initialisation.
+
+``--backends`` instead times the fused numba kernel against the torch formulation of the
+guidance loss, interleaved on the same photos in one run, and prints the ratio (their L1 is
+the same up to float rounding).
 """
 
 from __future__ import annotations
@@ -35,7 +40,8 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=5)
     ap.add_argument("--strokes", type=int, default=300)
     ap.add_argument("--steps", type=int, nargs="+", default=[100, 300, 1000])
-    ap.add_argument("--style", default="medium")
+    ap.add_argument("--style", nargs="+", default=["medium"])
+    ap.add_argument("--backends", action="store_true", help="time numba against torch (same run)")
     ap.add_argument("--painter", default=None)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=None, help="write results JSON here")
@@ -44,20 +50,34 @@ def main() -> None:
     files = sorted((Path(a.bsds) / "images" / "val").glob("*.jpg"))[: a.n]
     photos = [cv2.resize(load_image(f), (128, 128), interpolation=cv2.INTER_AREA) for f in files]
     rows = {}
-    runs = [(f"direct, {s} steps", dict(steps=s)) for s in a.steps]
+    if a.backends:
+        paint(photos[0], strokes=a.strokes, size=128, steps=2)  # compile / warm up
+        ts = {"torch": [], "numba": []}
+        for ph in photos:
+            for be in ts:
+                t0 = time.perf_counter()
+                p = paint(ph, strokes=a.strokes, style=a.style[0], size=128, steps=a.steps[0], backend=be)
+                ts[be].append(time.perf_counter() - t0)
+                print(be, f"{ts[be][-1]:.2f} s, L1 {p.info['l1']:.4f}", flush=True)
+        tt, tn = float(np.sum(ts["torch"])), float(np.sum(ts["numba"]))
+        print(f"\n{len(photos)} photos x {a.steps[0]} steps, {a.strokes} strokes, style {a.style[0]}, "
+              f"torch threads {a.threads}: torch {tt / len(photos) / a.steps[0] * 1e3:.0f} ms/step, "
+              f"numba {tn / len(photos) / a.steps[0] * 1e3:.0f} ms/step, ratio torch/numba {tt / tn:.1f}x")
+        return
+    runs = [(f"{st}, direct, {s} steps", dict(steps=s, style=st)) for st in a.style for s in a.steps]
     if a.painter:
-        runs += [("painter network", dict(painter=a.painter, finetune_steps=0)),
-                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100))]
+        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, style=a.style[0])),
+                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100, style=a.style[0]))]
     for name, kw in runs:
         l1s, ts = [], []
         for ph in photos:
             t0 = time.perf_counter()
-            p = paint(ph, strokes=a.strokes, style=a.style, size=128, **kw)
+            p = paint(ph, strokes=a.strokes, size=128, **kw)
             ts.append(time.perf_counter() - t0)
             l1s.append(p.info["l1"])
         rows[name] = {"l1": float(np.mean(l1s)), "seconds": float(np.mean(ts))}
         print(name, rows[name], flush=True)
-    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, style {a.style}; "
+    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes; "
           f"{platform.machine()}, torch threads {a.threads}\n")
     print("| method | L1 | s/image |\n|---|---|---|")
     for n, r in rows.items():

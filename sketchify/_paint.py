@@ -44,7 +44,8 @@ def _perceptual(kind: str, vgg_weights=None):
 
 def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, steps: int = 200,
           lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
-          finetune_steps: int = 100, seed: int = 0, progress: bool = False) -> Painting:
+          finetune_steps: int = 100, seed: int = 0, progress: bool = False,
+          backend: str = "auto") -> Painting:
     """Paint a photo with ``strokes`` brush strokes.
 
     Args:
@@ -58,6 +59,8 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
         perceptual: ``"none"`` (guidance L1 only) or ``"vgg16"`` with ``vgg_weights`` (a
             torchvision state dict the user gives; nothing is downloaded).
         painter: a painter-network checkpoint of ``sketchify train-painter`` (optional).
+        backend: ``"auto"`` (the fused numba kernel on CPU when numba is installed), ``"numba"``
+            or ``"torch"`` (see :func:`vectorize.paint_guidance`).
 
     Example:
         >>> import sketchify
@@ -87,7 +90,7 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
         steps = finetune_steps
     params = PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed)
     s, info = paint_optimize(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
-                             progress=progress)
+                             progress=progress, backend=backend)
     info["seconds"] = time.perf_counter() - t0
     info.pop("params", None)
     return Painting(s, info)

@@ -121,13 +121,15 @@ def _shape_penalty(p, kinds, length_limit, radius_limit):
 
 def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, perceptual=None,
                    init: torch.Tensor | None = None, progress: bool = False, device=None,
-                   callback=None) -> tuple[StrokeSet, dict]:
+                   callback=None, backend: str = "auto") -> tuple[StrokeSet, dict]:
     """Paint ``image`` (float32 RGB (H, W, 3) in [0, 1]) with ``params.strokes`` strokes.
 
     The photo is resized so that its longer side is ``params.size`` (aspect kept); the strokes
     are optimised there with Adam on the logits of their 13 parameters. ``init`` (T, 13) in
     [0, 1] replaces the grid initialisation (e.g. a painter network's output: then this is the
     fine-tune). ``perceptual(pred, target)`` on (1, 3, h, w) tensors adds ``lam_perc`` times it.
+    ``backend`` is that of :func:`vectorize.paint_guidance` (the fused numba kernel on CPU
+    where numba is installed, else torch).
 
     Returns:
         (strokes in pixels of the optimisation canvas with ``meta`` width/height/params, info
@@ -160,7 +162,7 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
         if noise > 0:
             p = torch.cat([(p[:, :6] + noise * torch.randn(T, 6, generator=gen).to(dev)), p[:, 6:]], 1)
         ctrl, rad, op, col = params_to_strokes(p, w, h)
-        canvas, guide = paint_guidance(ctrl, rad, op, col, tgt, every=every)
+        canvas, guide = paint_guidance(ctrl, rad, op, col, tgt, every=every, backend=backend)
         loss = params.lam_guide * guide
         if perceptual is not None and params.lam_perc > 0:
             loss = loss + params.lam_perc * perceptual(canvas, tgt)

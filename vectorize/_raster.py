@@ -78,7 +78,7 @@ def closest_t(control: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
     return ts.gather(-1, best)[..., 0]
 
 
-def _coverage(control, radius, opacity, pix, softness):
+def _coverage(control, radius, opacity, pix, softness, t0=None):
     """Coverage (...,) of pixel centres ``pix`` (..., 2) by strokes broadcast against them.
 
     ``t*`` is found without gradient; one Newton step on ``F(t) = (B(t) - p) . B'(t)`` taken
@@ -86,7 +86,8 @@ def _coverage(control, radius, opacity, pix, softness):
     (implicit function theorem), which the radius and opacity at ``t*`` need. The distance
     itself needs no such term (envelope theorem).
     """
-    t0 = closest_t(control, pix)
+    if t0 is None:
+        t0 = closest_t(control, pix)
     p0, p1, p2 = control[..., 0, :], control[..., 1, :], control[..., 2, :]
     A = p1 - p0
     Bv = p2 - 2 * p1 + p0
@@ -190,14 +191,38 @@ def _tile_pairs(control, radius, height, width, tile, softness, reach):
     return sidx, py, px, ty, tx
 
 
+def _near_pairs(control, radius, height, width, tile, softness, reach):
+    """Flat (pixel y, pixel x, stroke, pixel centre, closest t) for every in-canvas pixel within
+    ``reach`` softness widths of a stroke's outline: the tiles its bounding box touches, then an
+    exact distance cull (about half of the bounding-box pixels are farther)."""
+    dt = control.dtype
+    sidx, py, px, _, _ = _tile_pairs(control, radius, height, width, tile, softness, reach)
+    off = torch.arange(tile, device=control.device)
+    oy, ox = torch.meshgrid(off, off, indexing="ij")
+    gy = (py[:, None] * tile + oy.reshape(1, -1)).reshape(-1)
+    gx = (px[:, None] * tile + ox.reshape(1, -1)).reshape(-1)
+    s_of = sidx[:, None].expand(-1, tile * tile).reshape(-1)
+    inside = torch.nonzero((gy < height) & (gx < width)).reshape(-1)
+    gy, gx, s_of = gy[inside], gx[inside], s_of[inside]
+    pix = torch.stack([gx.to(dt) + 0.5, gy.to(dt) + 0.5], -1)
+    with torch.no_grad():
+        cs = control[s_of]
+        t0 = closest_t(cs, pix)
+        d = (bezier_points(cs, t0) - pix).norm(dim=-1)
+        rs = radius[s_of]
+        near = torch.nonzero(rs[:, 0] * (1 - t0) + rs[:, 1] * t0 - d > -reach * softness).reshape(-1)
+    return gy[near], gx[near], s_of[near], pix[near], t0[near]
+
+
 def rasterize(control, radius, opacity, height: int, width: int, *, color=None,
               softness: float = 0.5, mode: str = "ink", background=None, tile: int = 8,
-              reach: float = 6.0):
+              reach: float = 8.0):
     """Rasterize N quadratic Bézier strokes with soft SDF coverage and bounding-box culling.
 
-    Only the ``tile`` x ``tile`` pixel tiles that a stroke's bounding box (control-point hull
-    plus radius plus ``reach`` softness widths) touches are evaluated, so the cost follows the
-    strokes' area, not N x H x W.
+    Only the pixels within ``reach`` softness widths of a stroke's outline are evaluated (found
+    through the ``tile`` x ``tile`` pixel tiles that its bounding box touches, then by exact
+    distance), so the cost follows the strokes' area, not N x H x W. Beyond ``reach`` a
+    stroke's coverage is below ``sigmoid(-reach)`` (0.03% at the default 8) and is dropped.
 
     Args:
         control: (N, 3, 2) control points in pixels.
@@ -224,28 +249,23 @@ def rasterize(control, radius, opacity, height: int, width: int, *, color=None,
     _check(control, radius, opacity, color, height, width, softness, mode)
     dev, dt = control.device, control.dtype
     n = control.shape[0]
-    hp, wp = ((height + tile - 1) // tile) * tile, ((width + tile - 1) // tile) * tile
     if n == 0:
         if mode == "ink":
             return torch.zeros(1, 1, height, width, device=dev, dtype=dt)
         return _background(background, height, width, control).clone()
-    sidx, py, px, ty, tx = _tile_pairs(control, radius, height, width, tile, softness, reach)
-    off = torch.arange(tile, device=dev)
-    oy, ox = torch.meshgrid(off, off, indexing="ij")
-    oy, ox = oy.reshape(1, -1), ox.reshape(1, -1)
-    gy = py[:, None] * tile + oy  # (P, T*T)
-    gx = px[:, None] * tile + ox
-    pix = torch.stack([gx.to(dt) + 0.5, gy.to(dt) + 0.5], -1)
-    cov = _coverage(control[sidx][:, None], radius[sidx][:, None], opacity[sidx][:, None], pix, softness)
-    flat = (gy * wp + gx).reshape(-1)
-    logt = torch.log1p(-cov.clamp(max=1 - 1e-6)).reshape(-1)
-    total = torch.zeros(hp * wp, device=dev, dtype=dt).index_add(0, flat, logt)
+    gy, gx, sidx, pix, t0 = _near_pairs(control, radius, height, width, tile, softness, reach)
+    if sidx.numel() == 0:
+        if mode == "ink":
+            return torch.zeros(1, 1, height, width, device=dev, dtype=dt)
+        return _background(background, height, width, control).clone()
+    cov = _coverage(control[sidx], radius[sidx], opacity[sidx], pix, softness, t0=t0)
+    flat = gy * width + gx
+    logt = torch.log1p(-cov.clamp(max=1 - 1e-6))
+    total = torch.zeros(height * width, device=dev, dtype=dt).index_add(0, flat, logt)
     if mode == "ink":
-        ink = 1 - torch.exp(total)
-        return ink.reshape(1, 1, hp, wp)[..., :height, :width]
+        return (1 - torch.exp(total)).reshape(1, 1, height, width)
     # paint: C_N = C_0 prod_s (1 - a_s) + sum_s a_s rgb_s prod_{s' > s} (1 - a_s')
-    key = flat * n + sidx[:, None].expand_as(gy).reshape(-1)
-    order = torch.argsort(key)
+    order = torch.argsort(flat * n + sidx)
     fs, ls = flat[order], logt[order]
     csum = torch.cumsum(ls, 0)
     # inclusive prefix within each pixel's run = csum - csum just before the run starts
@@ -256,15 +276,12 @@ def rasterize(control, radius, opacity, height: int, width: int, *, color=None,
     before = torch.where(run_start > 0, csum[(run_start - 1).clamp(min=0)], torch.zeros_like(csum))
     incl = csum - before
     suffix_excl = total[fs] - incl  # sum of log(1 - a) over later strokes at this pixel
-    a = cov.reshape(-1)[order]
-    w = a * torch.exp(suffix_excl)
-    rgb = color[sidx][:, None, :].expand(-1, gy.shape[1], 3).reshape(-1, 3)[order]
-    contrib = torch.zeros(hp * wp, 3, device=dev, dtype=dt).index_add(0, fs, w[:, None] * rgb)
+    w = cov[order] * torch.exp(suffix_excl)
+    rgb = color[sidx[order]]
+    contrib = torch.zeros(height * width, 3, device=dev, dtype=dt).index_add(0, fs, w[:, None] * rgb)
     bg = _background(background, height, width, control)
-    bgp = torch.nn.functional.pad(bg, (0, wp - width, 0, hp - height))
-    keep = torch.exp(total).reshape(1, 1, hp, wp)
-    canvas = bgp * keep + contrib.t().reshape(1, 3, hp, wp)
-    return canvas[..., :height, :width]
+    keep = torch.exp(total).reshape(1, 1, height, width)
+    return bg * keep + contrib.t().reshape(1, 3, height, width)
 
 
 class Rasterizer(nn.Module):
@@ -284,8 +301,16 @@ class Rasterizer(nn.Module):
         return f"{self.height}x{self.width}, softness={self.softness}, mode={self.mode!r}"
 
 
+def _numba_available() -> bool:
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, softness: float = 0.5,
-                   background=None, tile: int = 8, reach: float = 6.0):
+                   background=None, tile: int = 8, reach: float = 8.0, backend: str = "auto"):
     """Final paint canvas C_T and the guidance loss ``mean_t L1(target, C_t)`` over the
     intermediate canvases t = every, 2 every, ..., T (and T itself), without materialising them.
 
@@ -299,6 +324,10 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
     Args:
         target: (1, 3, H, W) image in [0, 1].
         every: guidance on every k-th intermediate canvas (the last one always counts).
+        backend: ``"numba"``: the fused CPU kernel of ``vectorize._paint_kernel`` (the same values
+            and gradients; about 8x faster per painting step on a 2-core CPU, see
+            ``benchmarks/bench_paint.py --backends``); ``"torch"``: tensor operations (any device,
+            higher-order gradients); ``"auto"``: numba for CPU tensors when it is installed.
 
     Returns:
         (canvas (1, 3, H, W), guidance scalar: mean absolute error per pixel and channel,
@@ -316,20 +345,20 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
     if n == 0 or ck.numel() == 0 or int(ck[-1]) != n:
         ck = torch.cat([ck, torch.tensor([n], device=dev)])
     M = ck.numel()
+    if backend not in ("auto", "torch", "numba"):
+        raise ValueError(f"backend must be 'auto', 'torch' or 'numba', got {backend!r}")
+    if backend == "numba" or (backend == "auto" and dev.type == "cpu" and _numba_available()):
+        from ._paint_kernel import fused_paint_guidance
+        canvas, loss = fused_paint_guidance(control, radius, opacity, color, tgt.reshape(3, height, width),
+                                            bg.reshape(3, height, width), ck, softness, reach)
+        return canvas, loss
     base = (tgt - bg).abs().sum(0)  # per pixel, for canvases that show the background
     if n == 0:
         return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width)
-    sidx, py, px, _, _ = _tile_pairs(control, radius, height, width, tile, softness, reach)
-    off = torch.arange(tile, device=dev)
-    oy, ox = torch.meshgrid(off, off, indexing="ij")
-    gy = (py[:, None] * tile + oy.reshape(1, -1)).reshape(-1)
-    gx = (px[:, None] * tile + ox.reshape(1, -1)).reshape(-1)
-    s_of = sidx[:, None].expand(-1, tile * tile).reshape(-1)
-    inside = (gy < height) & (gx < width)
-    gy, gx, s_of = gy[inside], gx[inside], s_of[inside]
-    pix = torch.stack([gx.to(dt) + 0.5, gy.to(dt) + 0.5], -1)[:, None]
-    a = _coverage(control[s_of][:, None], radius[s_of][:, None], opacity[s_of][:, None], pix, softness)
-    a = a.reshape(-1)
+    gy, gx, s_of, pix, t0 = _near_pairs(control, radius, height, width, tile, softness, reach)
+    if s_of.numel() == 0:
+        return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width)
+    a = _coverage(control[s_of], radius[s_of], opacity[s_of], pix, softness, t0=t0)
     flat = gy * width + gx
     order = torch.argsort(flat * n + s_of)
     flat, s_of, a = flat[order], s_of[order], a[order]

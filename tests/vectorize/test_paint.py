@@ -45,6 +45,48 @@ def test_guidance_gradients_flow_and_match_culled_canvas():
     assert torch.allclose(canvas, plain, atol=1e-9)
 
 
+@pytest.mark.parametrize("every", [1, 6, 30])
+def test_numba_kernel_matches_torch_values_and_gradients(every):
+    pytest.importorskip("numba")
+    xs = _strokes()
+    xs[0][3] = torch.tensor([[2.0, 2.0], [10.0, 10.0], [18.0, 18.0]], dtype=torch.float64)  # straight
+    xs[0][4] = xs[0][4, :1].expand(3, 2).clone()  # a single point
+    xs[0][5, :, 0] -= 40  # off the canvas
+    res = {}
+    for backend in ("torch", "numba"):
+        ins = [x.clone().requires_grad_(True) for x in xs[:4]]
+        canvas, g = paint_guidance(*ins, xs[4], every=every, backend=backend)
+        # a second loss on the final canvas exercises the canvas-gradient path of the kernel
+        (g + 0.01 * (canvas * xs[4]).sum()).backward()
+        res[backend] = (canvas.detach(), g.detach(), [i.grad for i in ins])
+    (ca, ga, da), (cb, gb, db) = res["torch"], res["numba"]
+    assert torch.allclose(ca, cb, atol=1e-12)
+    assert float(ga) == pytest.approx(float(gb), rel=1e-12)
+    for a, b in zip(da, db):
+        assert torch.allclose(a, b, rtol=1e-9, atol=1e-12)
+
+
+def test_numba_kernel_loss_only_gradient_and_float32():
+    pytest.importorskip("numba")
+    xs = [x.float() for x in _strokes(40, 24, 40, seed=3)]
+    res = {}
+    for backend in ("torch", "numba"):
+        ins = [x.clone().requires_grad_(True) for x in xs[:4]]
+        canvas, g = paint_guidance(*ins, xs[4], every=5, backend=backend)
+        (3.0 * g).backward()  # canvas unused: the kernel's stored gradient, scaled
+        res[backend] = (canvas.detach(), [i.grad for i in ins])
+        assert canvas.dtype == torch.float32 and canvas.shape == (1, 3, 24, 40)
+    assert torch.allclose(res["torch"][0], res["numba"][0], atol=1e-5)
+    for a, b in zip(res["torch"][1], res["numba"][1]):
+        assert torch.allclose(a, b, rtol=1e-3, atol=1e-5)
+
+
+def test_guidance_bad_backend():
+    xs = _strokes(3)
+    with pytest.raises(ValueError, match="backend"):
+        paint_guidance(*xs, backend="cuda-magic")
+
+
 def test_grid_init_layout():
     tgt = torch.rand(1, 3, 20, 30)
     p = grid_init(tgt, 10, generator=torch.Generator().manual_seed(0))

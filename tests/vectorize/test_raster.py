@@ -35,7 +35,7 @@ def test_culled_equals_dense(mode, device):
     a = rasterize(c, r, o, 40, 48, color=col, mode=mode, softness=0.5)
     b = rasterize_dense(c, r, o, 40, 48, color=col, mode=mode, softness=0.5)
     assert a.shape == b.shape
-    assert (a - b).abs().max() < 3e-3  # only the culled sigmoid tail (reach 6 softness) differs
+    assert (a - b).abs().max() < 3e-3  # only the culled sigmoid tail (reach 8 softness) differs
 
 
 def test_ink_known_values():
