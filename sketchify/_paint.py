@@ -42,10 +42,10 @@ def _perceptual(kind: str, vgg_weights=None):
                      "(the discriminator features of training need a discriminator)")
 
 
-def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, steps: int = 200,
+def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, steps: int = 300,
           lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
           finetune_steps: int = 100, seed: int = 0, progress: bool = False,
-          backend: str = "auto") -> Painting:
+          relocate_every: int = 25, backend: str = "auto") -> Painting:
     """Paint a photo with ``strokes`` brush strokes.
 
     Args:
@@ -59,6 +59,8 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
         perceptual: ``"none"`` (guidance L1 only) or ``"vgg16"`` with ``vgg_weights`` (a
             torchvision state dict the user gives; nothing is downloaded).
         painter: a painter-network checkpoint of ``sketchify train-painter`` (optional).
+        relocate_every: re-seed strokes that barely show every this many steps (0: never;
+            see :class:`vectorize.PaintParams`).
         backend: ``"auto"`` (the fused numba kernel on CPU when numba is installed), ``"numba"``
             or ``"torch"`` (see :func:`vectorize.paint_guidance`).
 
@@ -88,7 +90,8 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
         strokes = net.strokes  # the network decides the stroke count
         init = net.paint(img)
         steps = finetune_steps
-    params = PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed)
+    params = PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed,
+                         relocate_every=relocate_every)
     s, info = paint_optimize(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
                              progress=progress, backend=backend)
     info["seconds"] = time.perf_counter() - t0

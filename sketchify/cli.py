@@ -365,7 +365,7 @@ def cmd_paint(argv) -> int:
     ap.add_argument("--style", default="medium",
                     choices=["smooth", "medium", "coarse", "short", "thin", "short-thin", "noisy"])
     ap.add_argument("--size", type=int, default=128, help="optimisation canvas, longer side (px)")
-    ap.add_argument("--steps", type=int, default=200, help="optimisation steps")
+    ap.add_argument("--steps", type=int, default=300, help="optimisation steps")
     ap.add_argument("--width", type=int, default=512, help="output width (px); height keeps the aspect")
     ap.add_argument("--format", default="png", choices=["png", "jpg", "svg"], help="format when writing a folder")
     ap.add_argument("--perceptual", default="none", choices=["none", "vgg16"])
@@ -373,6 +373,8 @@ def cmd_paint(argv) -> int:
     ap.add_argument("--painter", default=None, help="painter network of 'sketchify train-painter' (+100-step fine-tune)")
     ap.add_argument("--animation", default=None, help="also write the painting process as this .gif")
     ap.add_argument("--frames-every", type=int, default=10, help="animation: a frame every N strokes")
+    ap.add_argument("--relocate-every", type=int, default=25,
+                    help="re-seed strokes that barely show every N steps where the error is largest (0: never)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS)
     ap.add_argument("-q", "--quiet", action="store_true")
@@ -380,7 +382,7 @@ def cmd_paint(argv) -> int:
     try:
         from vectorize import PaintParams
 
-        PaintParams(strokes=a.strokes, style=a.style, size=a.size, steps=a.steps)
+        PaintParams(strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, relocate_every=a.relocate_every)
         if a.width < 8 or a.frames_every < 1:
             raise ValueError("--width must be >= 8 and --frames-every >= 1")
         if a.perceptual == "vgg16":
@@ -407,7 +409,7 @@ def cmd_paint(argv) -> int:
         try:
             img = load_image(f, max_pixels=a.max_pixels)
             p = paint(img, strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, perceptual=a.perceptual,
-                      vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed,
+                      vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
                       progress=not a.quiet and len(files) == 1)
             anim = None
             if a.animation:

@@ -46,12 +46,18 @@ class PaintParams:
 
     ``size`` is the longer side of the optimisation canvas (the paper: 128); ``steps`` Adam
     steps at ``lr`` on the stroke parameters' logits; ``length_limit``/``radius_limit`` are
-    T_s of the shape penalties, ``noise`` the control-point noise of ``noisy`` (beta)."""
+    T_s of the shape penalties, ``noise`` the control-point noise of ``noisy`` (beta).
+
+    Stroke relocation (our addition, not in the paper; ``relocate_every=0`` turns it off):
+    every ``relocate_every`` steps during the first 80% of the run, strokes whose visible area
+    on the final canvas is below ``relocate_min`` of the canvas (hidden by later strokes, or
+    shrunk to nothing) are re-seeded where the painting's error is largest, as small strokes
+    with the photo's colour there, and moved to the end of the stroke order."""
 
     strokes: int = 300
     style: str = "medium"
     size: int = 128
-    steps: int = 200
+    steps: int = 300
     lr: float = 0.05
     lam_perc: float = 1.0
     lam_guide: float = 1.0
@@ -60,6 +66,8 @@ class PaintParams:
     radius_limit: float = 0.05
     init_std: float = 0.1
     seed: int = 0
+    relocate_every: int = 25
+    relocate_min: float = 0.001
 
     def __post_init__(self):
         if self.style not in PAINT_STYLES:
@@ -70,7 +78,9 @@ class PaintParams:
             raise ValueError(f"size must be in 16..1024, got {self.size!r}")
         if int(self.steps) < 0:
             raise ValueError(f"steps must be >= 0, got {self.steps!r}")
-        for k in ("lr", "lam_perc", "lam_guide", "lam_shape", "init_std"):
+        if int(self.relocate_every) < 0:
+            raise ValueError(f"relocate_every must be >= 0, got {self.relocate_every!r}")
+        for k in ("lr", "lam_perc", "lam_guide", "lam_shape", "init_std", "relocate_min"):
             v = float(getattr(self, k))
             if not np.isfinite(v) or v < 0 or (k == "lr" and v == 0):
                 raise ValueError(f"{k} must be a finite number {'> 0' if k == 'lr' else '>= 0'}, got {v!r}")
@@ -119,6 +129,44 @@ def _shape_penalty(p, kinds, length_limit, radius_limit):
     return pen
 
 
+@torch.no_grad()
+def _relocate(z, opt, tgt, w, h, params, gen, backend):
+    """Re-seed the strokes that barely show (see PaintParams); returns how many moved."""
+    T = z.shape[0]
+    ctrl, rad, op, col = params_to_strokes(torch.sigmoid(z), w, h)
+    with torch.enable_grad():
+        colv = col.detach().clone().requires_grad_(True)
+        canvas, _ = paint_guidance(ctrl, rad, op, colv, tgt, every=T, backend=backend)
+        # d sum(canvas red) / d red_s = the visible weight of stroke s, summed over pixels
+        vis = torch.autograd.grad(canvas[:, 0].sum(), colv)[0][:, 0]
+    dead = torch.nonzero(vis < params.relocate_min * w * h).reshape(-1).cpu()
+    k = int(dead.numel())
+    if k == 0:
+        return 0
+    err = (canvas - tgt).abs().sum(1, keepdim=True)
+    err = torch.nn.functional.avg_pool2d(err, 5, 1, 2, count_include_pad=False).reshape(-1).cpu().double()
+    idx = torch.multinomial(err + 1e-12, k, replacement=False, generator=gen)
+    iy, ix = idx // w, idx % w
+    cen = torch.stack([(ix + 0.5) / w, (iy + 0.5) / h], 1).float()
+    std = 0.3 * params.init_std
+    q0 = cen + std * torch.randn(k, 2, generator=gen)
+    q2 = cen + std * torch.randn(k, 2, generator=gen)
+    g = int(np.ceil(np.sqrt(T)))
+    new = torch.cat([q0, (q0 + q2) / 2, q2, torch.full((k, 2), 0.5 / g), torch.full((k, 2), 0.9),
+                     tgt[0, :, iy.to(tgt.device), ix.to(tgt.device)].t().cpu().float()], 1).clamp(0, 1)
+    alive = torch.ones(T, dtype=torch.bool)
+    alive[dead] = False
+    perm = torch.cat([torch.nonzero(alive).reshape(-1), dead]).to(z.device)
+    z[dead.to(z.device)] = _logit(new).to(z)
+    z.copy_(z[perm])
+    st = opt.state.get(z, {})
+    for key in ("exp_avg", "exp_avg_sq"):
+        if key in st:
+            st[key][dead.to(z.device)] = 0
+            st[key].copy_(st[key][perm])
+    return k
+
+
 def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, perceptual=None,
                    init: torch.Tensor | None = None, progress: bool = False, device=None,
                    callback=None, backend: str = "auto") -> tuple[StrokeSet, dict]:
@@ -157,7 +205,11 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
     every = T if every_frac is None else max(1, round(every_frac * T))
     opt = torch.optim.Adam([z], lr=params.lr)
     hist = []
+    moved = 0
     for step in tqdm(range(int(params.steps)), desc="paint", disable=not progress):
+        R = int(params.relocate_every)
+        if R and step and step % R == 0 and step < 0.8 * int(params.steps):
+            moved += _relocate(z, opt, tgt, w, h, params, gen, backend)
         p = torch.sigmoid(z)
         if noise > 0:
             p = torch.cat([(p[:, :6] + noise * torch.randn(T, 6, generator=gen).to(dev)), p[:, 6:]], 1)
@@ -181,7 +233,8 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
         l1 = float((final - tgt).abs().mean())
     strokes = StrokeSet.from_torch(ctrl, rad, op.clamp(0, 1), col.clamp(0, 1))
     strokes.meta.update(width=w, height=h, kind="painting", style=params.style)
-    return strokes, {"loss": hist, "l1": l1, "width": w, "height": h, "params": p.detach().cpu().numpy()}
+    return strokes, {"loss": hist, "l1": l1, "width": w, "height": h, "relocated": moved,
+                     "params": p.detach().cpu().numpy()}
 
 
 def render_painting(strokes: StrokeSet, width: int | None = None, height: int | None = None, *,

@@ -172,3 +172,34 @@ def test_shape_penalty_values_on_hand_made_strokes():
     assert float(_shape_penalty(p, ("radius",), 0.3, 0.05)) == pytest.approx(0.01)
     assert float(_shape_penalty(p, ("length", "radius"), 0.3, 0.05)) == pytest.approx(0.61)
     assert float(_shape_penalty(p, (), 0.3, 0.05)) == 0.0
+
+
+def test_relocation_moves_hidden_strokes_to_the_error():
+    from vectorize._paint import _logit, _relocate
+
+    tgt = torch.ones(1, 3, 32, 32)
+    tgt[0, 1:, 14:30, 2:18] = 0.0  # a red patch on white, which the painting lacks
+    p = torch.tensor([
+        [0.1, 0.1, 0.5, 0.5, 0.9, 0.9, 0.3, 0.3, 1.0, 1.0, 1, 1, 1],  # big white stroke: visible
+        [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.0, 0.0, 1e-3, 1e-3, 0, 1, 0],  # all but transparent
+    ])
+    z = _logit(p).clone().requires_grad_(True)
+    opt = torch.optim.Adam([z], lr=0.1)
+    z.grad = torch.ones_like(z)
+    opt.step()
+    before = z.detach().clone()
+    gen = torch.Generator().manual_seed(0)
+    moved = _relocate(z, opt, tgt, 32, 32, PaintParams(strokes=2, size=32), gen, "auto")
+    q = torch.sigmoid(z.detach())
+    assert moved == 1
+    assert torch.allclose(z.detach()[0], before[0])  # the visible stroke keeps its place and values
+    cx, cy = float(q[1, 2]) * 32, float(q[1, 3]) * 32  # the re-seeded stroke is now last
+    assert 0 <= cx <= 20 and 12 <= cy <= 32  # near the red patch
+    assert q[1, 10] > 0.99 and q[1, 11] < 0.01  # with the photo's colour there
+    assert q[1, 8] == pytest.approx(0.9, abs=1e-3)
+    assert float(opt.state[z]["exp_avg"][1].abs().sum()) == 0.0  # fresh Adam moments
+
+
+def test_relocation_bad_value():
+    with pytest.raises(ValueError, match="relocate_every"):
+        PaintParams(relocate_every=-1)
