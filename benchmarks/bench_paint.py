@@ -43,6 +43,7 @@ def main() -> None:
     ap.add_argument("--style", nargs="+", default=["medium"])
     ap.add_argument("--backends", action="store_true", help="time numba against torch (same run)")
     ap.add_argument("--painter", default=None)
+    ap.add_argument("--relocate-every", type=int, default=25, help="0: the paper's plain optimisation")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=None, help="write results JSON here")
     a = ap.parse_args()
@@ -72,12 +73,13 @@ def main() -> None:
         l1s, ts = [], []
         for ph in photos:
             t0 = time.perf_counter()
-            p = paint(ph, strokes=a.strokes, size=128, **kw)
+            p = paint(ph, strokes=a.strokes, size=128, relocate_every=a.relocate_every, **kw)
             ts.append(time.perf_counter() - t0)
             l1s.append(p.info["l1"])
         rows[name] = {"l1": float(np.mean(l1s)), "seconds": float(np.mean(ts))}
         print(name, rows[name], flush=True)
-    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes; "
+    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, relocation every "
+          f"{a.relocate_every} steps; "
           f"{platform.machine()}, torch threads {a.threads}\n")
     print("| method | L1 | s/image |\n|---|---|---|")
     for n, r in rows.items():

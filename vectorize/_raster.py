@@ -325,7 +325,7 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
         target: (1, 3, H, W) image in [0, 1].
         every: guidance on every k-th intermediate canvas (the last one always counts).
         backend: ``"numba"``: the fused CPU kernel of ``vectorize._paint_kernel`` (the same values
-            and gradients; about 8x faster per painting step on a 2-core CPU, see
+            and gradients; whole paintings ~5x faster on a 2-core CPU, measured by
             ``benchmarks/bench_paint.py --backends``); ``"torch"``: tensor operations (any device,
             higher-order gradients); ``"auto"``: numba for CPU tensors when it is installed.
 
