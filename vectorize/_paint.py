@@ -145,7 +145,7 @@ def _relocate(z, opt, tgt, w, h, params, gen, backend):
         return 0
     err = (canvas - tgt).abs().sum(1, keepdim=True)
     err = torch.nn.functional.avg_pool2d(err, 5, 1, 2, count_include_pad=False).reshape(-1).cpu().double()
-    idx = torch.multinomial(err + 1e-12, k, replacement=False, generator=gen)
+    idx = torch.multinomial(err + 1e-12, k, replacement=k > err.numel(), generator=gen)
     iy, ix = idx // w, idx % w
     cen = torch.stack([(ix + 0.5) / w, (iy + 0.5) / h], 1).float()
     std = 0.3 * params.init_std

@@ -100,10 +100,10 @@ def _bin_strokes(lo, hi, H, W, tile):
     for s in range(n):
         if hi[s, 0] < 0 or hi[s, 1] < 0 or lo[s, 0] > W or lo[s, 1] > H:
             continue
-        xa = min(tx - 1, max(0, int(math.floor(lo[s, 0] / tile))))
-        xb = min(tx - 1, max(0, int(math.floor(hi[s, 0] / tile))))
-        ya = min(ty - 1, max(0, int(math.floor(lo[s, 1] / tile))))
-        yb = min(ty - 1, max(0, int(math.floor(hi[s, 1] / tile))))
+        xa = int(math.floor(min(tx - 1.0, max(0.0, lo[s, 0] / tile))))
+        xb = int(math.floor(min(tx - 1.0, max(0.0, hi[s, 0] / tile))))
+        ya = int(math.floor(min(ty - 1.0, max(0.0, lo[s, 1] / tile))))
+        yb = int(math.floor(min(ty - 1.0, max(0.0, hi[s, 1] / tile))))
         for yy in range(ya, yb + 1):
             for xx in range(xa, xb + 1):
                 counts[yy * tx + xx + 1] += 1
@@ -113,10 +113,10 @@ def _bin_strokes(lo, hi, H, W, tile):
     for s in range(n):  # ascending stroke order within each tile
         if hi[s, 0] < 0 or hi[s, 1] < 0 or lo[s, 0] > W or lo[s, 1] > H:
             continue
-        xa = min(tx - 1, max(0, int(math.floor(lo[s, 0] / tile))))
-        xb = min(tx - 1, max(0, int(math.floor(hi[s, 0] / tile))))
-        ya = min(ty - 1, max(0, int(math.floor(lo[s, 1] / tile))))
-        yb = min(ty - 1, max(0, int(math.floor(hi[s, 1] / tile))))
+        xa = int(math.floor(min(tx - 1.0, max(0.0, lo[s, 0] / tile))))
+        xb = int(math.floor(min(tx - 1.0, max(0.0, hi[s, 0] / tile))))
+        ya = int(math.floor(min(ty - 1.0, max(0.0, lo[s, 1] / tile))))
+        yb = int(math.floor(min(ty - 1.0, max(0.0, hi[s, 1] / tile))))
         for yy in range(ya, yb + 1):
             for xx in range(xa, xb + 1):
                 k = yy * tx + xx
@@ -321,6 +321,9 @@ class _FusedGuidance(torch.autograd.Function):
 
     @staticmethod
     def backward(ctx, g_canvas, g_loss):
+        if torch.is_grad_enabled():  # create_graph=True: these gradients cannot be differentiated
+            raise RuntimeError("the numba paint kernel is differentiable once; for higher-order "
+                               "gradients use paint_guidance(..., backend='torch')")
         gl = 0.0 if g_loss is None else float(g_loss)
         if g_canvas is None:
             grads = [g * gl for g in ctx.grads]

@@ -326,8 +326,11 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
         every: guidance on every k-th intermediate canvas (the last one always counts).
         backend: ``"numba"``: the fused CPU kernel of ``vectorize._paint_kernel`` (the same values
             and gradients; whole paintings ~5x faster on a 2-core CPU, measured by
-            ``benchmarks/bench_paint.py --backends``); ``"torch"``: tensor operations (any device,
-            higher-order gradients); ``"auto"``: numba for CPU tensors when it is installed.
+            ``benchmarks/bench_paint.py --backends``; first-order gradients of the strokes
+            only: a double backward raises); ``"torch"``: tensor operations (any device,
+            higher-order gradients, gradients of target and background); ``"auto"``: numba for
+            CPU tensors when it is installed and target/background need no gradient (pass
+            ``"torch"`` for higher-order gradients).
 
     Returns:
         (canvas (1, 3, H, W), guidance scalar: mean absolute error per pixel and channel,
@@ -341,13 +344,19 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
     n = control.shape[0]
     tgt = target.reshape(3, -1).to(dt)
     bg = _background(background, height, width, control).reshape(3, -1)
-    ck = torch.arange(int(every), n + 1, int(every), device=dev)
+    ck = (torch.arange(int(every), n + 1, int(every), device=dev) if int(every) <= n
+          else torch.zeros(0, dtype=torch.long, device=dev))
     if n == 0 or ck.numel() == 0 or int(ck[-1]) != n:
         ck = torch.cat([ck, torch.tensor([n], device=dev)])
     M = ck.numel()
     if backend not in ("auto", "torch", "numba"):
         raise ValueError(f"backend must be 'auto', 'torch' or 'numba', got {backend!r}")
-    if backend == "numba" or (backend == "auto" and dev.type == "cpu" and _numba_available()):
+    # the kernel differentiates the strokes only (not target or background), once
+    needs_other = target.requires_grad or (torch.is_tensor(background) and background.requires_grad)
+    if backend == "numba" and needs_other:
+        raise ValueError("backend 'numba' gives no gradient for target or background; use 'torch'")
+    if backend == "numba" or (backend == "auto" and dev.type == "cpu" and not needs_other
+                              and _numba_available()):
         from ._paint_kernel import fused_paint_guidance
         canvas, loss = fused_paint_guidance(control, radius, opacity, color, tgt.reshape(3, height, width),
                                             bg.reshape(3, height, width), ck, softness, reach)

@@ -87,6 +87,49 @@ def test_guidance_bad_backend():
         paint_guidance(*xs, backend="cuda-magic")
 
 
+@pytest.mark.parametrize("backend", ["torch", "numba"])
+def test_guidance_every_beyond_stroke_count(backend):
+    if backend == "numba":
+        pytest.importorskip("numba")
+    ctrl, rad, op, col, tgt = _strokes(10)
+    _, g_last = paint_guidance(ctrl, rad, op, col, tgt, every=10, backend=backend)
+    _, g = paint_guidance(ctrl, rad, op, col, tgt, every=100, backend=backend)  # only the last canvas
+    assert float(g) == pytest.approx(float(g_last))
+    e = torch.zeros(0, 3, 2, dtype=torch.float64)
+    canvas, g0 = paint_guidance(e, e[:, 0], e[:, 0], e[:, :, 0], tgt, every=2, backend=backend)
+    assert float(g0) == pytest.approx(float((1 - tgt).abs().mean()))
+
+
+def test_numba_kernel_refuses_what_it_cannot_differentiate():
+    pytest.importorskip("numba")
+    ctrl, rad, op, col, tgt = _strokes(8)
+    col.requires_grad_(True)
+    _, g = paint_guidance(ctrl, rad, op, col, tgt, backend="numba")
+    with pytest.raises(RuntimeError, match="differentiable once"):  # no silent zero 2nd-order terms
+        torch.autograd.grad(g, col, create_graph=True)
+    t = tgt.clone().requires_grad_(True)
+    with pytest.raises(ValueError, match="target or background"):
+        paint_guidance(ctrl, rad, op, col, t, backend="numba")
+    _, g = paint_guidance(ctrl, rad, op, col, t)  # auto: falls back to torch and differentiates it
+    g.backward()
+    assert t.grad is not None and float(t.grad.abs().sum()) > 0
+
+
+def test_numba_kernel_huge_radius_bins_like_torch():
+    pytest.importorskip("numba")
+    ctrl, rad, op, col, tgt = _strokes(6)
+    rad[0] = 1e20
+    a, ga = paint_guidance(ctrl, rad, op, col, tgt, backend="torch")
+    b, gb = paint_guidance(ctrl, rad, op, col, tgt, backend="numba")
+    assert torch.allclose(a, b, atol=1e-9) and float(ga) == pytest.approx(float(gb))
+
+
+def test_relocation_on_a_tiny_canvas_with_many_strokes():
+    img = np.random.default_rng(0).random((16, 64, 3)).astype(np.float32)  # a 16 x 8 canvas
+    strokes, info = paint_optimize(img, PaintParams(strokes=400, size=16, steps=4, relocate_every=1))
+    assert len(strokes) == 400 and info["relocated"] > 0
+
+
 def test_grid_init_layout():
     tgt = torch.rand(1, 3, 20, 30)
     p = grid_init(tgt, 10, generator=torch.Generator().manual_seed(0))
