@@ -363,10 +363,14 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
         return canvas, loss
     base = (tgt - bg).abs().sum(0)  # per pixel, for canvases that show the background
     if n == 0:
-        return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width)
+        # no stroke shows: a constant loss, still connected to the inputs (zero gradients)
+        zero = sum(x.sum() for x in (control, radius, opacity, color)) * 0
+        return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width) + zero
     gy, gx, s_of, pix, t0 = _near_pairs(control, radius, height, width, tile, softness, reach)
     if s_of.numel() == 0:
-        return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width)
+        # no stroke shows: a constant loss, still connected to the inputs (zero gradients)
+        zero = sum(x.sum() for x in (control, radius, opacity, color)) * 0
+        return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width) + zero
     a = _coverage(control[s_of], radius[s_of], opacity[s_of], pix, softness, t0=t0)
     flat = gy * width + gx
     order = torch.argsort(flat * n + s_of)

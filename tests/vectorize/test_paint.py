@@ -246,3 +246,14 @@ def test_relocation_moves_hidden_strokes_to_the_error():
 def test_relocation_bad_value():
     with pytest.raises(ValueError, match="relocate_every"):
         PaintParams(relocate_every=-1)
+
+
+@pytest.mark.parametrize("backend", ["torch", "numba"])
+def test_guidance_with_every_stroke_off_canvas_has_zero_gradients(backend):
+    if backend == "numba":
+        pytest.importorskip("numba")
+    ctrl, rad, op, col, tgt = _strokes(4)
+    ctrl = (ctrl - 500).requires_grad_(True)
+    canvas, g = paint_guidance(ctrl, rad, op, col, tgt, backend=backend)
+    g.backward()
+    assert torch.all(canvas == 1) and float(ctrl.grad.abs().sum()) == 0
