@@ -44,6 +44,7 @@ def main() -> None:
     ap.add_argument("--backends", action="store_true", help="time numba against torch (same run)")
     ap.add_argument("--painter", default=None)
     ap.add_argument("--relocate-every", type=int, default=25, help="0: the paper's plain optimisation")
+    ap.add_argument("--lr", type=float, default=0.05, help="Adam learning rate on the stroke logits")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=None, help="write results JSON here")
     a = ap.parse_args()
@@ -57,7 +58,8 @@ def main() -> None:
         for ph in photos:
             for be in ts:
                 t0 = time.perf_counter()
-                p = paint(ph, strokes=a.strokes, style=a.style[0], size=128, steps=a.steps[0], backend=be)
+                p = paint(ph, strokes=a.strokes, style=a.style[0], size=128, steps=a.steps[0], backend=be,
+                          relocate_every=a.relocate_every, lr=a.lr)
                 ts[be].append(time.perf_counter() - t0)
                 print(be, f"{ts[be][-1]:.2f} s, L1 {p.info['l1']:.4f}", flush=True)
         tt, tn = float(np.sum(ts["torch"])), float(np.sum(ts["numba"]))
@@ -73,12 +75,12 @@ def main() -> None:
         l1s, ts = [], []
         for ph in photos:
             t0 = time.perf_counter()
-            p = paint(ph, strokes=a.strokes, size=128, relocate_every=a.relocate_every, **kw)
+            p = paint(ph, strokes=a.strokes, size=128, relocate_every=a.relocate_every, lr=a.lr, **kw)
             ts.append(time.perf_counter() - t0)
             l1s.append(p.info["l1"])
         rows[name] = {"l1": float(np.mean(l1s)), "seconds": float(np.mean(ts))}
         print(name, rows[name], flush=True)
-    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, relocation every "
+    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, lr {a.lr}, relocation every "
           f"{a.relocate_every} steps; "
           f"{platform.machine()}, torch threads {a.threads}\n")
     print("| method | L1 | s/image |\n|---|---|---|")

@@ -431,7 +431,7 @@ def cmd_train_painter(argv) -> int:
         import torch
 
         from gan import PainterConfig, train_painter
-        from vectorize import PAINT_STYLES, paint_guidance, params_to_strokes
+        from vectorize import PAINT_STYLES, guidance_every, paint_guidance, params_to_strokes
     except ImportError as exc:
         print(f"sketchify train-painter: error: needs torch ({exc})", file=sys.stderr)
         return 2
@@ -447,8 +447,7 @@ def cmd_train_painter(argv) -> int:
     except ValueError as exc:
         print(f"sketchify train-painter: error: {exc}", file=sys.stderr)
         return 2
-    frac = PAINT_STYLES[cfg.style][0]
-    every = cfg.strokes if frac is None else max(1, round(frac * cfg.strokes))
+    every = guidance_every(cfg.style, cfg.strokes)
 
     def loss_fn(params, photos):
         total = 0.0

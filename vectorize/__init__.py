@@ -16,11 +16,11 @@ __all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fi
            "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS", "detail_params",
            "rasterize", "rasterize_dense", "Rasterizer", "closest_t", "paint_guidance",
            "PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
-           "params_to_strokes"]
+           "params_to_strokes", "guidance_every"]
 
 _RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points", "paint_guidance"}
 _PAINT = {"PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
-          "params_to_strokes"}
+          "params_to_strokes", "guidance_every"}
 
 
 def __getattr__(name):

@@ -25,7 +25,7 @@ import torch
 from ._raster import paint_guidance, rasterize
 from ._strokes import StrokeSet
 
-__all__ = ["PAINT_STYLES", "PaintParams", "paint_optimize", "params_to_strokes", "grid_init",
+__all__ = ["PAINT_STYLES", "PaintParams", "paint_optimize", "params_to_strokes", "grid_init", "guidance_every",
            "render_painting", "painting_svg"]
 
 #: style -> (guidance every k-th canvas as a fraction of T (None = last only), shape penalties, noise)
@@ -98,16 +98,26 @@ def grid_init(target: torch.Tensor, strokes: int, *, std: float = 0.1, generator
     g = int(np.ceil(np.sqrt(strokes)))
     cy, cx = torch.meshgrid((torch.arange(g) + 0.5) / g, (torch.arange(g) + 0.5) / g, indexing="ij")
     c = torch.stack([cx.reshape(-1), cy.reshape(-1)], 1)[:strokes].to(target.dtype)
-    p0 = c + std * torch.randn(strokes, 2, generator=generator, dtype=target.dtype)
-    p2 = c + std * torch.randn(strokes, 2, generator=generator, dtype=target.dtype)
-    p1 = (p0 + p2) / 2
     h, w = target.shape[-2:]
     iy = (c[:, 1] * h).long().clamp(0, h - 1)
     ix = (c[:, 0] * w).long().clamp(0, w - 1)
-    rgb = target[0, :, iy, ix].t()
-    r = torch.full((strokes, 2), 0.5 / g, dtype=target.dtype)  # about a grid cell wide
-    t = torch.full((strokes, 2), 0.8, dtype=target.dtype)
-    return torch.cat([p0, p1, p2, r, t, rgb], 1).clamp(0, 1)
+    return _seed(c, target[0, :, iy, ix].t(), std, 0.5 / g, 0.8, generator)  # about a cell wide
+
+
+def _seed(centre, rgb, std, radius, opacity, generator):
+    """(k, 13) strokes: end points drawn around each centre (standard deviation ``std``), the
+    middle point between them, constant radius and opacity, colour ``rgb``; clamped to [0, 1]."""
+    k, dt = centre.shape[0], centre.dtype
+    p0 = centre + std * torch.randn(k, 2, generator=generator, dtype=dt)
+    p2 = centre + std * torch.randn(k, 2, generator=generator, dtype=dt)
+    return torch.cat([p0, (p0 + p2) / 2, p2, torch.full((k, 2), radius, dtype=dt),
+                      torch.full((k, 2), opacity, dtype=dt), rgb.to(dt)], 1).clamp(0, 1)
+
+
+def guidance_every(style: str, strokes: int) -> int:
+    """The k of "guidance on every k-th intermediate canvas" for a style and stroke count."""
+    frac = PAINT_STYLES[style][0]
+    return int(strokes) if frac is None else max(1, round(frac * int(strokes)))
 
 
 def params_to_strokes(p: torch.Tensor, width: int, height: int):
@@ -148,12 +158,8 @@ def _relocate(z, opt, tgt, w, h, params, gen, backend):
     idx = torch.multinomial(err + 1e-12, k, replacement=k > err.numel(), generator=gen)
     iy, ix = idx // w, idx % w
     cen = torch.stack([(ix + 0.5) / w, (iy + 0.5) / h], 1).float()
-    std = 0.3 * params.init_std
-    q0 = cen + std * torch.randn(k, 2, generator=gen)
-    q2 = cen + std * torch.randn(k, 2, generator=gen)
-    g = int(np.ceil(np.sqrt(T)))
-    new = torch.cat([q0, (q0 + q2) / 2, q2, torch.full((k, 2), 0.5 / g), torch.full((k, 2), 0.9),
-                     tgt[0, :, iy.to(tgt.device), ix.to(tgt.device)].t().cpu().float()], 1).clamp(0, 1)
+    rgb = tgt[0, :, iy.to(tgt.device), ix.to(tgt.device)].t().cpu()
+    new = _seed(cen, rgb, 0.3 * params.init_std, 0.5 / int(np.ceil(np.sqrt(T))), 0.9, gen)
     alive = torch.ones(T, dtype=torch.bool)
     alive[dead] = False
     perm = torch.cat([torch.nonzero(alive).reshape(-1), dead]).to(z.device)
@@ -201,13 +207,13 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
     if p0.shape != (T, 13):
         raise ValueError(f"init must have shape ({T}, 13), got {tuple(p0.shape)}")
     z = _logit(p0.to(dev, torch.float32)).clone().requires_grad_(True)
-    every_frac, shapes, noise = PAINT_STYLES[params.style]
-    every = T if every_frac is None else max(1, round(every_frac * T))
+    _, shapes, noise = PAINT_STYLES[params.style]
+    every = guidance_every(params.style, T)
     opt = torch.optim.Adam([z], lr=params.lr)
     hist = []
     moved = 0
+    R = int(params.relocate_every)
     for step in tqdm(range(int(params.steps)), desc="paint", disable=not progress):
-        R = int(params.relocate_every)
         if R and step and step % R == 0 and step < 0.8 * int(params.steps):
             moved += _relocate(z, opt, tgt, w, h, params, gen, backend)
         p = torch.sigmoid(z)

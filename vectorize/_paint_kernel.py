@@ -96,33 +96,49 @@ def _bin_strokes(lo, hi, H, W, tile):
     """CSR lists (start (ntiles + 1), strokes) of the strokes whose box touches each tile."""
     n = lo.shape[0]
     ty, tx = (H + tile - 1) // tile, (W + tile - 1) // tile
+    box = np.full((n, 4), -1, np.int64)  # tile x0, x1, y0, y1 (clamped before int: huge radii); -1: off
     counts = np.zeros(ty * tx + 1, np.int64)
     for s in range(n):
         if hi[s, 0] < 0 or hi[s, 1] < 0 or lo[s, 0] > W or lo[s, 1] > H:
             continue
-        xa = int(math.floor(min(tx - 1.0, max(0.0, lo[s, 0] / tile))))
-        xb = int(math.floor(min(tx - 1.0, max(0.0, hi[s, 0] / tile))))
-        ya = int(math.floor(min(ty - 1.0, max(0.0, lo[s, 1] / tile))))
-        yb = int(math.floor(min(ty - 1.0, max(0.0, hi[s, 1] / tile))))
-        for yy in range(ya, yb + 1):
-            for xx in range(xa, xb + 1):
+        box[s, 0] = int(math.floor(min(tx - 1.0, max(0.0, lo[s, 0] / tile))))
+        box[s, 1] = int(math.floor(min(tx - 1.0, max(0.0, hi[s, 0] / tile))))
+        box[s, 2] = int(math.floor(min(ty - 1.0, max(0.0, lo[s, 1] / tile))))
+        box[s, 3] = int(math.floor(min(ty - 1.0, max(0.0, hi[s, 1] / tile))))
+        for yy in range(box[s, 2], box[s, 3] + 1):
+            for xx in range(box[s, 0], box[s, 1] + 1):
                 counts[yy * tx + xx + 1] += 1
     start = np.cumsum(counts)
     fill = start[:-1].copy()
     lst = np.empty(start[-1], np.int64)
     for s in range(n):  # ascending stroke order within each tile
-        if hi[s, 0] < 0 or hi[s, 1] < 0 or lo[s, 0] > W or lo[s, 1] > H:
+        if box[s, 0] < 0:
             continue
-        xa = int(math.floor(min(tx - 1.0, max(0.0, lo[s, 0] / tile))))
-        xb = int(math.floor(min(tx - 1.0, max(0.0, hi[s, 0] / tile))))
-        ya = int(math.floor(min(ty - 1.0, max(0.0, lo[s, 1] / tile))))
-        yb = int(math.floor(min(ty - 1.0, max(0.0, hi[s, 1] / tile))))
-        for yy in range(ya, yb + 1):
-            for xx in range(xa, xb + 1):
+        for yy in range(box[s, 2], box[s, 3] + 1):
+            for xx in range(box[s, 0], box[s, 1] + 1):
                 k = yy * tx + xx
                 lst[fill[k]] = s
                 fill[k] += 1
     return start, lst
+
+
+@njit(cache=True)
+def _q(x0, y0, x1, y1, x2, y2, t, px, py):
+    """B(t) - p."""
+    u = 1 - t
+    return u * u * x0 + 2 * u * t * x1 + t * t * x2 - px, u * u * y0 + 2 * u * t * y1 + t * t * y2 - py
+
+
+@njit(cache=True)
+def _newton(x0, y0, x1, y1, x2, y2, t0, q0x, q0y):
+    """One Newton step on F(t) = (B(t) - p) . B'(t) from t0 (as the torch version): the new t,
+    whether t0 is interior, B'(t0) and F_t(t0)."""
+    bx, by = x2 - 2 * x1 + x0, y2 - 2 * y1 + y0
+    d1x, d1y = 2 * (x1 - x0 + t0 * bx), 2 * (y1 - y0 + t0 * by)
+    F = q0x * d1x + q0y * d1y
+    Ft = d1x * d1x + d1y * d1y + 2 * (q0x * bx + q0y * by)
+    interior = t0 > 1e-6 and t0 < 1 - 1e-6 and Ft > 1e-9
+    return (t0 - F / Ft if interior else t0), interior, d1x, d1y, Ft
 
 
 @njit(cache=True)
@@ -137,22 +153,12 @@ def _pixel_strokes(ctrl, rad, op, lo, hi, start, lst, tile, tx, x, y, soft, reac
             continue
         x0, y0, x1, y1, x2, y2 = ctrl[s, 0, 0], ctrl[s, 0, 1], ctrl[s, 1, 0], ctrl[s, 1, 1], ctrl[s, 2, 0], ctrl[s, 2, 1]
         t0 = _closest_t(x0, y0, x1, y1, x2, y2, px, py)
-        u = 1 - t0
-        qx = u * u * x0 + 2 * u * t0 * x1 + t0 * t0 * x2 - px
-        qy = u * u * y0 + 2 * u * t0 * y1 + t0 * t0 * y2 - py
-        if rad[s, 0] * u + rad[s, 1] * t0 - math.sqrt(qx * qx + qy * qy) <= -reach * soft:
+        q0x, q0y = _q(x0, y0, x1, y1, x2, y2, t0, px, py)
+        if rad[s, 0] * (1 - t0) + rad[s, 1] * t0 - math.sqrt(q0x * q0x + q0y * q0y) <= -reach * soft:
             continue
-        ax, ay = x1 - x0, y1 - y0
-        bx, by = x2 - 2 * x1 + x0, y2 - 2 * y1 + y0
-        d1x, d1y = 2 * (ax + t0 * bx), 2 * (ay + t0 * by)
-        F = qx * d1x + qy * d1y
-        Ft = d1x * d1x + d1y * d1y + 2 * (qx * bx + qy * by)
-        t = t0
-        if t0 > 1e-6 and t0 < 1 - 1e-6 and Ft > 1e-9:
-            t = t0 - F / Ft
+        t = _newton(x0, y0, x1, y1, x2, y2, t0, q0x, q0y)[0]
         u = 1 - t
-        qx = u * u * x0 + 2 * u * t * x1 + t * t * x2 - px
-        qy = u * u * y0 + 2 * u * t * y1 + t * t * y2 - py
+        qx, qy = _q(x0, y0, x1, y1, x2, y2, t, px, py)
         dist = math.sqrt(qx * qx + qy * qy + 1e-8)
         r = rad[s, 0] * u + rad[s, 1] * t
         o = op[s, 0] * u + op[s, 1] * t
@@ -167,19 +173,10 @@ def _pixel_strokes(ctrl, rad, op, lo, hi, start, lst, tile, tx, x, y, soft, reac
 def _coverage_grad(ctrl, rad, op, s, t0, px, py, soft, ga, gctrl, grad, gop):
     """Add ga * d(coverage)/d(theta) of stroke s at pixel (px, py) to the gradient buffers."""
     x0, y0, x1, y1, x2, y2 = ctrl[s, 0, 0], ctrl[s, 0, 1], ctrl[s, 1, 0], ctrl[s, 1, 1], ctrl[s, 2, 0], ctrl[s, 2, 1]
-    ax, ay = x1 - x0, y1 - y0
-    bx, by = x2 - 2 * x1 + x0, y2 - 2 * y1 + y0
-    u0 = 1 - t0
-    q0x = u0 * u0 * x0 + 2 * u0 * t0 * x1 + t0 * t0 * x2 - px
-    q0y = u0 * u0 * y0 + 2 * u0 * t0 * y1 + t0 * t0 * y2 - py
-    d1x, d1y = 2 * (ax + t0 * bx), 2 * (ay + t0 * by)
-    F = q0x * d1x + q0y * d1y
-    Ft = d1x * d1x + d1y * d1y + 2 * (q0x * bx + q0y * by)
-    interior = t0 > 1e-6 and t0 < 1 - 1e-6 and Ft > 1e-9
-    t = t0 - F / Ft if interior else t0
-    u = 1 - t
-    qx = u * u * x0 + 2 * u * t * x1 + t * t * x2 - px
-    qy = u * u * y0 + 2 * u * t * y1 + t * t * y2 - py
+    q0x, q0y = _q(x0, y0, x1, y1, x2, y2, t0, px, py)
+    t, interior, d1x, d1y, Ft = _newton(x0, y0, x1, y1, x2, y2, t0, q0x, q0y)
+    u, u0 = 1 - t, 1 - t0
+    qx, qy = _q(x0, y0, x1, y1, x2, y2, t, px, py)
     dist = math.sqrt(qx * qx + qy * qy + 1e-8)
     r = rad[s, 0] * u + rad[s, 1] * t
     o = op[s, 0] * u + op[s, 1] * t
@@ -201,7 +198,8 @@ def _coverage_grad(ctrl, rad, op, s, t0, px, py, soft, ga, gctrl, grad, gop):
     gctrl[s, 2, 1] += ey * w2
     if interior:
         # through t = t0 - F / Ft: dt/dP_i = -(w_i(t0) B'(t0) + c_i q0) / Ft, c = (-2 u0, 2 (1 - 2 t0), 2 t0)
-        dbx, dby = 2 * (ax + t * bx), 2 * (ay + t * by)
+        bx, by = x2 - 2 * x1 + x0, y2 - 2 * y1 + y0
+        dbx, dby = 2 * (x1 - x0 + t * bx), 2 * (y1 - y0 + t * by)
         gt = go * (op[s, 1] - op[s, 0]) + gu * ((rad[s, 1] - rad[s, 0]) - (qx * dbx + qy * dby) / dist)
         k = -gt / Ft
         v0, v1, v2 = u0 * u0, 2 * u0 * t0, t0 * t0

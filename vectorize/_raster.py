@@ -9,6 +9,7 @@ with autograd at fixed ``t*``, which by the envelope theorem is the exact gradie
 
 from __future__ import annotations
 
+import functools
 import math
 
 import torch
@@ -188,7 +189,7 @@ def _tile_pairs(control, radius, height, width, tile, softness, reach):
         local = torch.arange(int(cnt.sum()), device=control.device) - start[sidx]
         py = y0[sidx] + local // nx[sidx].clamp(min=1)
         px = x0[sidx] + local % nx[sidx].clamp(min=1)
-    return sidx, py, px, ty, tx
+    return sidx, py, px
 
 
 def _near_pairs(control, radius, height, width, tile, softness, reach):
@@ -196,7 +197,7 @@ def _near_pairs(control, radius, height, width, tile, softness, reach):
     ``reach`` softness widths of a stroke's outline: the tiles its bounding box touches, then an
     exact distance cull (about half of the bounding-box pixels are farther)."""
     dt = control.dtype
-    sidx, py, px, _, _ = _tile_pairs(control, radius, height, width, tile, softness, reach)
+    sidx, py, px = _tile_pairs(control, radius, height, width, tile, softness, reach)
     off = torch.arange(tile, device=control.device)
     oy, ox = torch.meshgrid(off, off, indexing="ij")
     gy = (py[:, None] * tile + oy.reshape(1, -1)).reshape(-1)
@@ -249,12 +250,8 @@ def rasterize(control, radius, opacity, height: int, width: int, *, color=None,
     _check(control, radius, opacity, color, height, width, softness, mode)
     dev, dt = control.device, control.dtype
     n = control.shape[0]
-    if n == 0:
-        if mode == "ink":
-            return torch.zeros(1, 1, height, width, device=dev, dtype=dt)
-        return _background(background, height, width, control).clone()
     gy, gx, sidx, pix, t0 = _near_pairs(control, radius, height, width, tile, softness, reach)
-    if sidx.numel() == 0:
+    if sidx.numel() == 0:  # no strokes, or none on the canvas
         if mode == "ink":
             return torch.zeros(1, 1, height, width, device=dev, dtype=dt)
         return _background(background, height, width, control).clone()
@@ -301,6 +298,7 @@ class Rasterizer(nn.Module):
         return f"{self.height}x{self.width}, softness={self.softness}, mode={self.mode!r}"
 
 
+@functools.cache
 def _numba_available() -> bool:
     try:
         import numba  # noqa: F401
@@ -362,13 +360,9 @@ def paint_guidance(control, radius, opacity, color, target, *, every: int = 1, s
                                             bg.reshape(3, height, width), ck, softness, reach)
         return canvas, loss
     base = (tgt - bg).abs().sum(0)  # per pixel, for canvases that show the background
-    if n == 0:
-        # no stroke shows: a constant loss, still connected to the inputs (zero gradients)
-        zero = sum(x.sum() for x in (control, radius, opacity, color)) * 0
-        return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width) + zero
     gy, gx, s_of, pix, t0 = _near_pairs(control, radius, height, width, tile, softness, reach)
     if s_of.numel() == 0:
-        # no stroke shows: a constant loss, still connected to the inputs (zero gradients)
+        # no strokes, or none shows: a constant loss, still connected to the inputs (zero gradients)
         zero = sum(x.sum() for x in (control, radius, opacity, color)) * 0
         return bg.reshape(1, 3, height, width).clone(), base.sum() / (3 * height * width) + zero
     a = _coverage(control[s_of], radius[s_of], opacity[s_of], pix, softness, t0=t0)
