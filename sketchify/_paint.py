@@ -108,16 +108,17 @@ def save_painting(path, painting: Painting, *, width: int | None = None, protect
 
     p = Path(path)
     w = width or 512
+    # one render gives both the image and the animation's frames
+    img, frames = painting.render(w, frames_every=frames_every) if animation is not None else (None, None)
     if p.suffix.lower() == ".svg":
         _atomic_write_bytes(p, painting.svg(w).encode(), protect=protect)
     else:
-        save_image(p, painting.render(w), protect=protect)
+        save_image(p, painting.render(w) if img is None else img, protect=protect)
     if animation is not None:
         import io
 
         from PIL import Image
 
-        _, frames = painting.render(w, frames_every=frames_every)
         ims = [Image.fromarray((np.clip(f, 0, 1) * 255 + 0.5).astype(np.uint8)) for f in frames]
         ims += [ims[-1]] * 5  # hold the finished painting
         buf = io.BytesIO()
