@@ -53,7 +53,10 @@ def main() -> None:
     photos = [cv2.resize(load_image(f), (128, 128), interpolation=cv2.INTER_AREA) for f in files]
     rows = {}
     if a.backends:
-        paint(photos[0], strokes=a.strokes, size=128, steps=2)  # compile / warm up
+        t0 = time.perf_counter()
+        paint(photos[0], strokes=a.strokes, size=128, steps=2, backend="numba")  # compile / warm up
+        print(f"first numba call (compiles the kernel unless numba's disk cache has it): "
+              f"{time.perf_counter() - t0:.1f} s", flush=True)
         ts = {"torch": [], "numba": []}
         for ph in photos:
             for be in ts:
