@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-__all__ = ["SketchifyError", "ImageReadError", "ImageTooLargeError", "ImageWriteError"]
+__all__ = ["SketchifyError", "ImageReadError", "ImageTooLargeError", "ImageWriteError",
+           "MultiFrameWarning"]
 
 
 class SketchifyError(Exception):
@@ -18,7 +19,8 @@ class ImageReadError(SketchifyError, ValueError):
 
 
 class ImageTooLargeError(ImageReadError):
-    """An input image has more pixels than the configured limit (decompression-bomb guard)."""
+    """An input image has more pixels (or bytes) than the configured limit (decompression-bomb
+    guard)."""
 
 
 class ImageWriteError(SketchifyError, OSError):
@@ -27,3 +29,8 @@ class ImageWriteError(SketchifyError, OSError):
     def __init__(self, path, reason: str) -> None:
         self.path, self.reason = str(path), reason
         super().__init__(f"cannot write {self.path!r}: {reason}")
+
+
+class MultiFrameWarning(UserWarning):
+    """An input file holds several frames or pages (animated GIF, multi-page TIFF); only the
+    first one is used."""

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import io
 import os
+import stat
 import tempfile
+import threading
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError
+from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError, MultiFrameWarning
 
-__all__ = ["load_image", "save_image", "DEFAULT_MAX_PIXELS", "IMAGE_EXTENSIONS", "resize_max_side"]
+__all__ = ["load_image", "save_image", "DEFAULT_MAX_PIXELS", "IMAGE_EXTENSIONS", "resize_max_side",
+           "input_byte_limit"]
 
 #: Default pixel-count limit (about 16k x 16k); larger files are refused before decoding.
 DEFAULT_MAX_PIXELS = 256_000_000
@@ -20,6 +23,167 @@ IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp", "
                     ".pgm", ".pbm", ".pnm")
 _SAVE_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF",
                  ".bmp": "BMP", ".webp": "WEBP"}
+#: The widest pixel any decoder here reads (uncompressed RGBA float32 TIFF: 16 bytes) ...
+_MAX_BYTES_PER_PIXEL = 16
+#: ... plus room for metadata that does not scale with the pixels (EXIF, ICC, XMP, thumbnails).
+_BYTE_SLACK = 16 * 2**20
+#: Pillow's bomb limit is a module global; it is set to our limit only while we hold this lock.
+_PILLOW_LIMIT_LOCK = threading.RLock()
+
+
+def _check_positive(name: str, value, *, optional: bool = True):
+    if value is None and optional:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        allowed = "None or a positive integer" if optional else "a positive integer"
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+    return int(value)
+
+
+def input_byte_limit(max_pixels: int | None) -> int | None:
+    """The largest file size (bytes) an image within ``max_pixels`` can legitimately have.
+
+    No format stores more than 16 bytes a pixel (uncompressed RGBA float32), plus 16 MiB of
+    metadata; a bigger file is refused before it is opened. ``None`` means no limit.
+    """
+    if max_pixels is None:
+        return None
+    return int(max_pixels) * _MAX_BYTES_PER_PIXEL + _BYTE_SLACK
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISREG(mode):
+        return "a regular file"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def _read_input(p: Path, max_pixels: int | None) -> bytes:
+    """The bytes of a regular file, refusing devices, FIFOs, sockets and oversized files
+    before they are opened (so ``/dev/zero`` is not read and a FIFO cannot block)."""
+    try:
+        st = os.stat(p)
+    except (FileNotFoundError, NotADirectoryError):
+        raise ImageReadError(p, "no such file") from None
+    except OSError as exc:
+        raise ImageReadError(p, exc.strerror or str(exc)) from exc
+    if stat.S_ISDIR(st.st_mode):
+        raise ImageReadError(p, "is a directory")
+    if not stat.S_ISREG(st.st_mode):
+        raise ImageReadError(p, f"is {_kind(st.st_mode)}, not a regular file; "
+                                "only regular image files are read")
+    limit = input_byte_limit(max_pixels)
+    if limit is not None and st.st_size > limit:
+        raise ImageTooLargeError(
+            p, f"the file has {st.st_size:,} bytes, more than an image within the limit of "
+               f"{max_pixels:,} pixels can need ({limit:,} bytes); pass a larger max_pixels / "
+               "--max-pixels if you trust this file")
+    # O_NONBLOCK: should the path have been swapped for a FIFO since stat(), open() cannot hang
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
+    try:
+        fd = os.open(p, flags)
+    except OSError as exc:
+        raise ImageReadError(p, exc.strerror or str(exc)) from exc
+    try:
+        with os.fdopen(fd, "rb") as f:
+            st = os.fstat(f.fileno())
+            if not stat.S_ISREG(st.st_mode):
+                raise ImageReadError(p, f"is {_kind(st.st_mode)}, not a regular file; "
+                                        "only regular image files are read")
+            data = f.read(-1 if limit is None else limit + 1)
+    except OSError as exc:
+        raise ImageReadError(p, exc.strerror or str(exc)) from exc
+    if limit is not None and len(data) > limit:
+        raise ImageTooLargeError(p, f"the file grew beyond {limit:,} bytes while being read")
+    if not data:
+        raise ImageReadError(p, "the file is empty (0 bytes)")
+    return data
+
+
+class _pillow_limit:
+    """Make ``max_pixels`` Pillow's decompression-bomb limit for the duration of one load.
+
+    Pillow checks its module-global ``Image.MAX_IMAGE_PIXELS`` (about 89 Mpx by default) in
+    ``open`` and again for GIF frames and TIFF tiles; without this, photos between 89 Mpx and
+    our documented 256 Mpx default would be refused, and ``max_pixels`` could not raise it.
+    While the header is read the limit is off (our own check follows, with our message);
+    :meth:`arm` then sets it to ``max_pixels`` for decoding.
+    """
+
+    def __init__(self, max_pixels: int | None) -> None:
+        self.max_pixels = max_pixels
+
+    def __enter__(self):
+        from PIL import Image
+
+        _PILLOW_LIMIT_LOCK.acquire()
+        self.saved = Image.MAX_IMAGE_PIXELS
+        Image.MAX_IMAGE_PIXELS = None
+        self.warnings = warnings.catch_warnings()
+        self.warnings.__enter__()
+        warnings.simplefilter("error", Image.DecompressionBombWarning)
+        return self
+
+    def arm(self) -> None:
+        from PIL import Image
+
+        Image.MAX_IMAGE_PIXELS = self.max_pixels
+
+    def __exit__(self, *exc) -> None:
+        from PIL import Image
+
+        try:
+            self.warnings.__exit__(*exc)
+            Image.MAX_IMAGE_PIXELS = self.saved
+        finally:
+            _PILLOW_LIMIT_LOCK.release()
+
+
+def _frame_count(im) -> int:
+    try:
+        n = int(getattr(im, "n_frames", 1))
+    except Exception:  # a damaged later frame: the first one may still be fine
+        n = 1
+    if im.tell() != 0:
+        im.seek(0)
+    return n
+
+
+def _orientation(im) -> int:
+    """EXIF (or XMP) orientation 1..8 of an opened image; 1 when absent or unreadable."""
+    try:
+        o = im.getexif().get(0x0112, 1)
+    except Exception:  # corrupt EXIF never stops a photo from loading
+        return 1
+    return o if isinstance(o, int) and 1 <= o <= 8 else 1
+
+
+def _apply_orientation(a: np.ndarray, o: int) -> np.ndarray:
+    """Apply EXIF orientation ``o`` to an (H, W[, C]) array, as ``ImageOps.exif_transpose``."""
+    if o == 2:
+        return a[:, ::-1]
+    if o == 3:
+        return a[::-1, ::-1]
+    if o == 4:
+        return a[::-1]
+    if o == 5:
+        return a.swapaxes(0, 1)
+    if o == 6:
+        return np.rot90(a, -1)
+    if o == 7:
+        return a[::-1, ::-1].swapaxes(0, 1)
+    if o == 8:
+        return np.rot90(a, 1)
+    return a
 
 
 def _png_bit_depth(data: bytes) -> int | None:
@@ -33,46 +197,56 @@ def _composite_on_white(rgb: np.ndarray, alpha: np.ndarray) -> np.ndarray:
     return rgb * a + (1.0 - a)
 
 
+def _corrupt(p: Path, exc: BaseException) -> ImageReadError:
+    msg = str(exc) or type(exc).__name__
+    if "truncated" in msg.lower():
+        msg = "the file is truncated (incomplete image data)"
+    return ImageReadError(p, f"corrupt or unreadable image data: {msg}")
+
+
 def load_image(path, *, mode: str = "rgb", max_pixels: int | None = DEFAULT_MAX_PIXELS,
                max_side: int | None = None) -> np.ndarray:
     """Load an image file into the project's array contract.
 
-    Handles EXIF orientation, palette images, transparency (LA / RGBA / PA / palette with a
-    transparent colour are composited on white paper), 16-bit PNG and TIFF, 32-bit float and
-    integer gray, CMYK, 1-bit and grayscale files. The pixel count is checked from the header
-    before anything is decoded.
+    Handles EXIF orientation (for every pixel format, 16-bit and float included), palette
+    images, transparency (LA / RGBA / PA / palette with a transparent colour are composited on
+    white paper), 16-bit PNG and TIFF, 32-bit float and integer gray, CMYK, 1-bit and grayscale
+    files. Only regular files are read (devices, FIFOs and sockets are refused before they are
+    opened), files larger than any image within ``max_pixels`` could be are refused unread, and
+    the pixel count is checked from the header before anything is decoded; ``max_pixels`` is
+    the only pixel limit (Pillow's own, smaller, default limit does not apply). Of an animated
+    GIF / PNG or a multi-page TIFF only the first frame is used, with a
+    :class:`~sketchify.MultiFrameWarning`.
 
     Args:
         path: file path.
         mode: ``"rgb"`` for (H, W, 3), ``"gray"`` for (H, W) Rec. 601 luma.
-        max_pixels: refuse images with more pixels than this (None = no limit).
-        max_side: if given, downscale (area filter) so that the longer side is at most this.
+        max_pixels: refuse images with more pixels than this (a positive int, or None = no
+            limit).
+        max_side: if given (a positive int), downscale (area filter) so that the longer side is
+            at most this.
 
     Returns:
         float32 array in [0, 1].
 
     Raises:
-        ImageReadError: missing, empty, truncated, corrupt or unsupported file.
-        ImageTooLargeError: more than ``max_pixels`` pixels.
+        ImageReadError: missing, empty, truncated, corrupt, unsupported or not a regular file.
+        ImageTooLargeError: more than ``max_pixels`` pixels, or a file too big for that limit.
+        ValueError: a bad ``mode``, ``max_pixels`` or ``max_side``.
+
+    Example:
+        >>> img = load_image("photo.jpg", max_side=1024)  # doctest: +SKIP
     """
-    from PIL import Image, ImageOps, UnidentifiedImageError
+    from PIL import Image, UnidentifiedImageError
 
     if mode not in ("rgb", "gray"):
         raise ValueError(f"mode must be 'rgb' or 'gray', got {mode!r}")
+    max_pixels = _check_positive("max_pixels", max_pixels)
+    max_side = _check_positive("max_side", max_side)
     p = Path(path)
-    if not p.exists():
-        raise ImageReadError(p, "no such file")
-    if p.is_dir():
-        raise ImageReadError(p, "is a directory")
+    data = _read_input(p, max_pixels)
     try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise ImageReadError(p, exc.strerror or str(exc)) from exc
-    if not data:
-        raise ImageReadError(p, "the file is empty (0 bytes)")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", Image.DecompressionBombWarning)
+        with _pillow_limit(max_pixels) as limit:
             im = Image.open(io.BytesIO(data))
             w, h = im.size
             if w < 1 or h < 1:
@@ -81,21 +255,29 @@ def load_image(path, *, mode: str = "rgb", max_pixels: int | None = DEFAULT_MAX_
                 raise ImageTooLargeError(
                     p, f"{w}x{h} = {w * h:,} pixels exceeds the limit of {max_pixels:,} "
                        "(pass a larger max_pixels / --max-pixels if you trust this file)")
+            limit.arm()
+            n_frames = _frame_count(im)
             im.load()
-            im = ImageOps.exif_transpose(im)
+            orientation = _orientation(im)
+        arr = _to_float(im, data, p)
     except ImageReadError:
         raise
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
-        raise ImageTooLargeError(p, str(exc)) from exc
+        lim = "Pillow's" if max_pixels is None else f"{max_pixels:,}"
+        raise ImageTooLargeError(p, f"a frame or tile exceeds the limit of {lim} pixels "
+                                    f"(pass a larger max_pixels / --max-pixels if you trust "
+                                    f"this file): {exc}") from exc
     except UnidentifiedImageError as exc:
         raise ImageReadError(p, "not an image file, or a format Pillow cannot identify") from exc
-    except (OSError, SyntaxError, ValueError, EOFError) as exc:
-        msg = str(exc)
-        if "truncated" in msg.lower():
-            msg = "the file is truncated (incomplete image data)"
-        raise ImageReadError(p, f"corrupt or unreadable image data: {msg}") from exc
+    except MemoryError:
+        raise
+    except Exception as exc:  # any decoder failure on untrusted bytes is a bad file
+        raise _corrupt(p, exc) from exc
+    if n_frames > 1 and im.format != "MPO":  # MPO: a camera JPEG with preview / depth images
+        warnings.warn(f"{str(p)!r} has {n_frames} frames (pages); only the first one is used",
+                      MultiFrameWarning, stacklevel=2)
 
-    arr = _to_float(im, data, p)
+    arr = _apply_orientation(arr, orientation)
     if arr.ndim == 2 and mode == "rgb":
         arr = np.repeat(arr[..., None], 3, axis=2)
     elif arr.ndim == 3 and mode == "gray":
@@ -119,7 +301,6 @@ def _to_float(im, data: bytes, p: Path) -> np.ndarray:
                 arr = _composite_on_white(rgb, arr[..., 3])
             elif arr.ndim == 3:
                 arr = arr[..., ::-1]
-            # 16-bit PNGs rarely carry EXIF; Pillow's orientation was applied to `im` only
             if arr.shape[:2] == (im.size[1], im.size[0]):
                 return arr
     if m == "P":
@@ -201,25 +382,83 @@ def _umask() -> int:
     return old
 
 
-def _atomic_write_bytes(path, data: bytes, *, protect=()) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file beside it, fsync, rename)."""
+def _check_existing_target(p: Path) -> None:
+    """Refuse an existing output that is not a regular file (a device, FIFO, folder...)."""
+    try:
+        st = os.stat(p)
+    except (FileNotFoundError, NotADirectoryError):
+        return
+    except OSError as exc:
+        raise ImageWriteError(p, exc.strerror or str(exc)) from exc
+    if not stat.S_ISREG(st.st_mode):
+        raise ImageWriteError(p, f"the output exists and is {_kind(st.st_mode)}, not a regular "
+                                 "file; refusing to replace it")
+
+
+def _prepare_parent(p: Path) -> Path:
+    """The folder of ``p``, created if missing; a clear error if a parent is not a folder."""
+    parent = p.parent if str(p.parent) else Path(".")
+    for anc in (parent, *parent.parents):  # the nearest existing ancestor must be a folder
+        try:
+            st = os.stat(anc)
+        except (FileNotFoundError, NotADirectoryError):
+            continue
+        except OSError as exc:
+            raise ImageWriteError(p, f"cannot reach the folder {str(anc)!r}: "
+                                     f"{exc.strerror or exc}") from exc
+        if not stat.S_ISDIR(st.st_mode):
+            what = "a file" if stat.S_ISREG(st.st_mode) else _kind(st.st_mode)
+            raise ImageWriteError(p, f"the parent {str(anc)!r} is not a folder (it is {what})")
+        break
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ImageWriteError(p, f"cannot create the folder {str(parent)!r}: "
+                                 f"{exc.strerror or exc}") from exc
+    return parent
+
+
+def _atomic_write(path, write, *, protect=()) -> Path:
+    """Write a file atomically: ``write(f)`` fills a short-named temporary file beside ``path``
+    (``.sk-XXXX.part``, so any name the OS accepts for ``path`` works), which is fsynced and
+    renamed over ``path``. On any failure, KeyboardInterrupt included, the temporary file is
+    removed and an existing ``path`` is left intact; OS errors become :class:`ImageWriteError`
+    naming ``path``."""
     p = Path(path)
     refuse_protected(p, protect)
-    parent = p.parent if str(p.parent) else Path(".")
-    parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=parent)
+    _check_existing_target(p)
+    parent = _prepare_parent(p)
+    tmp = None
     try:
-        os.chmod(tmp, 0o666 & ~_umask())
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=".sk-", suffix=".part", dir=parent)
+        except OSError as exc:
+            raise ImageWriteError(p, f"cannot create a file in the folder {str(parent)!r}: "
+                                     f"{exc.strerror or exc}") from exc
         with os.fdopen(fd, "wb") as f:
-            f.write(data)
+            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs get the usual mode
+            write(f)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        tmp = None
+    except ImageWriteError:
         raise
+    except OSError as exc:
+        msg = exc.strerror or str(exc) or type(exc).__name__
+        raise ImageWriteError(p, msg.replace(str(tmp), str(p)) if tmp else msg) from exc
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
     return p
+
+
+def _atomic_write_bytes(path, data: bytes, *, protect=()) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary file beside it, fsync, rename)."""
+    return _atomic_write(path, lambda f: f.write(data), protect=protect)
 
 
 def save_image(path, image: np.ndarray, *, quality: int = 95, protect=()) -> Path:
@@ -235,16 +474,18 @@ def save_image(path, image: np.ndarray, *, quality: int = 95, protect=()) -> Pat
         The written path.
 
     Raises:
-        ImageWriteError: unknown extension, the path is a protected input, or the write failed.
+        ImageWriteError: unknown extension, the path is a protected input or not a regular
+            file, its parent is not a folder, or the write failed (the message names ``path``).
     """
     from PIL import Image
 
     p = Path(path)
+    refuse_protected(p, protect)
+    _check_existing_target(p)
     fmt = _SAVE_FORMATS.get(p.suffix.lower())
     if fmt is None:
         raise ImageWriteError(p, f"unknown image extension {p.suffix!r}; use one of "
                                  + ", ".join(sorted(_SAVE_FORMATS)))
-    refuse_protected(p, protect)
     a = _to_uint8(image)
     if a.ndim == 3 and a.shape[2] == 1:
         a = a[..., 0]
@@ -254,22 +495,4 @@ def save_image(path, image: np.ndarray, *, quality: int = 95, protect=()) -> Pat
     if fmt == "JPEG" and im.mode == "RGBA":
         im = im.convert("RGB")
     opts = {"quality": int(quality)} if fmt in ("JPEG", "WEBP") else {}
-    parent = p.parent if str(p.parent) else Path(".")
-    parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=parent)
-    try:
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs get the usual mode
-        with os.fdopen(fd, "wb") as f:
-            im.save(f, format=fmt, **opts)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, p)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        if isinstance(exc, OSError):
-            raise ImageWriteError(p, exc.strerror or str(exc)) from exc
-        raise
-    return p
+    return _atomic_write(p, lambda f: im.save(f, format=fmt, **opts), protect=protect)
