@@ -8,11 +8,11 @@ from ._api import DETAIL_LEVELS, detail_params, vectorize_ink
 from ._fit import FitParams, fit_path, fit_paths
 from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
-from ._svg import PAPER_SIZES_MM, order_chains, pen_travel, read_svg, to_svg, write_svg
+from ._svg import PAPER_SIZES_MM, SVGReadError, order_chains, pen_travel, read_svg, to_svg, write_svg
 from ._trace import TracedPath, binarize, trace_paths
 
 __all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
-           "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg",
+           "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg", "SVGReadError",
            "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS", "detail_params",
            "rasterize", "rasterize_dense", "Rasterizer", "closest_t", "paint_guidance",
            "PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
