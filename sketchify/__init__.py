@@ -8,7 +8,7 @@ Public API::
 """
 
 from ._api import Sketch, sketch
-from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError, SketchifyError
+from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError, MultiFrameWarning, SketchifyError
 from ._io import DEFAULT_MAX_PIXELS, load_image, save_image
 from ._paint import Painting, paint, save_painting
 from ._styles import DEFAULT_REFINE_STEPS, STYLES, Style, default_style, get_style
@@ -16,5 +16,5 @@ from ._vector import save_svg, trace, vectorize
 
 __all__ = ["sketch", "Sketch", "vectorize", "trace", "save_svg", "paint", "Painting", "save_painting", "STYLES", "DEFAULT_REFINE_STEPS", "default_style", "Style", "get_style", "load_image", "save_image",
            "DEFAULT_MAX_PIXELS", "SketchifyError", "ImageReadError", "ImageTooLargeError",
-           "ImageWriteError"]
+           "ImageWriteError", "MultiFrameWarning"]
 __version__ = "0.1.0"

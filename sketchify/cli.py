@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -22,7 +23,17 @@ from . import __version__
 from ._errors import SketchifyError
 from ._io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
-SUBCOMMANDS = ("demo", "styles", "trace", "train", "compare", "paint", "train-painter")
+SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "train", "train-painter")
+#: file-name endings that make ``-o`` a single output file (anything else is a folder)
+SKETCH_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".bmp", ".svg")
+TRACE_SUFFIXES = (".svg",)
+PAINT_SUFFIXES = (".png", ".jpg", ".jpeg", ".svg")
+#: the largest --max-side / --width accepted (longer side, px)
+MAX_SIDE_LIMIT = 16384
+
+
+class UsageError(SketchifyError):
+    """A bad option or path, found before any work (exit status 2)."""
 
 
 def _parse_value(text: str):
@@ -37,66 +48,192 @@ def _parse_overrides(items) -> dict:
     out = {}
     for kv in items:
         key, sep, val = kv.partition("=")
-        if not sep or not key:
-            raise SketchifyError(f"--set expects KEY=VALUE, got {kv!r}")
+        if not sep or not key.strip():
+            raise UsageError(f"--set expects KEY=VALUE, got {kv!r}")
         out[key.strip().replace("-", "_")] = _parse_value(val.strip())
     return out
 
 
+def check_number(flag: str, value, *, lo=None, hi=None, lo_open=False, integer=False, allow_none=True):
+    """Range check of one option, before any work: raises :class:`UsageError` naming ``flag``."""
+    import math
+
+    if value is None:
+        if allow_none:
+            return None
+        raise UsageError(f"{flag} is required")
+    if isinstance(value, bool) or (integer and int(value) != value):
+        raise UsageError(f"{flag} must be an integer, got {value!r}")
+    v = float(value)
+    lo_s = "" if lo is None else (f"> {lo}" if lo_open else f">= {lo}")
+    hi_s = "" if hi is None else f"<= {hi}"
+    rng = " and ".join(x for x in (lo_s, hi_s) if x)
+    if (not math.isfinite(v) or (lo is not None and (v <= lo if lo_open else v < lo))
+            or (hi is not None and v > hi)):
+        raise UsageError(f"{flag} must be a finite number {rng}, got {value!r}")
+    return value
+
+
 def _expand_inputs(inputs) -> list[Path]:
+    """Files and folders (their images, sorted) -> files. An existing folder without images
+    is a usage error; a missing file stays in the list (it fails on its own, and the batch
+    goes on)."""
     files: list[Path] = []
     for s in inputs:
         p = Path(s)
         if p.is_dir():
-            files.extend(sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_EXTENSIONS))
+            found = sorted(q for q in p.iterdir() if q.suffix.lower() in IMAGE_EXTENSIONS and q.is_file())
+            if not found:
+                raise UsageError(f"no images in folder {str(p)!r} (looked for {', '.join(IMAGE_EXTENSIONS)})")
+            files.extend(found)
         else:
             files.append(p)
+    if not files:
+        raise UsageError("no input images")
     return files
 
 
-def _main_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
-        prog="sketchify",
-        description="Turn photos into pencil and ink sketches. "
-        "Subcommands: 'sketchify demo', 'sketchify styles'.",
-    )
+class OutputPlan:
+    """Where each input's outputs go, decided (and checked) before any work.
+
+    ``-o`` names one file when it ends in one of ``suffixes`` (then there must be exactly one
+    input file); otherwise a folder (created only once there is something to write). Two inputs
+    that would write the same file (``a.png`` and ``a.jpg`` into one folder; ``a`` with
+    ``--save-ink`` and ``a_ink``) get their source extension in the name (``a_png.png``,
+    ``a_jpg.png``); an output that is one of the inputs is refused.
+    """
+
+    def __init__(self, inputs, output: str, *, fmt: str, suffixes, extras=(), kind="output"):
+        if output in ("-", ""):
+            raise UsageError("-o: writing to standard output is not supported; give a file or a folder")
+        self.files = _expand_inputs(inputs)
+        out = Path(output)
+        self.out = out
+        self.single = out.suffix.lower() in suffixes and not out.is_dir()
+        if self.single:
+            if len(self.files) != 1 or Path(inputs[0]).is_dir():
+                raise UsageError(f"-o {output} names one {kind} file, but there are {len(self.files)} "
+                                 "inputs: give a folder")
+            if out.exists() and not out.is_file():
+                raise UsageError(f"-o {output} exists and is not a regular file")
+            parent = out.parent
+            while not parent.exists() and parent != parent.parent:
+                parent = parent.parent
+            if parent.exists() and not parent.is_dir():
+                raise UsageError(f"-o {output}: {str(parent)!r} is a file, not a folder")
+            self.targets = [out]
+        else:
+            if out.suffix and not out.exists():
+                raise UsageError(f"-o {output}: unknown output type {out.suffix!r}; use a file ending in "
+                                 f"{', '.join(suffixes)}, or a folder name without an extension")
+            if out.exists() and not out.is_dir():
+                raise UsageError(f"-o {output} exists and is not a folder; with several inputs (or a "
+                                 "folder input) -o must name a folder")
+            parent = out
+            while not parent.exists() and parent != parent.parent:
+                parent = parent.parent
+            if not parent.is_dir():
+                raise UsageError(f"-o {output}: {str(parent)!r} is a file, not a folder")
+            names = [f.stem for f in self.files]
+            self.targets = self._unique(names, fmt, extras)
+        ins = {self._key(f) for f in self.files if f.exists()}
+        for t in self.all_targets(extras):
+            if self._key(t) in ins:
+                raise UsageError(f"-o: {str(t)!r} is one of the inputs; refusing to overwrite it")
+        self.extras = extras
+
+    @staticmethod
+    def _key(p: Path) -> str:
+        return os.path.normcase(os.path.realpath(p))
+
+    def _unique(self, names, fmt, extras) -> list[Path]:
+        def outs(stem):
+            return [f"{stem}.{fmt}"] + [f"{stem}{e}" for e in extras]
+
+        counts: dict[str, int] = {}
+        for n in names:
+            for o in outs(n):
+                counts[o.lower()] = counts.get(o.lower(), 0) + 1
+        stems = []
+        for f, n in zip(self.files, names):
+            if any(counts[o.lower()] > 1 for o in outs(n)):
+                n = f"{f.stem}_{f.suffix.lstrip('.').lower()}" if f.suffix else f"{f.stem}_"
+            stems.append(n)
+        seen: dict[str, Path] = {}
+        for f, n in zip(self.files, stems):
+            for o in outs(n):
+                if o.lower() in seen:
+                    raise UsageError(f"inputs {str(seen[o.lower()])!r} and {str(f)!r} would both write "
+                                     f"{str(self.out / o)!r}; rename one or use two runs")
+                seen[o.lower()] = f
+        return [self.out / f"{n}.{fmt}" for n in stems]
+
+    def all_targets(self, extras=()) -> list[Path]:
+        out = list(self.targets)
+        for t in self.targets:
+            out += [t.with_name(f"{t.stem}{e}") for e in extras]
+        return out
+
+    def prepare(self) -> None:
+        """Create the output folder (or the file's parent) once some input exists."""
+        folder = self.out.parent if self.single else self.out
+        if not any(f.is_file() for f in self.files):
+            return
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"cannot create output folder {str(folder)!r}: {exc.strerror or exc}") from exc
+        if not os.access(folder, os.W_OK):
+            raise UsageError(f"output folder {str(folder)!r} is not writable")
+
+
+def _check_common(a) -> None:
+    """--max-side / --max-pixels of any command."""
+    if getattr(a, "max_side", None) is not None:
+        check_number("--max-side", a.max_side, lo=1, hi=MAX_SIDE_LIMIT, integer=True)
+    if getattr(a, "max_pixels", None) is not None:
+        check_number("--max-pixels", a.max_pixels, lo=1, integer=True)
+
+
+def _sketch_parser(ap: argparse.ArgumentParser) -> argparse.ArgumentParser:
     ap.add_argument("inputs", nargs="+", metavar="INPUT", help="image files or folders")
     ap.add_argument("-o", "--output", required=True,
-                    help="output file (one input) or folder (several inputs, or a folder)")
+                    help="output file (one input; .png .jpg .tif .webp .bmp or .svg) or folder")
     ap.add_argument("-s", "--style", default=None,
-                    help="style preset (see 'sketchify styles'); default: 'learned' where torch is "
-                         "installed (best BSDS500 boundaries), else 'ink'")
+                    help="style preset (see 'sketchify styles'); default: see 'sketchify styles'")
     ap.add_argument("--max-side", type=int, default=None,
-                    help="downscale so the longer side is at most N pixels")
+                    help=f"downscale so the longer side is at most N pixels (1..{MAX_SIDE_LIMIT})")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                    help="override a style parameter, e.g. --set sigma_c=1.5 (repeatable)")
+                    help="override a style parameter, e.g. --set sigma_c=1.5 (repeatable; ranges: "
+                         "'sketchify styles --params')")
     ap.add_argument("--format", default="png", choices=["png", "jpg", "tif", "webp", "svg"],
                     help="file format when writing into a folder (default png)")
-    _vector_options(ap)
+    _vector_options(ap, "vector output (an .svg output, or --format svg)")
     ap.add_argument("--save-ink", action="store_true",
                     help="also write the ink map (white = ink) as <name>_ink.png")
     ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS,
-                    help=f"refuse larger images (default {DEFAULT_MAX_PIXELS:,})")
+                    help=f"refuse larger images (>= 1; default {DEFAULT_MAX_PIXELS:,})")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    ap.add_argument("--version", action="version", version=f"sketchify {__version__}")
     return ap
 
 
-def _vector_options(ap) -> None:
-    g = ap.add_argument_group("vector output (an .svg output, or --format svg)")
-    g.add_argument("--detail", default="medium", choices=["low", "medium", "high"])
-    g.add_argument("--min-length", type=float, default=None, help="drop strokes shorter than this (px)")
-    g.add_argument("--tolerance", type=float, default=None, help="fit tolerance (px)")
-    g.add_argument("--lam-len", type=float, default=None, help="length regularizer weight")
-    g.add_argument("--lam-curv", type=float, default=None, help="curvature regularizer weight")
-    g.add_argument("--lam-count", type=float, default=None, help="cost of one more segment")
+def _vector_options(ap, title: str) -> None:
+    g = ap.add_argument_group(title)
+    g.add_argument("--detail", default="medium", choices=["low", "medium", "high"],
+                   help="how much small detail the tracer keeps (default medium)")
+    g.add_argument("--min-length", type=float, default=None,
+                   help="drop strokes shorter than this (px, 0..10000)")
+    g.add_argument("--tolerance", type=float, default=None, help="fit tolerance (px, > 0, <= 100)")
+    g.add_argument("--lam-len", type=float, default=None, help="length regularizer weight (0..1000)")
+    g.add_argument("--lam-curv", type=float, default=None, help="curvature regularizer weight (0..1000)")
+    g.add_argument("--lam-count", type=float, default=None, help="cost of one more segment (0..1000)")
     g.add_argument("--refine-steps", type=int, default=None,
-                   help="gradient refinement steps through the soft rasterizer (needs torch; "
-                        "default: 30 for --style learned, else 0)")
+                   help="gradient refinement steps through the soft rasterizer (0..1000; needs torch; "
+                        "default: the style's, see 'sketchify styles')")
     g.add_argument("--paper", default=None, help="physical size: a3, a4, a5, a6, letter, legal")
-    g.add_argument("--margin-mm", type=float, default=10.0)
+    g.add_argument("--margin-mm", type=float, default=10.0, help="paper margin (mm, 0..100; default 10)")
     g.add_argument("--stroke-width", type=float, default=None,
-                   help="one stroke width for all paths, in source pixels")
+                   help="one stroke width for all paths, in source pixels (> 0, <= 1000)")
 
 
 def _vector_kwargs(a) -> dict:
@@ -112,62 +249,98 @@ def _check_vector_args(a) -> None:
     from vectorize import PAPER_SIZES_MM
 
     if a.paper is not None and a.paper.lower() not in PAPER_SIZES_MM:
-        raise SketchifyError(f"--paper must be one of {', '.join(PAPER_SIZES_MM)}, got {a.paper!r}")
-    for name in ("min_length", "tolerance", "lam_len", "lam_curv", "lam_count", "stroke_width"):
-        v = getattr(a, name)
-        if v is not None and not (v >= 0):
-            raise SketchifyError(f"--{name.replace('_', '-')} must be >= 0, got {v}")
-    if a.refine_steps is not None and a.refine_steps < 0:
-        raise SketchifyError(f"--refine-steps must be >= 0, got {a.refine_steps}")
+        raise UsageError(f"--paper must be one of {', '.join(PAPER_SIZES_MM)}, got {a.paper!r}")
+    check_number("--min-length", a.min_length, lo=0, hi=10000)
+    check_number("--tolerance", a.tolerance, lo=0, hi=100, lo_open=True)
+    for flag in ("lam_len", "lam_curv", "lam_count"):
+        check_number("--" + flag.replace("_", "-"), getattr(a, flag), lo=0, hi=1000)
+    check_number("--refine-steps", a.refine_steps, lo=0, hi=1000, integer=True)
+    check_number("--margin-mm", a.margin_mm, lo=0, hi=100)
+    check_number("--stroke-width", a.stroke_width, lo=0, hi=1000, lo_open=True)
 
 
-def cmd_convert(argv) -> int:
+def _fail(prog: str, exc) -> int:
+    print(f"{prog}: error: {exc}", file=sys.stderr)
+    return 2
+
+
+def _report_failures(prog: str, failures, n_files: int) -> int:
+    """List every failed input on stderr; the exit status of a batch."""
+    if not failures:
+        return 0
+    print(f"{prog}: {len(failures)} of {n_files} input(s) failed:", file=sys.stderr)
+    for f, msg in failures:
+        print(f"  {f}: {msg}", file=sys.stderr)
+    return 1
+
+
+def _torch_missing() -> str | None:
+    """None when torch imports, else the one-line reason with the extra to install."""
+    try:
+        import torch  # noqa: F401
+    except ImportError:
+        return "needs PyTorch, which is not installed: pip install 'sketchify[torch]'"
+    return None
+
+
+_BATCH_ERRORS = (SketchifyError, ValueError, TypeError, OSError, MemoryError)
+
+
+def _frames_note(files_warned: list) -> None:
+    for msg in dict.fromkeys(files_warned):
+        print(f"note: {msg}", file=sys.stderr)
+
+
+def _load_noting(load, f, notes, **kw):
+    """load_image with its multi-frame warning turned into a one-line note."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        img = load(f, **kw)
+    for w in caught:
+        if issubclass(w.category, UserWarning):
+            notes.append(str(w.message))
+    return img
+
+
+def cmd_sketch(a) -> int:
+    """Sketch photos (raster, or SVG by the output's extension / --format svg)."""
+    import numpy as np
     from tqdm import tqdm
 
     from ._api import sketch
     from ._io import load_image, save_image
     from ._styles import get_style
 
-    a = _main_parser().parse_args(argv)
-    if a.style is None:
-        from ._styles import default_style
-
-        a.style = default_style()
+    prog = "sketchify"
     try:
+        if a.style is None:
+            from ._styles import default_style
+
+            a.style = default_style()
         get_style(a.style)
         overrides = _parse_overrides(a.overrides)
-        if a.max_side is not None and a.max_side < 1:
-            raise SketchifyError(f"--max-side must be a positive integer, got {a.max_side}")
-        # validate the parameters once on a tiny image, so nonsense fails before any work
-        import numpy as np
-
+        _check_common(a)
+        _check_vector_args(a)
+        # validate the style parameters once on a tiny image, so nonsense fails before any work
         probe = np.full((16, 16, 3), 0.5, np.float32)
         probe[4:12, 4:12] = 0.1
         sketch(probe, style=a.style, **overrides)
-        _check_vector_args(a)
+        plan = OutputPlan(a.inputs, a.output, fmt=a.format, suffixes=SKETCH_SUFFIXES,
+                          extras=("_ink.png",) if a.save_ink else ())
+        plan.prepare()
     except (ValueError, TypeError, SketchifyError) as exc:
-        print(f"sketchify: error: {exc}", file=sys.stderr)
-        return 2
-    files = _expand_inputs(a.inputs)
-    if not files:
-        print("sketchify: error: no input images found", file=sys.stderr)
-        return 2
-    out = Path(a.output)
-    single = len(files) == 1 and Path(a.inputs[0]).is_file() and out.suffix != "" and not out.is_dir()
-    if not single:
-        if out.exists() and not out.is_dir():
-            print(f"sketchify: error: {out} exists and is not a folder; with several inputs "
-                  "-o must name a folder", file=sys.stderr)
-            return 2
-        out.mkdir(parents=True, exist_ok=True)
+        return _fail(prog, exc)
+    files = plan.files
     protect = [f for f in files if f.exists()]
     failures: list[tuple[Path, str]] = []
-    bar = tqdm(files, desc=f"sketch [{a.style}]", unit="img", disable=a.quiet or len(files) < 2,
-               file=sys.stderr)
-    for f in bar:
-        target = out if single else out / f"{f.stem}.{a.format}"
+    notes: list[str] = []
+    bar = tqdm(list(zip(files, plan.targets)), desc=f"sketch [{a.style}]", unit="img",
+               disable=a.quiet or len(files) < 2, file=sys.stderr)
+    for f, target in bar:
         try:
-            img = load_image(f, max_pixels=a.max_pixels)
+            img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels)
             if target.suffix.lower() == ".svg":
                 from ._vector import save_svg, vectorize
 
@@ -181,168 +354,159 @@ def cmd_convert(argv) -> int:
                 save_image(target, res.rendered, protect=protect)
                 if a.save_ink:
                     save_image(target.with_name(f"{target.stem}_ink.png"), res.ink, protect=protect)
-        except (SketchifyError, ValueError, TypeError, OSError, MemoryError) as exc:
+        except _BATCH_ERRORS as exc:
             failures.append((f, str(exc) or type(exc).__name__))
             continue
-        if single and not a.quiet:
+        if plan.single and not a.quiet:
             print(f"wrote {target}")
     bar.close()
+    _frames_note(notes)
     n_ok = len(files) - len(failures)
-    if not single and not a.quiet:
-        print(f"wrote {n_ok} sketch(es) to {out}/")
-    return _report_failures("sketchify", failures, len(files))
+    if not plan.single and not a.quiet:
+        print(f"wrote {n_ok} sketch(es) to {plan.out}/")
+    return _report_failures(prog, failures, len(files))
 
 
-def _report_failures(prog: str, failures, n_files: int) -> int:
-    """List every failed input on stderr; the exit status of a batch."""
-    if not failures:
-        return 0
-    print(f"{prog}: {len(failures)} of {n_files} input(s) failed:", file=sys.stderr)
-    for f, msg in failures:
-        print(f"  {f}: {msg}", file=sys.stderr)
-    return 1
+def cmd_styles(a) -> int:
+    """List the style presets (with --params, every parameter, its default and range)."""
+    from ._styles import STYLES, default_style
 
-
-def cmd_styles(argv) -> int:
-    ap = argparse.ArgumentParser(prog="sketchify styles", description="List the style presets.")
-    ap.add_argument("--params", action="store_true", help="also print every default parameter")
-    a = ap.parse_args(argv)
-    from ._styles import STYLES
-
+    default = default_style()
+    missing = _torch_missing()
     for s in STYLES.values():
-        print(f"{s.name:9s} {s.description}")
+        mark = " (default)" if s.name == default else ""
+        print(f"{s.name:14s} {s.description}{mark}")
         if s.best_for:
-            print(f"{'':9s} best for: {s.best_for}")
+            print(f"{'':14s} best for: {s.best_for}")
+        if missing and s.name.startswith("learned"):
+            print(f"{'':14s} {missing}")
         if a.params:
-            print(f"{'':9s} " + ", ".join(f"{k}={v!r}" for k, v in s.params.items()))
+            ranges = getattr(s, "ranges", None) or {}
+            items = []
+            for k, v in s.params.items():
+                r = ranges.get(k)
+                items.append(f"{k}={v!r}" + (f" [{r}]" if r else ""))
+            print(f"{'':14s} " + ", ".join(items))
     return 0
 
 
-def cmd_demo(argv) -> int:
-    ap = argparse.ArgumentParser(
-        prog="sketchify demo",
-        description="Sketch a sample photo that scikit-image ships (no download) in every style.")
-    ap.add_argument("-o", "--output", default="sketchify-demo", help="output folder")
-    ap.add_argument("--photo", default="astronaut",
-                    help="scikit-image sample: astronaut, chelsea, coffee, rocket, ...")
-    a = ap.parse_args(argv)
+def cmd_demo(a) -> int:
+    """Sketch a sample photo that scikit-image ships (no download) in every style."""
     from .demo import run_demo
 
+    prog = "sketchify demo"
+    styles = None
+    missing = _torch_missing()
+    if missing:
+        from ._styles import STYLES
+
+        skipped = [n for n in STYLES if n.startswith("learned")]
+        styles = [n for n in STYLES if n not in skipped]
+        print(f"skipping {', '.join(skipped)}: {missing}", file=sys.stderr)
     try:
-        paths = run_demo(a.output, photo=a.photo)
+        if Path(a.output).exists() and not Path(a.output).is_dir():
+            raise UsageError(f"-o {a.output} exists and is not a folder")
+        paths = run_demo(a.output, photo=a.photo, styles=styles)
     except (SketchifyError, ValueError) as exc:
-        print(f"sketchify: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(prog, exc)
     for p in paths:
         print(f"wrote {p}")
     return 0
 
 
-def cmd_trace(argv) -> int:
-    ap = argparse.ArgumentParser(
-        prog="sketchify trace",
-        description="Vectorize existing line art (dark lines on light paper) into SVG strokes.")
-    ap.add_argument("inputs", nargs="+", metavar="DRAWING")
-    ap.add_argument("-o", "--output", required=True, help="an .svg file, or a folder")
-    ap.add_argument("--threshold", default="otsu", help="'otsu' or a number in (0, 1)")
-    ap.add_argument("--max-side", type=int, default=None)
-    ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS)
-    ap.add_argument("-q", "--quiet", action="store_true")
-    _vector_options(ap)
-    a = ap.parse_args(argv)
+def cmd_trace(a) -> int:
+    """Vectorize existing line art (dark lines on light paper) into SVG strokes."""
     from tqdm import tqdm
 
     from ._io import load_image
     from ._vector import save_svg, trace
 
+    prog = "sketchify trace"
     try:
+        _check_common(a)
         _check_vector_args(a)
-        thr = a.threshold if a.threshold == "otsu" else float(a.threshold)
-        if thr != "otsu" and not 0 < thr < 1:
-            raise SketchifyError(f"--threshold must be 'otsu' or in (0, 1), got {a.threshold}")
+        if a.threshold == "otsu":
+            thr = "otsu"
+        else:
+            try:
+                thr = float(a.threshold)
+            except ValueError:
+                raise UsageError(f"--threshold must be 'otsu' or a number in (0, 1), got {a.threshold!r}") from None
+            if not 0 < thr < 1:
+                raise UsageError(f"--threshold must be 'otsu' or in (0, 1), got {a.threshold}")
+        plan = OutputPlan(a.inputs, a.output, fmt="svg", suffixes=TRACE_SUFFIXES, kind="SVG")
+        plan.prepare()
     except (ValueError, SketchifyError) as exc:
-        print(f"sketchify trace: error: {exc}", file=sys.stderr)
-        return 2
-    files = _expand_inputs(a.inputs)
-    out = Path(a.output)
-    single = len(files) == 1 and out.suffix.lower() == ".svg"
-    if not single:
-        out.mkdir(parents=True, exist_ok=True)
-    failures = []
-    for f in tqdm(files, desc="trace", unit="img", disable=a.quiet or len(files) < 2, file=sys.stderr):
-        target = out if single else out / f"{f.stem}.svg"
+        return _fail(prog, exc)
+    files = plan.files
+    protect = [f for f in files if f.exists()]
+    failures, notes = [], []
+    for f, target in tqdm(list(zip(files, plan.targets)), desc="trace", unit="img",
+                          disable=a.quiet or len(files) < 2, file=sys.stderr):
         try:
-            img = load_image(f, mode="gray", max_pixels=a.max_pixels, max_side=a.max_side)
-            strokes, ink = trace(img, threshold=thr, **_vector_kwargs(a))
-            rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=files, **_svg_kwargs(a))
+            img = _load_noting(load_image, f, notes, mode="gray", max_pixels=a.max_pixels, max_side=a.max_side)
+            strokes, ink = trace(img, threshold=thr, **{**_vector_kwargs(a), "refine_steps": a.refine_steps or 0})
+            rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
             if not a.quiet:
                 print(f"wrote {target}: {rep['paths']} paths, {rep['segments']} segments, "
                       f"{rep['bytes']} bytes, pen-up travel {rep['travel_before']:.0f} -> "
                       f"{rep['travel_after']:.0f} px")
-        except (SketchifyError, ValueError, OSError, MemoryError) as exc:
+        except _BATCH_ERRORS as exc:
             failures.append((f, str(exc) or type(exc).__name__))
-    return _report_failures("sketchify trace", failures, len(files))
+    _frames_note(notes)
+    return _report_failures(prog, failures, len(files))
 
 
 def cmd_train(argv) -> int:
     """Train the Stage B translator (every TrainConfig field is a flag; see gan._train)."""
-    try:
-        from gan._train import config_from_args, train
-    except ImportError as exc:
-        print(f"sketchify train: error: needs torch ({exc}); pip install 'sketchify[torch]'", file=sys.stderr)
-        return 2
+    prog = "sketchify train"
+    missing = _torch_missing()
+    if missing:
+        return _fail(prog, missing)
+    from gan._train import config_from_args, train
+
     cfg = config_from_args(argv)
     try:
         res = train(cfg)
     except (FileNotFoundError, ValueError, OSError) as exc:
-        print(f"sketchify train: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(prog, exc)
     print(json.dumps(res, indent=2))
     print(f"model: {Path(cfg.out) / 'model.pt'} (use it with --style learned --set model=PATH)")
     return 0
 
 
-def cmd_compare(argv) -> int:
+def cmd_compare(a) -> int:
     """Side-by-side comparison of methods on photos, with a report (see evaluation.compare)."""
-    from evaluation.compare import DEFAULT_METHODS, METHODS, compare
+    from evaluation.compare import METHODS, compare
 
-    ap = argparse.ArgumentParser(
-        prog="sketchify compare",
-        description="Run methods side by side on photos and write report.md / report.html / results.json.")
-    ap.add_argument("photos", nargs="*", metavar="PHOTO", help="photos or folders (default: the ground truth's)")
-    ap.add_argument("-o", "--output", required=True, help="report folder")
-    ap.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS),
-                    help=f"any of: {', '.join(METHODS)}")
-    g = ap.add_mutually_exclusive_group()
-    g.add_argument("--bsds", help="BSDS500 root: score boundaries (ODS/OIS/AP) on --split")
-    g.add_argument("--gt", help="folder of BSDS-style .mat boundary files named like the photos")
-    g.add_argument("--pairs", help="folder with photos/ and sketches/ (same names): SSIM and edge F")
-    g.add_argument("--cufs", help="CUFS root: the 18 held-out photo -> sketch pairs")
-    ap.add_argument("--split", default="val")
-    ap.add_argument("--subset", type=int, default=None, help="only the first N photos")
-    ap.add_argument("--thresholds", type=int, default=15, help="boundary thresholds (99 = full protocol)")
-    ap.add_argument("--nproc", type=int, default=1)
-    ap.add_argument("--max-side", type=int, default=None)
-    ap.add_argument("-q", "--quiet", action="store_true")
-    a = ap.parse_args(argv)
-    bad = [m for m in a.methods if m not in METHODS]
-    if bad:
-        print(f"sketchify compare: error: unknown method(s) {bad}; choose from {list(METHODS)}", file=sys.stderr)
-        return 2
-    if a.subset is not None and a.subset < 1 or a.thresholds < 1 or a.nproc < 1:
-        print("sketchify compare: error: --subset, --thresholds and --nproc must be >= 1", file=sys.stderr)
-        return 2
-    photos = _expand_inputs(a.photos)
-    if not photos and not (a.bsds or a.pairs or a.cufs):
-        print("sketchify compare: error: give photos, or --bsds / --pairs / --cufs", file=sys.stderr)
-        return 2
+    prog = "sketchify compare"
+    try:
+        bad = [m for m in a.methods if m not in METHODS]
+        if bad:
+            raise UsageError(f"unknown method(s) {bad}; choose from {list(METHODS)}")
+        check_number("--subset", a.subset, lo=1, integer=True)
+        check_number("--thresholds", a.thresholds, lo=1, hi=999, integer=True)
+        check_number("--nproc", a.nproc, lo=1, hi=64, integer=True)
+        _check_common(a)
+        for flag, path in (("--bsds", a.bsds), ("--gt", a.gt), ("--pairs", a.pairs), ("--cufs", a.cufs)):
+            if path is not None and not Path(path).is_dir():
+                raise UsageError(f"{flag} {path}: no such folder")
+        photos = _expand_inputs(a.photos) if a.photos else []
+        if not photos and not (a.bsds or a.pairs or a.cufs):
+            raise UsageError("give photos, or --bsds / --pairs / --cufs")
+        if a.gt and not photos:
+            raise UsageError("--gt scores the photos you give: name them (or their folder)")
+        out = Path(a.output)
+        if a.output in ("-", "") or (out.exists() and not out.is_dir()):
+            raise UsageError(f"-o {a.output} must name a report folder")
+    except (ValueError, SketchifyError) as exc:
+        return _fail(prog, exc)
     try:
         res = compare(photos, a.methods, a.output, bsds=a.bsds, split=a.split, gt_dir=a.gt, pairs_dir=a.pairs,
                       cufs=a.cufs, subset=a.subset, thresholds=a.thresholds, nproc=a.nproc,
                       max_side=a.max_side, progress=not a.quiet)
-    except (FileNotFoundError, ValueError, OSError) as exc:
-        print(f"sketchify compare: error: {exc}", file=sys.stderr)
-        return 2
+    except (FileNotFoundError, ValueError, OSError, SketchifyError) as exc:
+        return _fail(prog, exc)
     for m, why in res["skipped"].items():
         print(f"skipped {m}: {why}", file=sys.stderr)
     for f in res["failures"]:
@@ -351,40 +515,29 @@ def cmd_compare(argv) -> int:
     return 1 if res["failures"] else 0
 
 
-def cmd_paint(argv) -> int:
+def cmd_paint(a) -> int:
     """Paint photos with a few hundred brush strokes (raster or SVG by extension)."""
+    prog = "sketchify paint"
+    missing = _torch_missing()
+    if missing:
+        return _fail(prog, f"painting {missing}")
     from tqdm import tqdm
 
+    from ._io import load_image
     from ._paint import paint, save_painting
 
-    ap = argparse.ArgumentParser(prog="sketchify paint",
-                                 description="Paint a photo with a few hundred coloured brush strokes (Im2Painting).")
-    ap.add_argument("inputs", nargs="+", metavar="PHOTO")
-    ap.add_argument("-o", "--output", required=True, help="painting.png|.jpg|.svg, or a folder")
-    ap.add_argument("--strokes", type=int, default=300)
-    ap.add_argument("--style", default="medium",
-                    choices=["smooth", "medium", "coarse", "short", "thin", "short-thin", "noisy"])
-    ap.add_argument("--size", type=int, default=128, help="optimisation canvas, longer side (px)")
-    ap.add_argument("--steps", type=int, default=300, help="optimisation steps")
-    ap.add_argument("--width", type=int, default=512, help="output width (px); height keeps the aspect")
-    ap.add_argument("--format", default="png", choices=["png", "jpg", "svg"], help="format when writing a folder")
-    ap.add_argument("--perceptual", default="none", choices=["none", "vgg16"])
-    ap.add_argument("--vgg-weights", default=None, help="torchvision VGG16 state dict for --perceptual vgg16")
-    ap.add_argument("--painter", default=None, help="painter network of 'sketchify train-painter' (+100-step fine-tune)")
-    ap.add_argument("--animation", default=None, help="also write the painting process as this .gif")
-    ap.add_argument("--frames-every", type=int, default=10, help="animation: a frame every N strokes")
-    ap.add_argument("--relocate-every", type=int, default=25,
-                    help="re-seed strokes that barely show every N steps where the error is largest (0: never)")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS)
-    ap.add_argument("-q", "--quiet", action="store_true")
-    a = ap.parse_args(argv)
     try:
         from vectorize import PaintParams
 
+        check_number("--strokes", a.strokes, lo=1, hi=10000, integer=True)
+        check_number("--size", a.size, lo=8, hi=1024, integer=True)
+        check_number("--steps", a.steps, lo=0, hi=100000, integer=True)
+        check_number("--width", a.width, lo=8, hi=MAX_SIDE_LIMIT, integer=True)
+        check_number("--frames-every", a.frames_every, lo=1, integer=True)
+        check_number("--relocate-every", a.relocate_every, lo=0, integer=True)
+        check_number("--seed", a.seed, lo=0, hi=2**63 - 1, integer=True)
+        _check_common(a)
         PaintParams(strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, relocate_every=a.relocate_every)
-        if a.width < 8 or a.frames_every < 1:
-            raise ValueError("--width must be >= 8 and --frames-every >= 1")
         if a.perceptual == "vgg16":
             from gan import load_vgg16
 
@@ -393,60 +546,53 @@ def cmd_paint(argv) -> int:
             from gan import load_painter
 
             load_painter(a.painter)
-    except (ValueError, FileNotFoundError, ImportError) as exc:
-        print(f"sketchify paint: error: {exc}", file=sys.stderr)
-        return 2
-    files = _expand_inputs(a.inputs)
-    out = Path(a.output)
-    single = len(files) == 1 and out.suffix.lower() in (".png", ".jpg", ".jpeg", ".svg")
-    if not single:
-        out.mkdir(parents=True, exist_ok=True)
-    from ._io import load_image
-
-    failures = []
-    for f in tqdm(files, desc="paint", unit="img", disable=a.quiet or len(files) < 2, file=sys.stderr):
-        target = out if single else out / f"{f.stem}.{a.format}"
+        if a.animation is not None and Path(a.animation).suffix.lower() != ".gif":
+            raise UsageError(f"--animation must name a .gif file, got {a.animation!r}")
+        plan = OutputPlan(a.inputs, a.output, fmt=a.format, suffixes=PAINT_SUFFIXES, kind="painting")
+        plan.prepare()
+    except (ValueError, FileNotFoundError, ImportError, SketchifyError) as exc:
+        return _fail(prog, exc)
+    files = plan.files
+    protect = [f for f in files if f.exists()]
+    failures, notes = [], []
+    for f, target in tqdm(list(zip(files, plan.targets)), desc="paint", unit="img",
+                          disable=a.quiet or len(files) < 2, file=sys.stderr):
         try:
-            img = load_image(f, max_pixels=a.max_pixels)
+            img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
             p = paint(img, strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, perceptual=a.perceptual,
                       vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
                       progress=not a.quiet and len(files) == 1)
             anim = None
             if a.animation:
-                anim = Path(a.animation) if single else out / f"{f.stem}.gif"
-            save_painting(target, p, width=a.width, protect=files, animation=anim, frames_every=a.frames_every)
+                anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
+            save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=a.frames_every)
             if not a.quiet:
                 print(f"wrote {target}: {len(p.strokes)} strokes, L1 {p.info['l1']:.4f} at "
                       f"{p.info['width']}x{p.info['height']}, {p.info['seconds']:.1f} s")
-        except (SketchifyError, ValueError, OSError, MemoryError) as exc:
+        except _BATCH_ERRORS as exc:
             failures.append((f, str(exc) or type(exc).__name__))
-    return _report_failures("sketchify paint", failures, len(files))
+    _frames_note(notes)
+    return _report_failures(prog, failures, len(files))
 
 
 def cmd_train_painter(argv) -> int:
     """Train the feed-forward painter network (no stroke supervision)."""
-    import dataclasses
+    prog = "sketchify train-painter"
+    missing = _torch_missing()
+    if missing:
+        return _fail(prog, missing)
+    from gan import PainterConfig, train_painter
+    from vectorize import PAINT_STYLES, guidance_every, paint_guidance, params_to_strokes
 
-    try:
-        import torch
-
-        from gan import PainterConfig, train_painter
-        from vectorize import PAINT_STYLES, guidance_every, paint_guidance, params_to_strokes
-    except ImportError as exc:
-        print(f"sketchify train-painter: error: needs torch ({exc})", file=sys.stderr)
-        return 2
-    ap = argparse.ArgumentParser(prog="sketchify train-painter", description=cmd_train_painter.__doc__)
-    for f in dataclasses.fields(PainterConfig):
-        typ = {"int": int, "float": float, "bool": lambda s: s.lower() in ("1", "true", "yes")}.get(str(f.type), str)
-        ap.add_argument("--" + f.name.replace("_", "-"), type=typ, default=f.default)
+    ap = argparse.ArgumentParser(prog=prog, description=cmd_train_painter.__doc__)
+    add_dataclass_flags(ap, PainterConfig)
     a = ap.parse_args(argv)
     try:
         cfg = PainterConfig(**vars(a))
         if cfg.style not in PAINT_STYLES:
             raise ValueError(f"style must be one of {list(PAINT_STYLES)}")
     except ValueError as exc:
-        print(f"sketchify train-painter: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(prog, exc)
     every = guidance_every(cfg.style, cfg.strokes)
 
     def loss_fn(params, photos):
@@ -459,22 +605,144 @@ def cmd_train_painter(argv) -> int:
     try:
         res = train_painter(cfg, loss_fn)
     except (FileNotFoundError, ValueError, OSError) as exc:
-        print(f"sketchify train-painter: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(prog, exc)
     print(json.dumps(res))
     return 0
 
 
-def main(argv=None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] in SUBCOMMANDS:
-        return {"demo": cmd_demo, "styles": cmd_styles, "trace": cmd_trace,
-                "train": cmd_train, "compare": cmd_compare, "paint": cmd_paint,
-                "train-painter": cmd_train_painter}[argv[0]](argv[1:])
+def add_dataclass_flags(ap: argparse.ArgumentParser, cls) -> None:
+    """One ``--flag`` per dataclass field, with its help from ``cls.FIELD_HELP`` and its default."""
+    import dataclasses
+
+    helps = getattr(cls, "FIELD_HELP", {})
+    for f in dataclasses.fields(cls):
+        t = str(f.type)
+        if t in ("bool", "<class 'bool'>"):
+            typ, meta = (lambda s: s.lower() in ("1", "true", "yes", "on")), "BOOL"
+        elif t.startswith("int") or t == "<class 'int'>":
+            typ, meta = int, "N"
+        elif t.startswith("float") or t == "<class 'float'>":
+            typ, meta = float, "X"
+        else:
+            typ, meta = str, "TEXT"
+        h = helps.get(f.name, f.name.replace("_", " "))
+        ap.add_argument("--" + f.name.replace("_", "-"), type=typ, default=f.default, metavar=meta,
+                        help=f"{h} (default: {f.default!r})")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The whole command line: ``sketchify [sketch] INPUT... -o OUT`` and its subcommands."""
+    ap = argparse.ArgumentParser(
+        prog="sketchify",
+        description="Turn photos into pencil and ink sketches, SVG line art and paintings. "
+                    "'sketchify INPUT... -o OUT' is short for 'sketchify sketch INPUT... -o OUT'.")
+    ap.add_argument("--version", action="version", version=f"sketchify {__version__}")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", title="commands")
+    p = sub.add_parser("sketch", help="sketch photos into PNG/JPEG/TIFF/WebP or SVG (the default command)",
+                       description=cmd_sketch.__doc__)
+    _sketch_parser(p).set_defaults(func=cmd_sketch)
+    p = sub.add_parser("demo", help="sketch a bundled sample photo in every style, with a gallery",
+                       description=cmd_demo.__doc__)
+    p.add_argument("-o", "--output", default="sketchify-demo", help="output folder (default sketchify-demo)")
+    p.add_argument("--photo", default="astronaut",
+                   help="scikit-image sample: astronaut, chelsea, coffee, rocket, camera, immunohistochemistry")
+    p.set_defaults(func=cmd_demo)
+    p = sub.add_parser("styles", help="list the style presets", description=cmd_styles.__doc__)
+    p.add_argument("--params", action="store_true", help="also print every parameter, its default and range")
+    p.set_defaults(func=cmd_styles)
+    p = sub.add_parser("trace", help="vectorize existing line art into SVG strokes", description=cmd_trace.__doc__)
+    p.add_argument("inputs", nargs="+", metavar="DRAWING", help="line drawings (files or folders)")
+    p.add_argument("-o", "--output", required=True, help="an .svg file (one input), or a folder")
+    p.add_argument("--threshold", default="otsu", help="ink threshold: 'otsu' or a number in (0, 1)")
+    p.add_argument("--max-side", type=int, default=None,
+                   help=f"downscale so the longer side is at most N pixels (1..{MAX_SIDE_LIMIT})")
+    p.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS, help="refuse larger images (>= 1)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    _vector_options(p, "tracing and SVG")
+    p.set_defaults(func=cmd_trace)
+    from evaluation.compare import DEFAULT_METHODS  # no torch at import
+
+    p = sub.add_parser("compare", help="methods side by side, with ODS/OIS/AP or SSIM, into a report",
+                       description="Run methods side by side on photos and write report.md / report.html / "
+                                   "results.json.")
+    p.add_argument("photos", nargs="*", metavar="PHOTO", help="photos or folders (default: the ground truth's)")
+    p.add_argument("-o", "--output", required=True, help="report folder")
+    p.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), help="method names (see the report)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--bsds", help="BSDS500 root: score boundaries (ODS/OIS/AP) on --split")
+    g.add_argument("--gt", help="folder of BSDS-style .mat boundary files named like the photos")
+    g.add_argument("--pairs", help="folder with photos/ and sketches/ (same names): SSIM and edge F")
+    g.add_argument("--cufs", help="CUFS root: the 18 held-out photo -> sketch pairs")
+    p.add_argument("--split", default="val", choices=["train", "val", "test"], help="BSDS500 split (default val)")
+    p.add_argument("--subset", type=int, default=None, help="only the first N photos (>= 1)")
+    p.add_argument("--thresholds", type=int, default=15, help="boundary thresholds (1..999; 99 = full protocol)")
+    p.add_argument("--nproc", type=int, default=1, help="scoring processes (1..64)")
+    p.add_argument("--max-side", type=int, default=None, help=f"downscale photos to this longer side (1..{MAX_SIDE_LIMIT})")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_compare)
+    p = sub.add_parser("paint", help="paint photos with a few hundred brush strokes (needs torch)",
+                       description="Paint a photo with a few hundred coloured brush strokes (Im2Painting).")
+    p.add_argument("inputs", nargs="+", metavar="PHOTO", help="photos (files or folders)")
+    p.add_argument("-o", "--output", required=True, help="painting.png|.jpg|.svg (one input), or a folder")
+    p.add_argument("--strokes", type=int, default=300, help="number of strokes (1..10000)")
+    p.add_argument("--style", default="medium",
+                   choices=["smooth", "medium", "coarse", "short", "thin", "short-thin", "noisy"],
+                   help="abstraction style (default medium)")
+    p.add_argument("--size", type=int, default=128, help="optimisation canvas, longer side (px, 8..1024)")
+    p.add_argument("--steps", type=int, default=300, help="optimisation steps (0..100000)")
+    p.add_argument("--width", type=int, default=512,
+                   help=f"output width (px, 8..{MAX_SIDE_LIMIT}); height keeps the aspect")
+    p.add_argument("--format", default="png", choices=["png", "jpg", "svg"], help="format when writing a folder")
+    p.add_argument("--perceptual", default="none", choices=["none", "vgg16"], help="extra perceptual loss")
+    p.add_argument("--vgg-weights", default=None, help="torchvision VGG16 state dict for --perceptual vgg16")
+    p.add_argument("--painter", default=None, help="painter network of 'sketchify train-painter' (+100-step fine-tune)")
+    p.add_argument("--animation", default=None, help="also write the painting process as this .gif")
+    p.add_argument("--frames-every", type=int, default=10, help="animation: a frame every N strokes (>= 1)")
+    p.add_argument("--relocate-every", type=int, default=25,
+                   help="re-seed strokes that barely show every N steps where the error is largest (0: never)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (0..2**63-1)")
+    p.add_argument("--max-side", type=int, default=None, help=f"downscale photos first (1..{MAX_SIDE_LIMIT})")
+    p.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS, help="refuse larger images (>= 1)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_paint)
+    # train and train-painter build their flags from their config dataclasses (which import
+    # torch): their own parsers print the full option list for 'sketchify train --help'
+    for name, fn, text in (("train", cmd_train, "train the Stage B translator (needs torch; --help lists the options)"),
+                           ("train-painter", cmd_train_painter,
+                            "train the feed-forward painter network (needs torch; --help lists the options)")):
+        p = sub.add_parser(name, help=text, add_help=False)
+        p.add_argument("args", nargs=argparse.REMAINDER)
+        p.set_defaults(func=fn, raw=True)
+    return ap
+
+
+def _run(argv) -> int:
+    argv = list(argv)
+    ap = build_parser()
     if not argv:
-        _main_parser().print_help()
+        ap.print_help(sys.stderr)
         return 2
-    return cmd_convert(argv)
+    if argv[0] not in SUBCOMMANDS and argv[0] not in ("-h", "--help", "--version"):
+        argv = ["sketch"] + argv
+    if argv[0] in ("train", "train-painter"):
+        return (cmd_train if argv[0] == "train" else cmd_train_painter)(argv[1:])
+    a = ap.parse_args(argv)
+    if a.command is None:
+        ap.print_help(sys.stderr)
+        return 2
+    return a.func(a)
+
+
+def main(argv=None) -> int:
+    """Entry point; Ctrl-C ends quietly with exit status 130 (outputs are written atomically,
+    so nothing partial is left)."""
+    try:
+        return _run(sys.argv[1:] if argv is None else argv)
+    except KeyboardInterrupt:
+        print("sketchify: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 141
 
 
 if __name__ == "__main__":

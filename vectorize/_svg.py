@@ -256,7 +256,7 @@ def write_svg(path, strokes: StrokeSet, width: int, height: int, **kw) -> dict:
     text, rep = to_svg(strokes, width, height, **kw)
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent)
+    fd, tmp = tempfile.mkstemp(prefix=".sk-", suffix=".part", dir=p.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
             fh.write(text)

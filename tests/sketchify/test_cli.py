@@ -82,7 +82,7 @@ def test_never_overwrites_input(tmp_path):
     Image.fromarray(np.full((20, 20, 3), 90, np.uint8)).save(src)
     before = src.read_bytes()
     r = run(str(src), "-o", str(src))
-    assert r.returncode == 1 and "overwrite an input" in r.stderr
+    assert r.returncode == 2 and "refusing to overwrite" in r.stderr
     assert src.read_bytes() == before
 
 

@@ -1,0 +1,251 @@
+"""Stage B v2 outline network: pixel difference convolutions, multi-scale side outputs, CPU-sized.
+
+The design follows PiDiNet (Su et al. 2021, "Pixel Difference Networks for Efficient Edge
+Detection", https://arxiv.org/abs/2108.07009): a stem and four stages of residual blocks whose
+3x3 depthwise convolutions are *pixel difference convolutions* (PDC) — classical gradient
+operators with learnable weights:
+
+* ``"cv"``: a plain 3x3 convolution;
+* ``"cd"`` (central difference): ``y = sum_i w_i (x_i - x_c)``;
+* ``"ad"`` (angular difference): ``y = sum_i w_i (x_i - x_{i'})``, i' the clockwise neighbour;
+* ``"rd"`` (radial difference): 5x5 support, ``y = sum_i w_i (x_{outer i} - x_{inner i})``.
+
+Each PDC is linear in its weights, so it *folds* into a plain convolution (:func:`pdc_kernel`);
+training runs the folded kernel too, and :meth:`PiDiNet.fold` replaces every PDC by an
+``nn.Conv2d`` for inference (tested equal to the explicit differences). Each stage ends in a
+side output (HED, Xie & Tu 2015, https://arxiv.org/abs/1504.06375; RCF, Liu et al. 2017)
+through a small dilated context module (CDCM) and a spatial attention (CSAM); a 1x1 convolution
+fuses the four upsampled side maps. All outputs are logits of boundary probability.
+
+Input: float32 (B, 3, H, W) RGB in [0, 1] (normalised inside). H, W any size >= 8.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+__all__ = ["PDC_TYPES", "pdc_kernel", "PDCConv", "PiDiNet", "pdc_explicit"]
+
+PDC_TYPES = ("cv", "cd", "ad", "rd")
+# clockwise neighbour of each of the 9 positions of a flattened 3x3 window (PiDiNet's "ad")
+_AD_PERM = [3, 0, 1, 6, 4, 2, 7, 8, 5]
+_AD_INV = [1, 2, 5, 0, 4, 8, 3, 6, 7]  # its inverse: the clockwise neighbour of position i
+# PiDiNet's "carv4" layout: per stage (cd, ad, rd, cv)
+_LAYOUT = ["cd", "ad", "rd", "cv"] * 4
+_MEAN = (0.4437, 0.4482, 0.3717)  # BSDS500 train, RGB
+_STD = (0.2508, 0.2383, 0.2480)
+
+
+def pdc_kernel(weight: torch.Tensor, kind: str) -> tuple[torch.Tensor, int]:
+    """Fold a PDC's (Cout, Cin/g, 3, 3) weight into a plain kernel; returns (kernel, padding)."""
+    if kind == "cv":
+        return weight, 1
+    if kind == "cd":
+        k = weight.clone()
+        k[:, :, 1, 1] = k[:, :, 1, 1] - weight.sum(dim=(2, 3))
+        return k, 1
+    if kind == "ad":
+        s = weight.shape
+        w = weight.reshape(s[0], s[1], 9)
+        return (w - w[:, :, _AD_PERM]).reshape(s), 1
+    if kind == "rd":
+        s = weight.shape
+        w = weight.reshape(s[0], s[1], 9)
+        buf = w.new_zeros(s[0], s[1], 25)
+        buf[:, :, [0, 2, 4, 10, 14, 20, 22, 24]] = w[:, :, 1:]
+        buf[:, :, [6, 7, 8, 11, 13, 16, 17, 18]] = -w[:, :, 1:]
+        return buf.reshape(s[0], s[1], 5, 5), 2
+    raise ValueError(f"kind must be one of {PDC_TYPES}, got {kind!r}")
+
+
+def pdc_explicit(x: torch.Tensor, weight: torch.Tensor, kind: str, groups: int = 1) -> torch.Tensor:
+    """The pixel differences computed literally (unfolded windows), for tests: slow, exact."""
+    b, c, h, w = x.shape
+    if kind == "rd":
+        win = F.unfold(x, 5, padding=2).reshape(b, c, 25, h, w)
+        outer = win[:, :, [0, 2, 4, 10, 14, 20, 22, 24]]
+        inner = win[:, :, [6, 7, 8, 11, 13, 16, 17, 18]]
+        diff = outer - inner  # (B, C, 8, H, W) against weights 1..8
+        wts = weight.reshape(weight.shape[0], weight.shape[1], 9)[:, :, 1:]
+    else:
+        win = F.unfold(x, 3, padding=1).reshape(b, c, 9, h, w)
+        if kind == "cv":
+            diff = win
+        elif kind == "cd":
+            diff = win - win[:, :, 4:5]
+        elif kind == "ad":
+            diff = win - win[:, :, _AD_INV]
+        else:
+            raise ValueError(f"kind must be one of {PDC_TYPES}, got {kind!r}")
+        wts = weight.reshape(weight.shape[0], weight.shape[1], 9)
+    cout, cin_g = wts.shape[:2]
+    out = []
+    for g in range(groups):
+        d = diff[:, g * cin_g:(g + 1) * cin_g]  # (B, cin_g, K, H, W)
+        wg = wts[g * (cout // groups):(g + 1) * (cout // groups)]  # (cout_g, cin_g, K)
+        out.append(torch.einsum("bckhw,ock->bohw", d, wg))
+    return torch.cat(out, 1)
+
+
+class PDCConv(nn.Module):
+    """A 3x3 pixel difference convolution (``kind`` in :data:`PDC_TYPES`), run folded."""
+
+    def __init__(self, cin: int, cout: int, kind: str, groups: int = 1):
+        super().__init__()
+        if kind not in PDC_TYPES:
+            raise ValueError(f"kind must be one of {PDC_TYPES}, got {kind!r}")
+        self.kind, self.groups = kind, groups
+        self.weight = nn.Parameter(torch.empty(cout, cin // groups, 3, 3))
+        nn.init.kaiming_normal_(self.weight, nonlinearity="relu")
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        k, pad = pdc_kernel(self.weight, self.kind)
+        return F.conv2d(x, k, padding=pad, groups=self.groups)
+
+    def folded(self) -> nn.Conv2d:
+        k, pad = pdc_kernel(self.weight.detach(), self.kind)
+        conv = nn.Conv2d(self.weight.shape[1] * self.groups, self.weight.shape[0], k.shape[-1],
+                         padding=pad, groups=self.groups, bias=False)
+        conv.weight.data.copy_(k)
+        return conv
+
+
+class _Block(nn.Module):
+    """PiDiNet block: depthwise PDC -> ReLU -> 1x1 conv, residual (strided: max-pool first)."""
+
+    def __init__(self, cin: int, cout: int, kind: str, stride: int = 1, dense: bool = False):
+        super().__init__()
+        self.stride = stride
+        self.pdc = PDCConv(cin, cin, kind, groups=1 if dense else cin)
+        self.pw = nn.Conv2d(cin, cout, 1, bias=False)
+        self.short = nn.Conv2d(cin, cout, 1) if (stride > 1 or cin != cout) else None
+
+    def forward(self, x):
+        if self.stride > 1:
+            x = F.max_pool2d(x, 2, 2, ceil_mode=True)
+        y = self.pw(F.relu(self.pdc(x)))
+        return y + (self.short(x) if self.short is not None else x)
+
+
+class _CDCM(nn.Module):
+    """Compact dilation convolution module: 1x1 reduce, four dilated 3x3 (5, 7, 9, 11), summed."""
+
+    def __init__(self, cin: int, cout: int):
+        super().__init__()
+        self.reduce = nn.Conv2d(cin, cout, 1)
+        self.dil = nn.ModuleList([nn.Conv2d(cout, cout, 3, padding=d, dilation=d, bias=False)
+                                  for d in (5, 7, 9, 11)])
+
+    def forward(self, x):
+        x = F.relu(self.reduce(x))
+        return sum(d(x) for d in self.dil)
+
+
+class _CSAM(nn.Module):
+    """Compact spatial attention module: x * sigmoid(conv3x3(conv1x1(relu(x))))."""
+
+    def __init__(self, c: int, mid: int = 4):
+        super().__init__()
+        self.c1 = nn.Conv2d(c, mid, 1)
+        self.c2 = nn.Conv2d(mid, 1, 3, padding=1, bias=False)
+        nn.init.constant_(self.c1.bias, 0.0)
+
+    def forward(self, x):
+        return x * torch.sigmoid(self.c2(self.c1(F.relu(x))))
+
+
+class PiDiNet(nn.Module):
+    """Pixel difference network: (B, 3, H, W) photo in [0, 1] -> list of 5 logit maps
+    (B, 1, H, W): four side outputs (fine to coarse) and the fused map (last).
+
+    Args:
+        width: channels of the first stage (PiDiNet-Tiny 20, -Small 30, full 60); stages have
+            width, 2*width, 4*width, 4*width channels.
+        dil: channels of each side's context module (0: no CDCM/CSAM, a plain 1x1 side).
+        layout: 16 PDC kinds, four blocks per stage (default PiDiNet's "carv4").
+        conv: ``"depthwise"`` PDCs (PiDiNet, fewest parameters) or ``"dense"`` PDCs (more
+            parameters, but several times faster to train on a CPU: depthwise backward passes
+            are slow there).
+
+    Example:
+        >>> net = PiDiNet(width=8)
+        >>> outs = net(torch.rand(1, 3, 40, 56))
+        >>> len(outs), tuple(outs[-1].shape)
+        (5, (1, 1, 40, 56))
+    """
+
+    def __init__(self, width: int = 20, dil: int = 8, layout: list[str] | None = None,
+                 conv: str = "depthwise"):
+        super().__init__()
+        layout = list(layout or _LAYOUT)
+        if len(layout) != 16 or any(k not in PDC_TYPES for k in layout):
+            raise ValueError(f"layout must be 16 kinds from {PDC_TYPES}, got {layout!r}")
+        if width < 1 or dil < 0:
+            raise ValueError(f"width must be >= 1 and dil >= 0, got width={width}, dil={dil}")
+        if conv not in ("depthwise", "dense"):
+            raise ValueError(f"conv must be 'depthwise' or 'dense', got {conv!r}")
+        self.width, self.dil, self.layout, self.conv = width, dil, layout, conv
+        self.register_buffer("mean", torch.tensor(_MEAN).view(1, 3, 1, 1), persistent=False)
+        self.register_buffer("std", torch.tensor(_STD).view(1, 3, 1, 1), persistent=False)
+        ch = [width, 2 * width, 4 * width, 4 * width]
+        self.stem = PDCConv(3, width, layout[0])
+        blocks = []
+        cin = width
+        for s in range(4):
+            for j in range(4):
+                if s == 0 and j == 0:
+                    continue  # the stem is the first "block" of stage 1
+                stride = 2 if (j == 0 and s > 0) else 1
+                blocks.append(_Block(cin, ch[s], layout[4 * s + j], stride, dense=conv == "dense"))
+                cin = ch[s]
+        self.blocks = nn.ModuleList(blocks)
+        if dil > 0:
+            self.ctx = nn.ModuleList([nn.Sequential(_CDCM(c, dil), _CSAM(dil)) for c in ch])
+            side_in = [dil] * 4
+        else:
+            self.ctx = None
+            side_in = ch
+        self.side = nn.ModuleList([nn.Conv2d(c, 1, 1) for c in side_in])
+        self.fuse = nn.Conv2d(4, 1, 1)
+        nn.init.constant_(self.fuse.weight, 0.25)
+        nn.init.constant_(self.fuse.bias, 0.0)
+
+    def stage_features(self, x: torch.Tensor) -> list[torch.Tensor]:
+        x = (x - self.mean) / self.std
+        x = self.stem(x)
+        feats = []
+        for i, blk in enumerate(self.blocks):
+            x = blk(x)
+            if i in (2, 6, 10, 14):  # last block of each stage
+                feats.append(x)
+        return feats
+
+    def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
+        if x.ndim != 4 or x.shape[1] != 3:
+            raise ValueError(f"expected input (B, 3, H, W), got {tuple(x.shape)}")
+        h, w = x.shape[-2:]
+        outs = []
+        for i, f in enumerate(self.stage_features(x)):
+            if self.ctx is not None:
+                f = self.ctx[i](f)
+            s = self.side[i](f)
+            if s.shape[-2:] != (h, w):
+                s = F.interpolate(s, size=(h, w), mode="bilinear", align_corners=False)
+            outs.append(s)
+        outs.append(self.fuse(torch.cat(outs, 1)))
+        return outs
+
+    @torch.no_grad()
+    def fold(self) -> "PiDiNet":
+        """Replace every PDC by the equivalent plain ``nn.Conv2d`` (in place; returns self)."""
+        for mod in list(self.modules()):
+            for name, child in list(mod.named_children()):
+                if isinstance(child, PDCConv):
+                    setattr(mod, name, child.folded().to(child.weight.device))
+        return self
+
+
+def count_parameters(net: nn.Module) -> int:
+    return sum(p.numel() for p in net.parameters())

@@ -1,0 +1,361 @@
+"""Training the Stage B v2 outline network (:class:`gan.PiDiNet`) on BSDS500: resumable, seeded.
+
+Usage (the run behind ``gan/weights/edges_v2*``; see the model card)::
+
+    python -m gan.train_edges --bsds ../shared/data/bsds500 --out checkpoints/edges_v2 \
+        --steps 60000 --threads 1
+
+Run it again with the same ``--out`` to resume from ``last.pt`` (model, optimiser, step, random
+state); ``--steps`` may be raised to go on. Every ``--eval-every`` steps the fused map of the
+first ``--val-n`` val photos is scored with pyEdgeEval (``--val-thresholds`` thresholds, NMS)
+and written to ``log.jsonl``; ``best.pt`` keeps the best val ODS.
+
+Recipe (HED / RCF / PiDiNet, sized for a CPU):
+
+* data: BSDS500 train photos; the target is the fraction of annotators who drew a boundary;
+  augmentation: scale 0.5-1.5 (per-annotator maps resized, then averaged, so thin lines survive
+  down-scaling), 16 rotations (nearest-neighbour labels; the area outside the photo ignored),
+  flips, random crops of ``--crop`` px;
+* loss on every side output and the fused map: RCF's annotator-consensus weighted BCE (pixels
+  drawn by >= ``eta`` of the annotators are edges, pixels nobody drew are non-edges, pixels in
+  between are ignored), plus ``w_dice`` x the Dice loss of Deng et al. 2018 on the fused map
+  (crisp, thin maps before any NMS);
+* AdamW, linear warm-up then cosine decay to ``lr_min`` at ``--steps``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.nn import functional as F
+
+from ._edgenet import PiDiNet, count_parameters
+
+__all__ = ["EdgeTrainConfig", "consensus_bce", "dice_loss", "edge_loss", "train_edges",
+           "load_bsds_train", "EdgeAugmenter"]
+
+
+@dataclass
+class EdgeTrainConfig:
+    """Everything the run depends on (saved inside every checkpoint and as config.json)."""
+
+    bsds: str = ""
+    out: str = "checkpoints/edges_v2"
+    split: str = "train"
+    width: int = 20
+    dil: int = 8
+    conv: str = "depthwise"
+    crop: int = 256
+    batch: int = 4
+    steps: int = 60000
+    lr: float = 2e-3
+    lr_min: float = 1e-5
+    warmup: int = 300
+    weight_decay: float = 1e-4
+    eta: float = 0.3
+    w_dice: float = 1.0
+    w_side: float = 0.5
+    scale_min: float = 0.5
+    scale_max: float = 1.5
+    rotations: int = 16
+    seed: int = 0
+    threads: int = 1
+    save_every: int = 200
+    eval_every: int = 1000
+    val_n: int = 10
+    val_thresholds: int = 5
+    limit: int | None = None
+
+
+def consensus_bce(logit: torch.Tensor, target: torch.Tensor, *, eta: float = 0.3,
+                  valid: torch.Tensor | None = None) -> torch.Tensor:
+    """RCF's annotator-consensus weighted BCE, as a weighted mean over the batch.
+
+    ``target`` (B, 1, H, W) in [0, 1] is the fraction of annotators; ``target >= eta`` is an
+    edge, ``target == 0`` a non-edge, anything in between (and ``valid == 0``) weighs nothing.
+    Edges weigh |neg| / |all|, non-edges 1.1 |pos| / |all| (per image).
+    """
+    pos = (target >= eta).float()
+    neg = (target <= 0).float()
+    if valid is not None:
+        pos, neg = pos * valid, neg * valid
+    n_pos = pos.sum(dim=(1, 2, 3), keepdim=True)
+    n_neg = neg.sum(dim=(1, 2, 3), keepdim=True)
+    tot = (n_pos + n_neg).clamp(min=1.0)
+    w = pos * (n_neg / tot) + neg * (1.1 * n_pos / tot)
+    loss = F.binary_cross_entropy_with_logits(logit, pos, weight=w, reduction="sum")
+    return loss / w.sum().clamp(min=1e-6)
+
+
+def dice_loss(logit: torch.Tensor, target: torch.Tensor, *, eta: float = 0.3,
+              valid: torch.Tensor | None = None) -> torch.Tensor:
+    """Dice loss of Deng et al. 2018 (1 - 2 sum(pq) / (sum p^2 + sum q^2)), per image, mean;
+    ignored pixels (consensus below ``eta`` but above 0, or ``valid == 0``) are left out."""
+    p = torch.sigmoid(logit)
+    q = (target >= eta).float()
+    keep = ((target >= eta) | (target <= 0)).float()
+    if valid is not None:
+        keep = keep * valid
+    p, q = p * keep, q * keep
+    num = 2 * (p * q).sum(dim=(1, 2, 3))
+    den = (p * p).sum(dim=(1, 2, 3)) + (q * q).sum(dim=(1, 2, 3))
+    return (1 - num / den.clamp(min=1e-6)).mean()
+
+
+def edge_loss(outs: list[torch.Tensor], target: torch.Tensor, valid: torch.Tensor, cfg) -> dict:
+    """Deep supervision: consensus BCE on every output (sides weighted ``w_side``), Dice on the
+    fused map (the last)."""
+    sides = sum(consensus_bce(o, target, eta=cfg.eta, valid=valid) for o in outs[:-1])
+    fused = consensus_bce(outs[-1], target, eta=cfg.eta, valid=valid)
+    dice = dice_loss(outs[-1], target, eta=cfg.eta, valid=valid)
+    total = cfg.w_side * sides + fused + cfg.w_dice * dice
+    return {"loss": total, "bce_fused": fused.detach(), "bce_sides": sides.detach(), "dice": dice.detach()}
+
+
+def _annotators(mat) -> list[np.ndarray]:
+    from scipy.io import loadmat
+
+    gt = loadmat(str(mat))["groundTruth"]
+    return [gt[0, j]["Boundaries"][0, 0].astype(np.uint8) for j in range(gt.shape[1])]
+
+
+def load_bsds_train(root, split: str = "train", limit: int | None = None):
+    """[(photo uint8 (H, W, 3), list of annotator boundary maps uint8 {0, 1})] of a split."""
+    import cv2
+
+    root = Path(root)
+    img_dir, gt_dir = root / "images" / split, root / "groundTruth" / split
+    if not img_dir.is_dir() or not gt_dir.is_dir():
+        raise FileNotFoundError(f"{root} is not a BSDS500 root: expected {img_dir} and {gt_dir}")
+    out = []
+    for p in sorted(img_dir.glob("*.jpg"))[:limit]:
+        m = gt_dir / f"{p.stem}.mat"
+        if m.exists():
+            img = cv2.cvtColor(cv2.imread(str(p), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+            out.append((img, _annotators(m)))
+    if not out:
+        raise FileNotFoundError(f"no BSDS500 photos with ground truth in {img_dir}")
+    return out
+
+
+class EdgeAugmenter:
+    """HED-style augmentation of (photo, annotator maps) into (photo, consensus, valid) crops.
+
+    Scales are drawn from ``n_scales`` fixed levels in [scale_min, scale_max], precomputed
+    once: each annotator's map is resized by area and kept where > 0 before averaging, so that
+    a boundary survives down-scaling as a line.
+    """
+
+    def __init__(self, data, *, crop: int, scale_min: float, scale_max: float, rotations: int,
+                 n_scales: int = 5):
+        import cv2
+
+        self.crop, self.rotations = crop, rotations
+        self.levels = np.linspace(scale_min, scale_max, n_scales)
+        self.items = []  # per photo, per level: (photo uint8, consensus uint8 0..255)
+        for img, anns in data:
+            per = []
+            for s in self.levels:
+                h, w = img.shape[:2]
+                size = (max(8, round(w * s)), max(8, round(h * s)))
+                interp = cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR
+                im = cv2.resize(img, size, interpolation=interp)
+                if s < 1:
+                    bs = [(cv2.resize(a.astype(np.float32), size, interpolation=cv2.INTER_AREA) > 0)
+                          for a in anns]
+                else:
+                    bs = [cv2.resize(a, size, interpolation=cv2.INTER_NEAREST) > 0 for a in anns]
+                cons = np.mean(bs, 0)
+                per.append((im, np.round(cons * 255).astype(np.uint8)))
+            self.items.append(per)
+
+    def sample(self, rng: np.random.Generator):
+        import cv2
+
+        c = self.crop
+        per = self.items[rng.integers(len(self.items))]
+        im, lab = per[rng.integers(len(per))]
+        h, w = lab.shape
+        angle = 360.0 * rng.integers(self.rotations) / self.rotations
+        # rotate about a random centre, straight into a crop x crop window
+        cx, cy = rng.uniform(0, w), rng.uniform(0, h)
+        if angle % 90 == 0:
+            cx, cy = rng.uniform(min(c / 2, w / 2), max(w - c / 2, w / 2)), rng.uniform(min(c / 2, h / 2), max(h - c / 2, h / 2))
+        m = cv2.getRotationMatrix2D((cx, cy), angle, 1.0)
+        m[0, 2] += c / 2 - cx
+        m[1, 2] += c / 2 - cy
+        photo = cv2.warpAffine(im, m, (c, c), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT_101)
+        cons = cv2.warpAffine(lab, m, (c, c), flags=cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT,
+                              borderValue=0)
+        valid = cv2.warpAffine(np.ones_like(lab), m, (c, c), flags=cv2.INTER_NEAREST,
+                               borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+        if rng.random() < 0.5:
+            photo, cons, valid = photo[:, ::-1], cons[:, ::-1], valid[:, ::-1]
+        return (np.ascontiguousarray(photo), np.ascontiguousarray(cons), np.ascontiguousarray(valid))
+
+    def batch(self, n: int, rng: np.random.Generator):
+        ps, cs, vs = zip(*(self.sample(rng) for _ in range(n)))
+        x = torch.from_numpy(np.stack(ps)).permute(0, 3, 1, 2).float() / 255.0
+        t = torch.from_numpy(np.stack(cs))[:, None].float() / 255.0
+        v = torch.from_numpy(np.stack(vs))[:, None].float()
+        return x, t, v
+
+
+def _lr_at(cfg: EdgeTrainConfig, step: int) -> float:
+    if step < cfg.warmup:
+        return cfg.lr * (step + 1) / cfg.warmup
+    t = min(1.0, (step - cfg.warmup) / max(1, cfg.steps - cfg.warmup))
+    return cfg.lr_min + 0.5 * (cfg.lr - cfg.lr_min) * (1 + math.cos(math.pi * t))
+
+
+def _save(path: Path, blob: dict) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(blob, tmp)
+    os.replace(tmp, path)
+
+
+@torch.no_grad()
+def predict_edges(net: PiDiNet, image: np.ndarray, scales=(1.0,)) -> np.ndarray:
+    """Fused boundary probability (H, W) float32 of a float32 RGB [0, 1] photo; several
+    ``scales`` are averaged (multi-scale inference)."""
+    import cv2
+
+    h, w = image.shape[:2]
+    acc = np.zeros((h, w), np.float32)
+    for s in scales:
+        im = image if s == 1 else cv2.resize(image, (max(8, round(w * s)), max(8, round(h * s))),
+                                             interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+        x = torch.from_numpy(np.ascontiguousarray(im)).permute(2, 0, 1)[None].float()
+        p = torch.sigmoid(net(x)[-1])[0, 0].numpy()
+        acc += p if s == 1 else cv2.resize(p, (w, h), interpolation=cv2.INTER_LINEAR)
+    return acc / len(scales)
+
+
+def validate(net: PiDiNet, cfg: EdgeTrainConfig, out: Path, step: int) -> dict:
+    """pyEdgeEval ODS/OIS/AP of the fused map on the first ``val_n`` val photos."""
+    import cv2
+
+    root = Path(cfg.bsds)
+    names = sorted(p.stem for p in (root / "images" / "val").glob("*.jpg"))[: cfg.val_n]
+    pred = out / "val_maps"
+    pred.mkdir(parents=True, exist_ok=True)
+    net.eval()
+    t0 = time.perf_counter()
+    for n in names:
+        img = cv2.cvtColor(cv2.imread(str(root / "images" / "val" / f"{n}.jpg")), cv2.COLOR_BGR2RGB)
+        e = predict_edges(net, img.astype(np.float32) / 255.0)
+        cv2.imwrite(str(pred / f"{n}.png"), np.round(e * 255).astype(np.uint8))
+    t_inf = (time.perf_counter() - t0) / max(1, len(names))
+    net.train()
+    try:
+        from pyEdgeEval.evaluators.bsds import BSDS500Evaluator
+    except ImportError:
+        return {"val_error": "pyEdgeEval not installed"}
+    import logging
+
+    logging.getLogger("pyEdgeEval").setLevel(logging.WARNING)
+    ev = BSDS500Evaluator(dataset_root=str(root), pred_root=str(pred), split="val")
+    ev.set_sample_names([f"val/{n}" for n in names])
+    ev.set_eval_params(scale=1.0, apply_thinning=True, apply_nms=True, max_dist=0.0075)
+    res = ev.evaluate(thresholds=cfg.val_thresholds, nproc=1, save_dir=None, no_split_dir=True)
+    return {"val_ODS": float(res["ODS_f1"]), "val_OIS": float(res["OIS_f1"]), "val_AP": float(res["AP"]),
+            "val_n": len(names), "val_thresholds": cfg.val_thresholds, "s_per_val_image": t_inf}
+
+
+def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
+    """Train (or resume) and return the last log record."""
+    torch.set_num_threads(max(1, cfg.threads))
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    last = out / "last.pt"
+    gen = torch.Generator().manual_seed(cfg.seed)
+    torch.manual_seed(cfg.seed)  # kaiming init of the PDC weights draws from the default generator
+    net = PiDiNet(cfg.width, cfg.dil, conv=cfg.conv)
+    opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    rng = np.random.default_rng(cfg.seed)
+    step, best = 0, -1.0
+    if last.exists():
+        blob = torch.load(last, map_location="cpu", weights_only=False)
+        net.load_state_dict(blob["model"])
+        opt.load_state_dict(blob["opt"])
+        step, best = blob["step"], blob.get("best", -1.0)
+        rng.bit_generator.state = blob["rng"]
+        print(f"resumed from {last} at step {step} (best val ODS {best:.4f})", flush=True)
+    del gen
+    (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2))
+    data = load_bsds_train(cfg.bsds, cfg.split, cfg.limit)
+    aug = EdgeAugmenter(data, crop=cfg.crop, scale_min=cfg.scale_min, scale_max=cfg.scale_max,
+                        rotations=cfg.rotations)
+    print(f"{len(data)} photos, {count_parameters(net)} parameters", flush=True)
+    log = open(out / "log.jsonl", "a")
+    net.train()
+    t0, seen, acc = time.perf_counter(), 0, {}
+    rec: dict = {}
+
+    def checkpoint(path):
+        _save(path, {"format": "sketchify-edges-train", "model": net.state_dict(), "opt": opt.state_dict(),
+                     "step": step, "best": best, "rng": rng.bit_generator.state,
+                     "config": dataclasses.asdict(cfg)})
+
+    while step < cfg.steps:
+        for g in opt.param_groups:
+            g["lr"] = _lr_at(cfg, step)
+        x, t, v = aug.batch(cfg.batch, rng)
+        outs = net(x)
+        losses = edge_loss(outs, t, v, cfg)
+        opt.zero_grad(set_to_none=True)
+        losses["loss"].backward()
+        opt.step()
+        step += 1
+        seen += 1
+        for k, val in losses.items():
+            acc[k] = acc.get(k, 0.0) + float(val.detach())
+        if step % cfg.save_every == 0 or step == cfg.steps:
+            dt = (time.perf_counter() - t0) / max(1, seen)
+            rec = {"step": step, "lr": _lr_at(cfg, step - 1), "s_per_step": round(dt, 4),
+                   **{k: round(v / seen, 5) for k, v in acc.items()}, "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
+            if step % cfg.eval_every == 0 or step == cfg.steps:
+                rec.update(validate(net, cfg, out, step))
+                if rec.get("val_ODS", -1) > best:
+                    best = rec["val_ODS"]
+                    checkpoint(out / "best.pt")
+            checkpoint(last)
+            log.write(json.dumps(rec) + "\n")
+            log.flush()
+            if progress:
+                print(json.dumps(rec), flush=True)
+            t0, seen, acc = time.perf_counter(), 0, {}
+    log.close()
+    return rec
+
+
+def config_from_args(argv=None) -> EdgeTrainConfig:
+    ap = argparse.ArgumentParser(prog="python -m gan.train_edges",
+                                 description="Train the Stage B v2 outline network on BSDS500 (resumable).")
+    for f in dataclasses.fields(EdgeTrainConfig):
+        typ = {"int": int, "float": float, "str": str}.get(str(f.type).split(" ")[0], str)
+        if "None" in str(f.type):
+            typ = int
+        ap.add_argument("--" + f.name.replace("_", "-"), type=typ, default=f.default,
+                        required=f.name == "bsds", help=f"(default {f.default!r})")
+    return EdgeTrainConfig(**vars(ap.parse_args(argv)))
+
+
+def main(argv=None) -> int:
+    cfg = config_from_args(argv)
+    train_edges(cfg)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
