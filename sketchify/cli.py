@@ -127,6 +127,11 @@ class OutputPlan:
                 raise UsageError(f"-o {output}: unknown output type {out.suffix!r}; use a file ending in "
                                  f"{', '.join(suffixes)}, or a folder name without an extension")
             if out.exists() and not out.is_dir():
+                if not out.is_file():
+                    raise UsageError(f"-o {output} exists and is neither a regular file nor a folder")
+                if len(self.files) == 1:
+                    raise UsageError(f"-o {output} is an existing file without a known extension: name the "
+                                     f"output with one of {', '.join(suffixes)}, or give a folder")
                 raise UsageError(f"-o {output} exists and is not a folder; with several inputs (or a "
                                  "folder input) -o must name a folder")
             parent = out
