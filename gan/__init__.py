@@ -18,6 +18,9 @@ _NAMES = {
     "Translator": "_model", "cached_translator": "_model", "DEFAULT_MODEL": "_model",
     "PainterNet": "_painter", "PainterConfig": "_painter", "train_painter": "_painter",
     "save_painter": "_painter", "load_painter": "_painter",
+    "PiDiNet": "_edgenet", "PDCConv": "_edgenet", "pdc_kernel": "_edgenet", "save_edges": "_edgenet",
+    "load_edges": "_edgenet", "EdgeTrainConfig": "_edgetrain", "train_edges": "_edgetrain",
+    "predict_edges": "_edgetrain", "consensus_bce": "_edgetrain", "dice_loss": "_edgetrain",
     "TrainConfig": "_train", "train": "_train", "build_datasets": "_train", "evaluate_translator": "_train",
 }
 

@@ -26,7 +26,7 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-__all__ = ["PDC_TYPES", "pdc_kernel", "PDCConv", "PiDiNet", "pdc_explicit"]
+__all__ = ["PDC_TYPES", "pdc_kernel", "PDCConv", "PiDiNet", "pdc_explicit", "save_edges", "load_edges"]
 
 PDC_TYPES = ("cv", "cd", "ad", "rd")
 # clockwise neighbour of each of the 9 positions of a flattened 3x3 window (PiDiNet's "ad")
@@ -249,3 +249,58 @@ class PiDiNet(nn.Module):
 
 def count_parameters(net: nn.Module) -> int:
     return sum(p.numel() for p in net.parameters())
+
+
+_FORMAT = "sketchify-edges"
+
+
+def save_edges(path, net: PiDiNet, *, extra: dict | None = None) -> "Path":
+    """Write an inference checkpoint of the outline network (atomically): weights (unfolded,
+    so training can go on from it), architecture and ``extra`` (command, data, val numbers)."""
+    import json
+    import os
+    from pathlib import Path
+
+    p = Path(path)
+    blob = {"format": _FORMAT, "version": 1,
+            "arch": {"width": net.width, "dil": net.dil, "layout": net.layout, "conv": net.conv},
+            "model": {k: v.cpu() for k, v in net.state_dict().items()},
+            "extra": json.loads(json.dumps(extra or {}, default=str))}
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(f".sk-{os.getpid()}.part")
+    torch.save(blob, tmp)
+    os.replace(tmp, p)
+    return p
+
+
+def load_edges(path, *, fold: bool = True) -> tuple[PiDiNet, dict]:
+    """(network in eval mode, metadata) from :func:`save_edges` or a training checkpoint of
+    ``python -m gan.train_edges``. ``fold`` turns every PDC into a plain convolution.
+    Raises :class:`gan.CheckpointError` naming the file and the reason."""
+    from pathlib import Path
+
+    from ._model import CheckpointError
+
+    p = Path(path)
+    if not p.is_file():
+        raise CheckpointError(f"outline model file not found: {p}")
+    try:
+        blob = torch.load(p, map_location="cpu", weights_only=True)
+    except Exception as e:  # noqa: BLE001 - any unpickling error means a bad file
+        raise CheckpointError(f"{p}: not a readable checkpoint ({type(e).__name__}: {e})") from e
+    if not isinstance(blob, dict) or blob.get("format") not in (_FORMAT, "sketchify-edges-train"):
+        raise CheckpointError(f"{p}: not a sketchify outline-network checkpoint")
+    try:
+        if blob["format"] == _FORMAT:
+            arch = blob["arch"]
+        else:
+            c = blob["config"]
+            arch = {"width": c["width"], "dil": c["dil"], "conv": c.get("conv", "depthwise")}
+        net = PiDiNet(arch["width"], arch["dil"], layout=arch.get("layout"), conv=arch.get("conv", "depthwise"))
+        net.load_state_dict(blob["model"])
+    except (KeyError, RuntimeError, TypeError, ValueError) as e:
+        raise CheckpointError(f"{p}: checkpoint does not match the outline network ({e})") from e
+    net.eval()
+    if fold:
+        net.fold()
+    return net, {"arch": arch, **blob.get("extra", {}), "step": blob.get("step")}

@@ -42,7 +42,7 @@ from torch.nn import functional as F
 from ._edgenet import PiDiNet, count_parameters
 
 __all__ = ["EdgeTrainConfig", "consensus_bce", "dice_loss", "edge_loss", "train_edges",
-           "load_bsds_train", "EdgeAugmenter"]
+           "load_bsds_train", "EdgeAugmenter", "predict_edges"]
 
 
 @dataclass

@@ -93,6 +93,16 @@ class PainterNet(nn.Module):
 class PainterConfig:
     """Training settings of ``sketchify train-painter`` (saved as ``config.json``)."""
 
+    FIELD_HELP = {
+        "photos": "folder of training photos", "out": "run folder (checkpoints, config.json, log)",
+        "strokes": "strokes the network predicts per photo (>= 1)", "decoder": "'fc' or 'lstm'",
+        "width": "encoder width (>= 1)", "size": "training canvas side, px", "style": "abstraction style",
+        "batch": "photos per step (>= 1)", "steps": "optimiser steps (>= 1)", "lr": "Adam learning rate (> 0)",
+        "beta1": "Adam beta1", "beta2": "Adam beta2", "seed": "random seed", "device": "'cpu' or 'cuda'",
+        "threads": "torch CPU threads (0: torch's default)", "save_every": "checkpoint every N steps",
+        "resume": "resume from the run folder's last checkpoint",
+    }
+
     photos: str = ""
     out: str = "runs/painter"
     strokes: int = 300

@@ -36,6 +36,36 @@ from ._nets import PatchDiscriminator, UNetTranslator, init_weights
 __all__ = ["TrainConfig", "train", "build_datasets", "evaluate_translator"]
 
 
+#: one line of help per TrainConfig field (``sketchify train --help``)
+TRAIN_HELP = {
+    "out": "run folder: checkpoints, config.json, log and sample grids",
+    "bsds": "BSDS500 root (train split trains the outline, val validates)",
+    "cufs": "CUFS root (photo -> artist sketch pairs train the tone)",
+    "synth": "folder written by 'python -m gan.synth' (pyvista renders)",
+    "pencil": "photo folder with filters.pencil as a weak tone target",
+    "pairs": "folder with photos/ and sketches/ (same stems): your own style",
+    "pairs_target": "what the --pairs sketches train: 'tone' or 'outline'",
+    "bsds_repeat": "BSDS photos per epoch, as a multiple", "cufs_repeat": "CUFS pairs per epoch, as a multiple",
+    "synth_repeat": "synthetic renders per epoch, as a multiple",
+    "pencil_repeat": "pencil photos per epoch, as a multiple", "pairs_repeat": "--pairs per epoch, as a multiple",
+    "cufs_holdout": "CUFS pairs held out for validation (seeded)",
+    "bsds_limit": "use only the first N BSDS photos", "use_stage_a": "feed the Stage A maps with the photo",
+    "base": "U-Net channels at full resolution (>= 1)", "depth": "U-Net down-samplings (>= 1)",
+    "crop": "training crop side, px (a multiple of 2**depth)", "batch": "crops per step (>= 1)",
+    "steps": "optimiser steps (>= 1)", "lr": "Adam learning rate (> 0)", "beta1": "Adam beta1",
+    "beta2": "Adam beta2", "w_bce": "weight of the balanced BCE on the outline (>= 0)",
+    "w_l1": "weight of the L1 on the tone (>= 0)", "w_tv": "weight of total variation on the tone (>= 0)",
+    "w_gan": "weight of the PatchGAN loss (0 turns the discriminators off)",
+    "gan_mode": "'lsgan' or 'vanilla'", "w_perc": "weight of the perceptual loss (>= 0)",
+    "perceptual": "'disc-features' (no weights needed), 'vgg16' (needs --vgg-weights) or 'none'",
+    "vgg_weights": "torchvision VGG16 state dict for --perceptual vgg16 (never downloaded)",
+    "disc_width": "PatchGAN channels of the first layer", "seed": "random seed",
+    "device": "'cpu' or 'cuda'", "threads": "torch CPU threads (0: torch's default)",
+    "val_every": "validate every N steps", "save_every": "checkpoint every N steps",
+    "val_images": "validation photos per source", "resume": "resume from the run folder's last checkpoint",
+}
+
+
 @dataclass
 class TrainConfig:
     """Everything a training run depends on (saved as ``config.json`` beside checkpoints).
@@ -400,17 +430,16 @@ def config_from_args(argv=None) -> TrainConfig:
     ap.add_argument("--config", help="a config.json to start from (flags override it)")
     for f in dataclasses.fields(TrainConfig):
         flag = "--" + f.name.replace("_", "-")
+        h = f"{TRAIN_HELP.get(f.name, f.name)} (default: {f.default!r})"
         if f.type in ("bool", bool):
             ap.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes", "on"), default=None,
-                            metavar="BOOL")
-        elif f.type in ("int", int):
-            ap.add_argument(flag, type=int, default=None)
+                            metavar="BOOL", help=h)
+        elif f.type in ("int", int) or "int" in str(f.type):
+            ap.add_argument(flag, type=int, default=None, metavar="N", help=h)
         elif f.type in ("float", float):
-            ap.add_argument(flag, type=float, default=None)
-        elif "int" in str(f.type):
-            ap.add_argument(flag, type=int, default=None)
+            ap.add_argument(flag, type=float, default=None, metavar="X", help=h)
         else:
-            ap.add_argument(flag, default=None)
+            ap.add_argument(flag, default=None, metavar="TEXT", help=h)
     a = ap.parse_args(argv)
     base = dataclasses.asdict(TrainConfig.load(a.config)) if a.config else {}
     over = {f.name: getattr(a, f.name) for f in dataclasses.fields(TrainConfig) if getattr(a, f.name) is not None}

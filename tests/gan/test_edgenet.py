@@ -1,0 +1,147 @@
+"""Stage B v2 outline network: PDC folding, shapes, the consensus loss, training, checkpoints."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from gan import CheckpointError, PiDiNet, consensus_bce, dice_loss, load_edges, pdc_kernel, save_edges  # noqa: E402
+from gan._edgenet import PDC_TYPES, pdc_explicit  # noqa: E402
+from gan._edgetrain import EdgeAugmenter, EdgeTrainConfig, edge_loss  # noqa: E402
+
+
+@pytest.mark.parametrize("kind", PDC_TYPES)
+@pytest.mark.parametrize("groups", [1, 4])
+def test_folded_kernel_equals_the_pixel_differences(kind, groups):
+    g = torch.Generator().manual_seed(0)
+    w = torch.randn(8, 8 // groups, 3, 3, generator=g, dtype=torch.float64)
+    x = torch.randn(2, 8, 11, 13, generator=g, dtype=torch.float64)
+    k, pad = pdc_kernel(w, kind)
+    folded = torch.nn.functional.conv2d(x, k, padding=pad, groups=groups)
+    assert torch.allclose(folded, pdc_explicit(x, w, kind, groups=groups), atol=1e-10)
+
+
+def test_central_difference_ignores_flat_regions():
+    w = torch.randn(3, 1, 3, 3, dtype=torch.float64)
+    k, pad = pdc_kernel(w, "cd")
+    flat = torch.full((1, 3, 9, 9), 0.7, dtype=torch.float64)
+    y = torch.nn.functional.conv2d(flat, k, padding=pad, groups=3)
+    assert y[..., 2:-2, 2:-2].abs().max() < 1e-12  # a difference operator: 0 on constant input
+
+
+def test_folded_network_equals_unfolded():
+    torch.manual_seed(0)
+    net = PiDiNet(width=8, dil=4).eval()
+    x = torch.rand(2, 3, 37, 45)
+    with torch.no_grad():
+        ref = net(x)
+        folded = copy.deepcopy(net).fold()
+        out = folded(x)
+    assert not any(type(m).__name__ == "PDCConv" for m in folded.modules())
+    for a, b in zip(ref, out):
+        assert torch.allclose(a, b, atol=1e-5)
+
+
+@pytest.mark.parametrize("shape", [(1, 3, 32, 32), (2, 3, 41, 57), (1, 3, 9, 15)])
+def test_side_outputs_have_the_input_size(shape):
+    outs = PiDiNet(width=4, dil=4)(torch.rand(*shape))
+    assert len(outs) == 5 and all(tuple(o.shape) == (shape[0], 1, *shape[2:]) for o in outs)
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="width"):
+        PiDiNet(width=0)
+    with pytest.raises(ValueError, match="layout"):
+        PiDiNet(layout=["cd"] * 3)
+    with pytest.raises(ValueError, match="conv"):
+        PiDiNet(conv="sparse")
+    with pytest.raises(ValueError, match="expected input"):
+        PiDiNet(width=4)(torch.rand(1, 1, 16, 16))
+
+
+def test_consensus_loss_ignores_pixels_few_annotators_drew():
+    t = torch.zeros(1, 1, 8, 8)
+    t[0, 0, 2, :] = 1.0   # everybody drew this row: edge
+    t[0, 0, 5, :] = 0.1   # one annotator in ten: ignored
+    valid = torch.ones_like(t)
+    base = torch.zeros_like(t)
+    l0 = consensus_bce(base, t)
+    changed = base.clone()
+    changed[0, 0, 5, :] = 25.0  # any prediction on the ignored row leaves the loss unchanged
+    assert torch.allclose(consensus_bce(changed, t), l0)
+    assert torch.allclose(dice_loss(changed, t), dice_loss(base, t))
+    valid[0, 0, :, 4:] = 0  # the area outside a rotated photo: ignored too
+    outside = base.clone()
+    outside[0, 0, 7, 6] = 25.0
+    assert torch.allclose(consensus_bce(outside, t, valid=valid), consensus_bce(base, t, valid=valid))
+    # and a perfect prediction beats an uninformed one by a wide margin
+    perfect = torch.where(t >= 0.3, 20.0, -20.0)
+    assert consensus_bce(perfect, t) < 0.01 * l0 and dice_loss(perfect, t) < 1e-3
+
+
+def _toy_data(n=3, seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        img = np.full((48, 56, 3), 200, np.uint8)
+        y0, x0 = rng.integers(8, 20, 2)
+        img[y0:y0 + 20, x0:x0 + 24] = 40
+        b = np.zeros((48, 56), np.uint8)
+        b[y0, x0:x0 + 24] = b[y0 + 19, x0:x0 + 24] = 1
+        b[y0:y0 + 20, x0] = b[y0:y0 + 20, x0 + 23] = 1
+        out.append((img, [b, b, b]))
+    return out
+
+
+def test_augmenter_crops_and_ignores_outside():
+    aug = EdgeAugmenter(_toy_data(), crop=32, scale_min=0.5, scale_max=1.5, rotations=16)
+    x, t, v = aug.batch(6, np.random.default_rng(1))
+    assert x.shape == (6, 3, 32, 32) and t.shape == v.shape == (6, 1, 32, 32)
+    assert float(x.min()) >= 0 and float(x.max()) <= 1 and float(t.max()) <= 1
+    assert set(np.unique(v.numpy())) <= {0.0, 1.0}
+
+
+def test_a_few_steps_lower_the_loss_by_a_wide_margin():
+    """Overfit one fixed batch: the loss must fall to well under half (not a near thing)."""
+    torch.manual_seed(0)
+    net = PiDiNet(width=8, dil=4)
+    aug = EdgeAugmenter(_toy_data(), crop=40, scale_min=1.0, scale_max=1.0, rotations=1, n_scales=1)
+    x, t, v = aug.batch(4, np.random.default_rng(0))
+    cfg = EdgeTrainConfig()
+    opt = torch.optim.Adam(net.parameters(), lr=1e-2)
+    losses = []
+    for _ in range(60):
+        loss = edge_loss(net(x), t, v, cfg)["loss"]
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(float(loss.detach()))
+    assert losses[-1] < 0.5 * losses[0], losses[::10]
+
+
+def test_checkpoint_round_trip_and_bad_files(tmp_path):
+    torch.manual_seed(0)
+    net = PiDiNet(width=4, dil=4).eval()
+    p = save_edges(tmp_path / "e.pt", net, extra={"note": "test"})
+    back, meta = load_edges(p)
+    x = torch.rand(1, 3, 24, 24)
+    with torch.no_grad():
+        assert torch.allclose(net(x)[-1], back(x)[-1], atol=1e-5)
+    assert meta["note"] == "test"
+    with pytest.raises(CheckpointError, match="not found"):
+        load_edges(tmp_path / "missing.pt")
+    (tmp_path / "junk.pt").write_bytes(b"garbage")
+    with pytest.raises(CheckpointError, match="junk.pt"):
+        load_edges(tmp_path / "junk.pt")
+    torch.save({"format": "something-else"}, tmp_path / "foreign.pt")
+    with pytest.raises(CheckpointError, match="not a sketchify"):
+        load_edges(tmp_path / "foreign.pt")
+    blob = torch.load(p, weights_only=True)
+    blob["arch"]["width"] = 8
+    torch.save(blob, tmp_path / "mismatch.pt")
+    with pytest.raises(CheckpointError, match="does not match"):
+        load_edges(tmp_path / "mismatch.pt")
