@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ._checks import as_gray, check_image, check_in, check_positive, check_range
+from ._checks import as_gray, check_image, check_in, check_range, check_sigma
 from ._gauss import gaussian
 
 __all__ = ["sobel", "canny"]
@@ -16,7 +16,7 @@ def sobel(image: np.ndarray, *, sigma: float = 0.0, normalize: str = "max"):
 
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
-        sigma: optional Gaussian pre-smoothing scale, pixels (0 = none).
+        sigma: optional Gaussian pre-smoothing scale, pixels, in [0, 64] (0 = none).
         normalize: ``"max"`` scales the magnitude so that its maximum is 1 (an ink/edge
             map in [0, 1]); ``"none"`` returns the raw magnitude in luminance units per pixel
             (the 3x3 Sobel kernels are divided by 8, so a unit step gives 0.5).
@@ -36,14 +36,15 @@ def sobel(image: np.ndarray, *, sigma: float = 0.0, normalize: str = "max"):
         >>> float(mag.max()), float(ang[8, 8])
         (1.0, 0.0)
     """
-    img = as_gray(check_image(image))
-    sigma = check_positive(sigma, "sigma", allow_zero=True)
+    sigma = check_sigma(sigma, "sigma", allow_zero=True)
     check_in(normalize, "normalize", ("max", "none"))
+    img = as_gray(check_image(image))
     img = gaussian(img, sigma)
     gx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)
     gy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)
-    mag, ang = cv2.cartToPolar(gx, gy, angleInDegrees=False)
-    ang = np.where(ang > np.pi, ang - 2 * np.pi, ang).astype(np.float32)
+    # NumPy, not cv2.cartToPolar/magnitude: those round differently with buffer alignment
+    mag = np.sqrt(gx * gx + gy * gy)
+    ang = np.arctan2(gy, gx).astype(np.float32)
     if normalize == "max":
         m = float(mag.max())
         mag = mag / m if m > 0 else mag
@@ -71,9 +72,11 @@ def canny(
 
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
-        sigma: Gaussian scale, pixels (> 0).
+        sigma: Gaussian scale, pixels, in (0, 64].
         low, high: explicit hysteresis thresholds on the gradient magnitude (luminance units
-            per pixel, Sobel/8 scale); both ``None`` for automatic.
+            per pixel, Sobel/8 scale), each in [0, 100] with ``low <= high`` (the magnitude
+            of an image in [0, 1] never exceeds sqrt(2), so ``high > 1.5`` finds no edges);
+            both ``None`` for automatic.
         high_quantile: quantile in (0, 1) for the automatic high threshold.
         low_ratio: low/high threshold ratio in (0, 1].
         output: ``"binary"`` for the {0, 1} edge map, ``"strength"`` for the edge pixels
@@ -90,17 +93,22 @@ def canny(
         >>> bool(e[:, 14:18].any()), bool(e[:, :10].any())
         (True, False)
     """
-    img = as_gray(check_image(image))
-    sigma = check_positive(sigma, "sigma")
-    check_range(high_quantile, "high_quantile", 1e-6, 1 - 1e-6)
-    check_range(low_ratio, "low_ratio", 1e-6, 1.0)
+    sigma = check_sigma(sigma, "sigma")
+    high_quantile = check_range(high_quantile, "high_quantile", 0.0, 1.0, lo_open=True, hi_open=True)
+    low_ratio = check_range(low_ratio, "low_ratio", 0.0, 1.0, lo_open=True)
     check_in(output, "output", ("binary", "strength"))
     if (low is None) != (high is None):
         raise ValueError("give both low and high thresholds, or neither")
+    if high is not None:
+        low = check_range(low, "low", 0.0, 100.0)
+        high = check_range(high, "high", 0.0, 100.0, lo_open=True)
+        if low > high:
+            raise ValueError(f"low must be <= high, got low={low!r}, high={high!r}")
+    img = as_gray(check_image(image))
     sm = gaussian(img, sigma)
     gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)
     gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)
-    mag = cv2.magnitude(gx, gy)
+    mag = np.sqrt(gx * gx + gy * gy)  # not cv2.magnitude (alignment-dependent rounding)
     if high is None:
         nz = mag[mag > 1e-6]
         if nz.size == 0:
@@ -108,11 +116,6 @@ def canny(
         # below the maximum, so that a clean step (all magnitudes equal) still passes
         high = min(float(np.quantile(nz, high_quantile)), 0.95 * float(nz.max()))
         low = low_ratio * high
-    else:
-        low = check_positive(low, "low", allow_zero=True)
-        high = check_positive(high, "high")
-        if low > high:
-            raise ValueError(f"low must be <= high, got low={low!r}, high={high!r}")
     # OpenCV's Canny takes int16 derivatives; scale so that thresholds keep their precision.
     scale = 2000.0
     dx = np.clip(gx * scale, -32767, 32767).astype(np.int16)

@@ -6,10 +6,17 @@ import cv2
 import numexpr as ne
 import numpy as np
 
-from ._checks import as_gray, check_image, check_in, check_int, check_positive, check_range
+from ._checks import as_gray, check_image, check_in, check_int, check_range, check_sigma
 from ._gauss import gaussian
 
 __all__ = ["edge_tangent_flow", "fdog"]
+
+
+def _check_etf(radius, iterations, eta, sigma, prefix=""):
+    return (check_int(radius, prefix + "radius", 1, 64),
+            check_int(iterations, prefix + "iterations", 0, 50),
+            check_range(eta, prefix + "eta", 0.0, 100.0, lo_open=True),
+            check_sigma(sigma, prefix + "sigma", allow_zero=True))
 
 
 def edge_tangent_flow(
@@ -32,10 +39,10 @@ def edge_tangent_flow(
 
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
-        radius: kernel radius, pixels (>= 1).
-        iterations: number of smoothing iterations (>= 0; 2-3 is typical).
-        eta: falloff of the magnitude weight.
-        sigma: Gaussian pre-smoothing before the gradient, pixels (0 = none).
+        radius: kernel radius, pixels, integer in [1, 64].
+        iterations: number of smoothing iterations, integer in [0, 50] (2-3 is typical).
+        eta: falloff of the magnitude weight, in (0, 100].
+        sigma: Gaussian pre-smoothing before the gradient, pixels, in [0, 64] (0 = none).
 
     Returns:
         (tangent, magnitude): float32 (H, W, 2) unit tangents (tx, ty) in image
@@ -45,15 +52,14 @@ def edge_tangent_flow(
     Reference: H. Kang, S. Lee, C. K. Chui, "Coherent Line Drawing", NPAR 2007.
     doi:10.1145/1274871.1274878
     """
+    radius, iterations, eta, sigma = _check_etf(radius, iterations, eta, sigma)
+    eta = np.float32(eta)
     img = as_gray(check_image(image))
-    radius = check_int(radius, "radius", 1, 64)
-    iterations = check_int(iterations, "iterations", 0, 50)
-    eta = np.float32(check_positive(eta, "eta"))
-    sigma = check_positive(sigma, "sigma", allow_zero=True)
     sm = gaussian(img, sigma)
     gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8)
     gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8)
-    mag = cv2.magnitude(gx, gy)
+    # not cv2.magnitude: its IPP path rounds differently depending on buffer alignment
+    mag = np.sqrt(gx * gx + gy * gy)
     mmax = float(mag.max())
     g = (mag / mmax) if mmax > 0 else mag
     inv = np.where(mag > 1e-12, 1.0 / np.maximum(mag, 1e-12), 0.0).astype(np.float32)
@@ -119,15 +125,18 @@ def fdog(
 
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
-        sigma_c: scale of the cross-edge DoG, pixels; controls line thickness.
-        rho: noise/detail control in [0.9, 1.0]; smaller keeps fewer weak edges.
-        sigma_m: scale of the smoothing along the flow, pixels; controls line coherence.
-        tau: threshold in (0, 1) of the hard output (and for iterations); larger = more ink.
-        phi: gain of the tanh ramp of the soft output (luminance in [0, 1]).
-        pre_sigma: Gaussian pre-smoothing of the luminance, pixels (0 = none); suppresses
-            texture at the price of detail.
-        etf_radius, etf_iterations, etf_sigma: parameters of :func:`edge_tangent_flow`.
-        iterations: FDoG iterations (>= 1).
+        sigma_c: scale of the cross-edge DoG, pixels, in (0, 64]; controls line thickness.
+        rho: noise/detail control in [0, 1] (0.9-1.0 is typical); smaller keeps fewer weak
+            edges.
+        sigma_m: scale of the smoothing along the flow, pixels, in [0, 64]; controls line
+            coherence.
+        tau: threshold in [0, 1] of the hard output (and for iterations); larger = more ink.
+        phi: gain of the tanh ramp of the soft output (luminance in [0, 1]), in (0, 10000].
+        pre_sigma: Gaussian pre-smoothing of the luminance, pixels, in [0, 64] (0 = none);
+            suppresses texture at the price of detail.
+        etf_radius, etf_iterations, etf_sigma: parameters of :func:`edge_tangent_flow`
+            (``radius``, ``iterations``, ``sigma``; same ranges).
+        iterations: FDoG iterations, integer in [1, 10].
         threshold: ``"soft"`` for an anti-aliased ink map ``-tanh(phi H)`` where
             ``H < 0``, ``"hard"`` for the binary map of the paper, ``"none"`` for the raw,
             unbounded filter response ``H`` itself (negative = ink; an edge strength).
@@ -148,23 +157,29 @@ def fdog(
         >>> bool(ink[12, 20]), bool(ink[24, 24])
         (True, False)
     """
-    img = as_gray(check_image(image))
-    sigma_c = check_positive(sigma_c, "sigma_c")
+    sigma_c = check_sigma(sigma_c, "sigma_c")
     rho = check_range(rho, "rho", 0.0, 1.0)
-    sigma_m = check_positive(sigma_m, "sigma_m", allow_zero=True)
+    sigma_m = check_sigma(sigma_m, "sigma_m", allow_zero=True)
     tau = check_range(tau, "tau", 0.0, 1.0)
-    phi = check_positive(phi, "phi")
-    pre_sigma = check_positive(pre_sigma, "pre_sigma", allow_zero=True)
+    phi = check_range(phi, "phi", 0.0, 1e4, lo_open=True)
+    pre_sigma = check_sigma(pre_sigma, "pre_sigma", allow_zero=True)
     iterations = check_int(iterations, "iterations", 1, 10)
     check_in(threshold, "threshold", ("soft", "hard", "none"))
-    img = gaussian(img, pre_sigma)
-    if flow is None:
-        tangent, _ = edge_tangent_flow(img, radius=etf_radius, iterations=etf_iterations,
-                                       sigma=etf_sigma)
-    else:
+    etf_radius, etf_iterations, _, etf_sigma = _check_etf(etf_radius, etf_iterations, 1.0, etf_sigma,
+                                                          prefix="etf_")
+    img = as_gray(check_image(image))
+    if flow is not None:
+        if not isinstance(flow, (tuple, list)) or len(flow) != 2:
+            raise ValueError("flow must be a (tangent, magnitude) pair from edge_tangent_flow()")
         tangent = np.asarray(flow[0], dtype=np.float32)
         if tangent.shape != img.shape + (2,):
             raise ValueError(f"flow tangent must have shape {img.shape + (2,)}, got {tangent.shape}")
+        if not np.all(np.isfinite(tangent)):
+            raise ValueError("flow tangent contains NaN or infinite values")
+    img = gaussian(img, pre_sigma, "pre_sigma")
+    if flow is None:
+        tangent, _ = edge_tangent_flow(img, radius=etf_radius, iterations=etf_iterations,
+                                       sigma=etf_sigma)
     tx = np.ascontiguousarray(tangent[..., 0])
     ty = np.ascontiguousarray(tangent[..., 1])
     h, w = img.shape

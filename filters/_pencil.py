@@ -5,20 +5,31 @@ from __future__ import annotations
 import cv2
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from ._checks import as_gray, check_image, check_int, check_positive, check_range
+from ._checks import (KERNEL_MAX, as_gray, check_bool, check_image, check_int, check_range,
+                      check_seed, check_sigma, check_weights)
 
 __all__ = ["pencil", "pencil_texture", "pencil_tone_histogram", "line_kernels"]
 
 
 def _rng(rng):
+    rng = check_seed(rng, "rng", allow_none=True)
     return rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
 
 
+def _check_weights(weights, name: str = "weights") -> np.ndarray:
+    return check_weights(weights, name)
+
+
 def line_kernels(size: int, directions: int = 8, width: float = 1.0) -> list[np.ndarray]:
-    """Anti-aliased line-segment kernels through the centre, one per direction, each sums to 1."""
-    size = check_int(size, "size", 3)
+    """Anti-aliased line-segment kernels through the centre, one per direction, each sums to 1.
+
+    ``size``: integer in [3, 1537] (made odd), ``directions``: integer in [1, 360],
+    ``width``: line width in pixels, in (0, 64].
+    """
+    size = check_int(size, "size", 3, KERNEL_MAX)
+    directions = check_int(directions, "directions", 1, 360)
+    width = check_range(width, "width", 0.0, 64.0, lo_open=True)
     size += 1 - size % 2
     c = (size - 1) / 2.0
     out = []
@@ -44,16 +55,24 @@ def pencil_tone_histogram(
     band ``[u_a, u_b]`` and a Gaussian dark layer (``mu_d``, ``sigma_d``), with mixture
     ``weights`` (bright, mid, dark); all parameters in 0..255 grey levels as in the paper.
 
+    Ranges: ``weights`` three finite numbers in [0, 1e6] with a positive sum; ``sigma_b`` and
+    ``sigma_d`` in (0, 255]; ``u_a < u_b`` and ``mu_d`` in [0, 255].
+
     Returns:
         float64 (256,) probabilities summing to 1.
     """
+    w = _check_weights(weights)
+    sigma_b = check_range(sigma_b, "sigma_b", 0.0, 255.0, lo_open=True)
+    sigma_d = check_range(sigma_d, "sigma_d", 0.0, 255.0, lo_open=True)
+    u_a = check_range(u_a, "u_a", 0.0, 255.0)
+    u_b = check_range(u_b, "u_b", 0.0, 255.0)
+    mu_d = check_range(mu_d, "mu_d", 0.0, 255.0)
+    if not u_a < u_b:
+        raise ValueError(f"u_a must be < u_b, got u_a={u_a!r}, u_b={u_b!r}")
     v = np.arange(256, dtype=np.float64)
     p1 = np.exp(-(255.0 - v) / sigma_b) / sigma_b
     p2 = np.where((v >= u_a) & (v <= u_b), 1.0 / (u_b - u_a), 0.0)
     p3 = np.exp(-((v - mu_d) ** 2) / (2 * sigma_d**2)) / np.sqrt(2 * np.pi * sigma_d**2)
-    w = np.asarray(weights, dtype=np.float64)
-    if w.shape != (3,) or np.any(w < 0) or w.sum() <= 0:
-        raise ValueError(f"weights must be three non-negative numbers, got {weights!r}")
     p = w[0] * p1 / p1.sum() + w[1] * p2 / p2.sum() + w[2] * p3 / p3.sum()
     return p / p.sum()
 
@@ -67,20 +86,26 @@ def pencil_texture(shape, *, rng=None, angle: float = 50.0, length: int | None =
     grained paper; nothing is loaded from disk.
 
     Args:
-        shape: (H, W) of the texture.
-        rng: ``numpy.random.Generator`` or int seed.
-        angle: main hatching direction, degrees (0 = horizontal, counter-clockwise).
-        length: streak length in pixels (default: 1/12 of the shorter side, 9..61).
-        darkness: mean ink of the texture in (0, 1).
+        shape: (H, W) of the texture, each an integer in [1, 65536].
+        rng: ``numpy.random.Generator``, int seed in [0, 2**63 - 1] or None (fresh entropy).
+        angle: main hatching direction, degrees in [-360, 360] (0 = horizontal,
+            counter-clockwise).
+        length: streak length in pixels, integer in [3, 1537] (default: 1/12 of the shorter
+            side, 9..61).
+        darkness: mean ink of the texture in [0.05, 0.95].
 
     Returns:
         float32 (H, W) paper-white texture with values in [0.05, 0.98] (1 = white).
     """
-    h, w = int(shape[0]), int(shape[1])
-    g = _rng(rng)
+    if not isinstance(shape, (tuple, list)) or len(shape) != 2:
+        raise ValueError(f"shape must be a pair (H, W), got {shape!r}")
+    h, w = check_int(shape[0], "shape[0]", 1, 65536), check_int(shape[1], "shape[1]", 1, 65536)
+    angle = check_range(angle, "angle", -360.0, 360.0)
     darkness = check_range(darkness, "darkness", 0.05, 0.95)
     if length is None:
         length = int(np.clip(min(h, w) // 12, 9, 61))
+    length = check_int(length, "length", 3, KERNEL_MAX)
+    g = _rng(rng)
     acc = np.zeros((h, w), np.float32)
     for k, (da, wt) in enumerate(((0.0, 0.65), (20.0, 0.35))):
         noise = (g.random((h, w), dtype=np.float32) < 0.12).astype(np.float32)
@@ -108,6 +133,39 @@ def _match_histogram(img: np.ndarray, target_p: np.ndarray) -> np.ndarray:
     return lut[q].astype(np.float32)
 
 
+def _dot(u: np.ndarray, v: np.ndarray) -> float:
+    # NumPy's pairwise sum, not BLAS ddot: OpenBLAS splits long dot products over threads, so
+    # their last bits (and then the texture) would depend on the thread count
+    return float(np.add.reduce(u * v))
+
+
+def _pcg(a, b: np.ndarray, x0: np.ndarray, minv: np.ndarray, *, rtol: float, maxiter: int) -> np.ndarray:
+    """Jacobi-preconditioned conjugate gradients, the iteration of scipy.sparse.linalg.cg
+    (stop at ||r|| < rtol ||b||), with reproducible dot products (:func:`_dot`)."""
+    bnrm = np.sqrt(_dot(b, b))
+    if bnrm == 0:
+        return np.zeros_like(b)
+    atol = rtol * bnrm
+    x = x0.astype(np.float64, copy=True)
+    r = b - a @ x
+    p, rho_prev = None, 1.0
+    for _ in range(maxiter):
+        if np.sqrt(_dot(r, r)) < atol:
+            break
+        z = minv * r
+        rho = _dot(r, z)
+        p = z.copy() if p is None else z + (rho / rho_prev) * p
+        q = a @ p
+        pq = _dot(p, q)
+        if pq == 0:
+            break
+        alpha = rho / pq
+        x += alpha * p
+        r -= alpha * q
+        rho_prev = rho
+    return x
+
+
 def _solve_beta(ln_h: np.ndarray, ln_j: np.ndarray, lam: float) -> np.ndarray:
     """argmin_b ||b ln H - ln J||^2 + lam ||grad b||^2 (Lu et al. 2012, eq. 8), by CG."""
     h, w = ln_h.shape
@@ -121,9 +179,9 @@ def _solve_beta(ln_h: np.ndarray, ln_j: np.ndarray, lam: float) -> np.ndarray:
     lh = ln_h.ravel().astype(np.float64)
     a = sp.diags(lh * lh) + lam * (dxx.T @ dxx + dyy.T @ dyy)
     b = lh * ln_j.ravel()
-    m = sp.diags(1.0 / (lh * lh + 4 * lam))
+    minv = 1.0 / (lh * lh + 4 * lam)
     x0 = (ln_j.ravel() / np.where(np.abs(lh) > 1e-6, lh, -1e-6)).clip(0, 20)
-    beta, _ = spla.cg(a.tocsr(), b, x0=x0, M=m, rtol=1e-5, maxiter=300)
+    beta = _pcg(a.tocsr(), b, x0, minv, rtol=1e-5, maxiter=300)
     return beta.reshape(h, w).astype(np.float32)
 
 
@@ -158,18 +216,25 @@ def pencil(
     Reference: C. Lu, L. Xu, J. Jia, "Combining Sketch and Tone for Pencil Drawing
     Production", NPAR 2012. doi:10.2312/PE/NPAR/NPAR12/065-073
 
+    The output is bit-identical for the same input and ``rng`` seed, across calls and
+    processes (no OpenCV/IPP routine whose rounding depends on buffer alignment, no BLAS
+    reduction whose rounding depends on the thread count).
+
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
-        kernel_fraction: line segment length as a fraction of the larger image side.
-        line_width: width of the segments, pixels.
-        stroke_gamma: exponent on the stroke ink (> 1 gives lighter, sparser strokes).
-        directions: number of stroke directions (>= 2).
-        weights: (bright, mid-tone, dark) weights of the tone distribution.
-        texture_lambda: smoothness weight ``lambda`` of the texture exponent.
-        texture_angle: hatching direction of the texture, degrees.
-        tone_blur: Gaussian blur of the luminance before tone mapping, pixels.
-        rng: seed or ``numpy.random.Generator`` for the texture.
-        return_parts: also return ``(stroke_ink, tone_ink)``.
+        kernel_fraction: line segment length as a fraction of the larger image side, in
+            [0.001, 0.5] (the segment is at least 3 and at most 1537 px long).
+        line_width: width of the segments, pixels, in (0, 16].
+        stroke_gamma: exponent on the stroke ink, in (0, 10] (> 1 gives lighter, sparser
+            strokes).
+        directions: number of stroke directions, integer in [2, 64].
+        weights: (bright, mid-tone, dark) weights of the tone distribution: three finite
+            numbers in [0, 1e6] with a positive sum.
+        texture_lambda: smoothness weight ``lambda`` of the texture exponent, in (0, 100].
+        texture_angle: hatching direction of the texture, degrees in [-360, 360].
+        tone_blur: Gaussian blur of the luminance before tone mapping, pixels, in [0, 64].
+        rng: integer seed in [0, 2**63 - 1] or ``numpy.random.Generator`` for the texture.
+        return_parts: also return ``(stroke_ink, tone_ink)`` (a bool).
 
     Returns:
         float32 (H, W) ink map in [0, 1]; with ``return_parts`` a tuple
@@ -183,20 +248,27 @@ def pencil(
         >>> ink.shape, bool(ink[32, 32] > ink[4, 4])
         ((64, 64), True)
     """
-    img = as_gray(check_image(image))
     kernel_fraction = check_range(kernel_fraction, "kernel_fraction", 1e-3, 0.5)
-    line_width = check_positive(line_width, "line_width")
-    stroke_gamma = check_positive(stroke_gamma, "stroke_gamma")
+    line_width = check_range(line_width, "line_width", 0.0, 16.0, lo_open=True)
+    stroke_gamma = check_range(stroke_gamma, "stroke_gamma", 0.0, 10.0, lo_open=True)
     directions = check_int(directions, "directions", 2, 64)
-    texture_lambda = check_positive(texture_lambda, "texture_lambda")
-    tone_blur = check_positive(tone_blur, "tone_blur", allow_zero=True)
+    _check_weights(weights)
+    texture_lambda = check_range(texture_lambda, "texture_lambda", 0.0, 100.0, lo_open=True)
+    texture_angle = check_range(texture_angle, "texture_angle", -360.0, 360.0)
+    tone_blur = check_sigma(tone_blur, "tone_blur", allow_zero=True)
+    rng = check_seed(rng, "rng", allow_none=True)
+    return_parts = check_bool(return_parts, "return_parts")
+    img = as_gray(check_image(image))
     h, w = img.shape
 
     # 1. stroke map
     gx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=1)
     gy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=1)
-    grad = cv2.magnitude(gx, gy)
-    ks = max(3, int(round(max(h, w) * kernel_fraction)))
+    # np.sqrt, not cv2.magnitude: OpenCV's IPP magnitude rounds differently depending on the
+    # alignment of its buffers, which changes from call to call (the first call in a process
+    # differed from later ones by a few grey levels)
+    grad = np.sqrt(gx * gx + gy * gy)
+    ks = min(KERNEL_MAX, max(3, int(round(max(h, w) * kernel_fraction))))
     kernels = line_kernels(ks, directions, line_width)
     resp = np.stack([cv2.filter2D(grad, -1, k, borderType=cv2.BORDER_REFLECT) for k in kernels])
     best = np.argmax(resp, axis=0)

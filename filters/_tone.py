@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ._checks import as_gray, check_image, check_in, check_int, check_positive
+from ._checks import as_gray, check_image, check_in, check_int, check_range
 
 __all__ = ["guided_filter", "tone_map"]
 
@@ -16,8 +16,10 @@ def guided_filter(image: np.ndarray, guide: np.ndarray, *, radius: int = 8, eps:
     Args:
         image: float32 (H, W) to smooth, [0, 1].
         guide: float32 (H, W) guidance image, [0, 1] (often ``image`` itself).
-        radius: box radius, pixels.
-        eps: regularization (variance units); larger smooths more across weak edges.
+        radius: box radius, pixels, integer in [1, 1024] (box filters cost the same at any
+            radius).
+        eps: regularization (variance units), in (0, 1000]; larger smooths more across weak
+            edges.
 
     Returns:
         float32 (H, W).
@@ -25,9 +27,11 @@ def guided_filter(image: np.ndarray, guide: np.ndarray, *, radius: int = 8, eps:
     Reference: K. He, J. Sun, X. Tang, "Guided Image Filtering", IEEE TPAMI 35(6), 2013.
     doi:10.1109/TPAMI.2012.213
     """
-    radius = check_int(radius, "radius", 1)
-    eps = check_positive(eps, "eps")
-    if image.shape != guide.shape or image.ndim != 2:
+    radius = check_int(radius, "radius", 1, 1024)
+    eps = check_range(eps, "eps", 0.0, 1000.0, lo_open=True)
+    image = check_image(image, channels=(1,))
+    guide = check_image(guide, name="guide", channels=(1,))
+    if image.shape != guide.shape:
         raise ValueError(f"image and guide must be (H, W) of one shape, got {image.shape} and {guide.shape}")
     k = (2 * radius + 1, 2 * radius + 1)
 
@@ -62,12 +66,14 @@ def tone_map(
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
         smoothing: ``"guided"``, ``"bilateral"`` or ``"none"``.
-        radius: filter radius, pixels.
+        radius: filter radius, pixels, integer in [1, 64] (``"bilateral"``: [1, 16], its
+            cost grows with the square of the radius).
         strength: guided: eps (variance units); bilateral: sigma of the range kernel
-            (luminance units) is ``sqrt(strength)``.
-        levels: number of tone levels (>= 2), or 0 for no quantisation.
-        softness: width of band transitions relative to a band (0 = hard steps).
-        gamma: tone curve applied to the ink before returning (> 1 lightens the shading).
+            (luminance units) is ``sqrt(strength)``; in (0, 1000].
+        levels: number of tone levels, integer in [2, 256], or 0 for no quantisation.
+        softness: width of band transitions relative to a band, in [0, 100] (0 = hard steps).
+        gamma: tone curve applied to the ink before returning, in (0, 100] (> 1 lightens the
+            shading).
 
     Returns:
         float32 (H, W) tone ink map in [0, 1] (1 = darkest shading).
@@ -83,15 +89,15 @@ def tone_map(
         >>> len(np.unique(np.round(t, 3)))
         4
     """
-    img = as_gray(check_image(image))
     check_in(smoothing, "smoothing", ("guided", "bilateral", "none"))
-    radius = check_int(radius, "radius", 1)
-    strength = check_positive(strength, "strength")
+    radius = check_int(radius, "radius", 1, 16 if smoothing == "bilateral" else 64)
+    strength = check_range(strength, "strength", 0.0, 1000.0, lo_open=True)
     levels = check_int(levels, "levels", 0, 256)
     if levels == 1:
-        raise ValueError("levels must be 0 (no quantisation) or >= 2, got 1")
-    softness = check_positive(softness, "softness", allow_zero=True)
-    gamma = check_positive(gamma, "gamma")
+        raise ValueError("levels must be 0 (no quantisation) or in [2, 256], got 1")
+    softness = check_range(softness, "softness", 0.0, 100.0)
+    gamma = check_range(gamma, "gamma", 0.0, 100.0, lo_open=True)
+    img = as_gray(check_image(image))
     if smoothing == "guided":
         lum = guided_filter(img, img, radius=radius, eps=strength)
     elif smoothing == "bilateral":

@@ -54,6 +54,7 @@ def xdog_torch(
 
     Args:
         image: (B, 1 or 3, H, W) float tensor in [0, 1], RGB or gray.
+        sigma, k, p, epsilon, phi: as :func:`filters.xdog`, with the same ranges.
 
     Returns:
         (B, 1, H, W) ink map in [0, 1], on the input's device and dtype.
@@ -66,9 +67,13 @@ def xdog_torch(
         >>> xdog_torch(torch.rand(2, 3, 16, 16)).shape
         torch.Size([2, 1, 16, 16])
     """
+    from ._checks import check_range
+    from ._xdog import _check_dog
+
     _check_bchw(image)
-    if sigma <= 0 or k <= 1 or p < 0 or phi <= 0:
-        raise ValueError(f"need sigma > 0, k > 1, p >= 0, phi > 0; got {sigma=}, {k=}, {p=}, {phi=}")
+    sigma, k, p = _check_dog(sigma, k, p)  # same ranges as filters.xdog
+    phi = check_range(phi, "phi", 0.0, 1e4, lo_open=True)
+    epsilon = check_range(epsilon, "epsilon", -1e3, 1e3)
     lum = rgb_to_luma(image)
     s = (1 + p) * _blur(lum, sigma) - p * _blur(lum, sigma * k)
     paper = torch.where(s >= epsilon, torch.ones_like(s), 1 + torch.tanh(phi * (s - epsilon)))
@@ -96,7 +101,8 @@ def sobel_torch(image: torch.Tensor, *, eps: float = 1e-6, normalized: bool = Tr
 
     Args:
         image: (B, 1 or 3, H, W) float tensor in [0, 1].
-        eps: added under the square root so the gradient exists where the image is flat.
+        eps: added under the square root so the gradient exists where the image is flat,
+            in [0, 1].
         normalized: use kornia's normalized kernels (divided by 8, matching
             :func:`filters.sobel` with ``normalize="none"``).
 
@@ -109,7 +115,11 @@ def sobel_torch(image: torch.Tensor, *, eps: float = 1e-6, normalized: bool = Tr
         >>> sobel_torch(torch.rand(1, 1, 8, 8)).shape
         torch.Size([1, 1, 8, 8])
     """
+    from ._checks import check_bool, check_range
+
     _check_bchw(image)
+    eps = check_range(eps, "eps", 0.0, 1.0)
+    normalized = check_bool(normalized, "normalized")
     g = kornia.filters.spatial_gradient(rgb_to_luma(image), mode="sobel", order=1,
                                         normalized=normalized)
     return torch.sqrt(g[:, :, 0] ** 2 + g[:, :, 1] ** 2 + eps)

@@ -4,10 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import as_gray, check_image, check_in, check_positive
+from ._checks import (SIGMA_MAX, as_gray, check_image, check_in, check_range, check_sigma,
+                      gaussian_ksize)
 from ._gauss import gaussian
 
 __all__ = ["xdog", "dog"]
+
+
+def _check_dog(sigma, k, p):
+    sigma = check_sigma(sigma, "sigma")
+    k = check_range(k, "k", 1.0, 10.0, lo_open=True)
+    if sigma * k > 4 * SIGMA_MAX:
+        raise ValueError(f"k * sigma (the outer scale) must be <= {4 * SIGMA_MAX:g} px, "
+                         f"got k={k!r}, sigma={sigma!r}")
+    gaussian_ksize(sigma * k, "k * sigma")
+    p = check_range(p, "p", 0.0, 1000.0)
+    return sigma, k, p
 
 
 def dog(image: np.ndarray, *, sigma: float = 0.8, k: float = 1.6, p: float = 20.0) -> np.ndarray:
@@ -15,21 +27,18 @@ def dog(image: np.ndarray, *, sigma: float = 0.8, k: float = 1.6, p: float = 20.
 
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
-        sigma: scale of the inner Gaussian, pixels.
-        k: ratio of the outer to the inner scale (1.6 approximates the Laplacian of Gaussian).
-        p: sharpening strength (Winnemöller et al. 2012, eq. 5).
+        sigma: scale of the inner Gaussian, pixels, in (0, 64].
+        k: ratio of the outer to the inner scale, in (1, 10] (1.6 approximates the Laplacian
+            of Gaussian); the outer scale ``k * sigma`` must be at most 256 px.
+        p: sharpening strength (Winnemöller et al. 2012, eq. 5), in [0, 1000].
 
     Returns:
         float32 (H, W), roughly in [0, 1] with over/undershoot at edges (not clipped).
     """
+    sigma, k, p = _check_dog(sigma, k, p)
     img = as_gray(check_image(image))
-    sigma = check_positive(sigma, "sigma")
-    k = check_positive(k, "k")
-    if k <= 1:
-        raise ValueError(f"k must be > 1, got {k!r}")
-    p = check_positive(p, "p", allow_zero=True)
     g1 = gaussian(img, sigma)
-    g2 = gaussian(img, sigma * k)
+    g2 = gaussian(img, sigma * k, "k * sigma")
     return ((1.0 + p) * g1 - p * g2).astype(np.float32)
 
 
@@ -56,12 +65,12 @@ def xdog(
 
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
-        sigma: inner Gaussian scale, pixels (> 0).
-        k: outer/inner scale ratio (> 1).
-        p: sharpening (>= 0). Larger values give stronger dark regions (tone), small values
-            give thin lines.
-        epsilon: threshold level on the sharpened image, in luminance units.
-        phi: steepness of the soft ramp (> 0); ignored for ``threshold="hard"``.
+        sigma: inner Gaussian scale, pixels, in (0, 64].
+        k: outer/inner scale ratio, in (1, 10]; ``k * sigma`` at most 256 px.
+        p: sharpening, in [0, 1000]. Larger values give stronger dark regions (tone), small
+            values give thin lines.
+        epsilon: threshold level on the sharpened image, in luminance units, in [-1000, 1000].
+        phi: steepness of the soft ramp, in (0, 10000]; ignored for ``threshold="hard"``.
         threshold: ``"soft"`` (tanh ramp, anti-aliased) or ``"hard"`` (binary).
 
     Returns:
@@ -76,9 +85,9 @@ def xdog(
         ((32, 32), dtype('float32'), True)
     """
     check_in(threshold, "threshold", ("soft", "hard"))
-    phi = check_positive(phi, "phi")
-    if not np.isfinite(epsilon):
-        raise ValueError(f"epsilon must be a finite number, got {epsilon!r}")
+    phi = check_range(phi, "phi", 0.0, 1e4, lo_open=True)
+    epsilon = check_range(epsilon, "epsilon", -1e3, 1e3)
+    _check_dog(sigma, k, p)
     s = dog(image, sigma=sigma, k=k, p=p)
     if threshold == "hard":
         ink = (s < epsilon).astype(np.float32)

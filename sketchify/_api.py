@@ -10,7 +10,38 @@ import numpy as np
 from ._io import load_image, resize_max_side
 from ._styles import get_style
 
-__all__ = ["Sketch", "sketch"]
+__all__ = ["Sketch", "sketch", "check_image_arg"]
+
+
+def check_image_arg(image, *, name: str = "image", rgb: bool = False) -> np.ndarray:
+    """Validate an image given to the public API as an array and return it as float32.
+
+    Accepts a float array (H, W), (H, W, 1), (H, W, 3) or (H, W, 4) (RGBA) with finite values
+    in [0, 1] (``rgb=True``: gray is repeated to RGB; RGBA keeps its alpha channel, the
+    caller composites or drops it). A wrong type or dtype is a TypeError, a wrong shape, NaN,
+    infinity or a value outside [0, 1] a ValueError; each message names ``name``.
+    """
+    if not isinstance(image, np.ndarray):
+        raise TypeError(f"{name} must be a path or a numpy array, got {type(image).__name__}")
+    if not np.issubdtype(image.dtype, np.floating):
+        raise TypeError(f"{name} array must be float in [0, 1], got dtype {image.dtype}; "
+                        "use sketchify.load_image() for files")
+    if image.ndim == 3 and image.shape[2] == 1:
+        image = image[..., 0]
+    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (3, 4)):
+        raise ValueError(f"{name} must have shape (H, W), (H, W, 3) or (H, W, 4), got {image.shape}")
+    if image.shape[0] < 1 or image.shape[1] < 1:
+        raise ValueError(f"{name} must not be empty, got shape {image.shape}")
+    image = image.astype(np.float32, copy=False)
+    if not np.all(np.isfinite(image)):
+        raise ValueError(f"{name} contains NaN or infinite values")
+    lo, hi = float(image.min()), float(image.max())
+    if lo < -1e-4 or hi > 1 + 1e-4:
+        raise ValueError(f"{name} values must lie in [0, 1], got range [{lo:.4g}, {hi:.4g}]")
+    image = np.clip(image, 0.0, 1.0)
+    if rgb and image.ndim == 2:
+        image = np.repeat(image[..., None], 3, axis=2)
+    return image
 
 
 class Sketch(NamedTuple):
@@ -35,8 +66,16 @@ def sketch(image, *, style: str = "ink", max_side: int | None = None, **override
     Args:
         image: a path, or a float32 array (H, W) or (H, W, 3) in [0, 1].
         style: a preset name (see :data:`sketchify.STYLES` or ``sketchify styles``).
-        max_side: downscale so that the longer side is at most this many pixels.
-        **overrides: any parameter of the style (e.g. ``sigma_c=1.5`` for ``ink``).
+        max_side: downscale so that the longer side is at most this many pixels (an integer
+            in [1, 65536]).
+        **overrides: any parameter of the style (e.g. ``sigma_c=1.5`` for ``ink``); each is
+            checked against its documented range (:meth:`Style.describe_params`, ``sketchify
+            styles --params``) before any work: unknown names, wrong types or values out of
+            range raise a ValueError naming the parameter.
+
+    Raises:
+        TypeError: ``image`` is not a path or float array.
+        ValueError: a bad style, parameter, or ``image`` (shape, NaN/inf, values outside [0, 1]).
 
     Returns:
         :class:`Sketch` ``(ink, rendered, style, params)``; unpack as
@@ -50,25 +89,22 @@ def sketch(image, *, style: str = "ink", max_side: int | None = None, **override
         >>> ink.shape, rendered.dtype
         ((128, 128), dtype('float32'))
     """
+    if not isinstance(style, str):
+        raise ValueError(f"style must be a style name (str), got {style!r}")
     st = get_style(style)
-    unknown = sorted(set(overrides) - set(st.params))
-    if unknown:
-        raise ValueError(
-            f"unknown parameter(s) {', '.join(map(repr, unknown))} for style {style!r}; "
-            f"valid: {', '.join(sorted(st.params))}"
-        )
+    params = st.check(overrides)  # every parameter, before any work on the image
+    if max_side is not None:
+        from filters._checks import check_int
+
+        max_side = check_int(max_side, "max_side", 1, 65536)
     if isinstance(image, (str, Path)):
         image = load_image(image)
-    elif not isinstance(image, np.ndarray):
-        raise TypeError(f"image must be a path or a numpy array, got {type(image).__name__}")
-    elif not np.issubdtype(image.dtype, np.floating):
-        raise TypeError(f"image array must be float in [0, 1], got dtype {image.dtype}; "
-                        "use sketchify.load_image() for files")
+    else:
+        image = check_image_arg(image)
     if image.ndim == 3 and image.shape[2] == 4:
         image = image[..., :3] * image[..., 3:] + (1.0 - image[..., 3:])
     image = image.astype(np.float32, copy=False)
     if max_side is not None:
         image = resize_max_side(image, max_side)
-    params = {**st.params, **overrides}
     ink = np.clip(st.render(image, **params), 0.0, 1.0).astype(np.float32)
     return Sketch(ink, (1.0 - ink).astype(np.float32), st.name, params)

@@ -48,6 +48,14 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
           relocate_every: int = 25, backend: str = "auto") -> Painting:
     """Paint a photo with ``strokes`` brush strokes.
 
+    Every argument is checked before any work (a ValueError names it): ``image`` a path or a
+    float array (H, W), (H, W, 3) or (H, W, 4) with finite values in [0, 1] (gray is repeated
+    to RGB, alpha is dropped); ``strokes`` an integer in [1, 10000], ``size`` in [16, 1024],
+    ``steps`` and ``finetune_steps`` in [0, 100000], ``relocate_every`` in [0, 100000], ``lr``
+    in (0, 10], ``seed`` an integer in [0, 2**63 - 1] or a ``numpy.random.Generator`` (one
+    integer is drawn from it). Render sizes are bounded in :func:`vectorize.render_painting`
+    (each side <= 16384 px, <= 2**24 px in all; see ``vectorize._paint.check_render_size``).
+
     Args:
         image: a path or float32 RGB (H, W, 3) in [0, 1].
         style: ``smooth``, ``medium``, ``coarse``, ``short``, ``thin``, ``short-thin`` or
@@ -71,15 +79,32 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
         >>> p.render(64).shape
         (48, 64, 3)
     """
+    import os
     import time
 
+    from filters._checks import check_bool, check_in, check_int, check_seed
     from vectorize import PaintParams, paint_optimize
 
-    img = load_image(image) if isinstance(image, (str, Path)) else np.asarray(image, np.float32)
-    if img.ndim == 2:
-        img = np.repeat(img[..., None], 3, axis=2)
-    if img.ndim != 3 or img.shape[2] not in (3, 4) or not np.issubdtype(img.dtype, np.floating):
-        raise ValueError(f"image must be float RGB (H, W, 3) in [0, 1], got {img.shape} {img.dtype}")
+    from ._api import check_image_arg
+
+    seed = check_seed(seed, "seed")
+    if isinstance(seed, np.random.Generator):
+        seed = int(seed.integers(0, 2**63 - 1))
+    check_in(perceptual, "perceptual", ("none", "vgg16"))
+    check_in(backend, "backend", ("auto", "numba", "torch"))
+    finetune_steps = check_int(finetune_steps, "finetune_steps", 0, 100_000)
+    progress = check_bool(progress, "progress")
+    if painter is not None and not isinstance(painter, (str, os.PathLike)):
+        raise ValueError(f"painter must be None or a checkpoint path, got {painter!r}")
+    # every optimisation setting, before the photo is read
+    PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed,
+                relocate_every=relocate_every)
+    if isinstance(image, (str, Path)):
+        img = load_image(image)
+        if img.ndim == 2:
+            img = np.repeat(img[..., None], 3, axis=2)
+    else:
+        img = check_image_arg(image, rgb=True)
     img = img[..., :3]
     init = None
     t0 = time.perf_counter()
@@ -103,9 +128,13 @@ def save_painting(path, painting: Painting, *, width: int | None = None, protect
                   animation=None, frames_every: int = 10) -> Path:
     """Write a painting as PNG/JPEG (rendered at ``width``) or SVG (by extension), atomically;
     ``animation`` (a .gif path) also writes the painting process, a frame every
-    ``frames_every`` strokes."""
+    ``frames_every`` strokes. ``width``: None (512) or an integer in [1, 16384], at most
+    2**24 px with the painting's aspect (checked before anything is rendered)."""
+    from vectorize._paint import check_render_size
+
     from ._io import _atomic_write_bytes, save_image
 
+    check_render_size(width)
     p = Path(path)
     w = width or 512
     # one render gives both the image and the animation's frames

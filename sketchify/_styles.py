@@ -2,14 +2,111 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
 import filters
+from filters._checks import (SIGMA_MAX, check_in, check_int, check_range, check_seed,
+                             check_weights)
 
-__all__ = ["Style", "STYLES", "get_style", "DEFAULT_REFINE_STEPS", "default_style"]
+__all__ = ["Style", "Param", "STYLES", "get_style", "DEFAULT_REFINE_STEPS", "default_style"]
+
+
+@dataclass(frozen=True)
+class Param:
+    """The accepted values of one style parameter (what ``--set KEY=VALUE`` may give).
+
+    ``kind`` is ``"real"`` (a finite number from ``lo`` to ``hi``; ``lo_open``/``hi_open``
+    exclude the ends), ``"int"`` (an integer in ``[lo, hi]``), ``"option"`` (one of
+    ``options``), ``"weights"`` (three non-negative numbers), ``"seed"`` (an integer in
+    [0, 2**63 - 1] or a ``numpy.random.Generator``) or ``"model"`` (None or a checkpoint path).
+    A wrong type or a value out of range is a ``ValueError`` naming the parameter.
+    """
+
+    kind: str
+    lo: float = 0.0
+    hi: float = 0.0
+    lo_open: bool = False
+    hi_open: bool = False
+    options: tuple = ()
+    unit: str = ""
+
+    def check(self, name: str, value):
+        if self.kind == "real":
+            check_range(value, name, self.lo, self.hi, lo_open=self.lo_open, hi_open=self.hi_open)
+        elif self.kind == "int":
+            check_int(value, name, int(self.lo), int(self.hi))
+        elif self.kind == "option":
+            check_in(value, name, self.options)
+        elif self.kind == "weights":
+            check_weights(value, name)
+        elif self.kind == "seed":
+            check_seed(value, name)
+        elif self.kind == "model":
+            if value is not None and not isinstance(value, (str, os.PathLike)):
+                raise ValueError(f"{name} must be None (the shipped model) or a checkpoint path, got {value!r}")
+        else:  # pragma: no cover - a programming error in the table
+            raise AssertionError(self.kind)
+        return value
+
+    def describe(self) -> str:
+        """The range in words, e.g. ``(0, 64] px``."""
+        def f(x):
+            return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+        if self.kind == "real":
+            rng = f"{'(' if self.lo_open else '['}{f(self.lo)}, {f(self.hi)}{')' if self.hi_open else ']'}"
+        elif self.kind == "int":
+            rng = f"integer in [{f(self.lo)}, {f(self.hi)}]"
+        elif self.kind == "option":
+            rng = "one of " + ", ".join(map(repr, self.options))
+        elif self.kind == "weights":
+            rng = "3 numbers in [0, 1e6], positive sum"
+        elif self.kind == "seed":
+            rng = "integer in [0, 2**63 - 1]"
+        else:
+            rng = "None or a checkpoint path"
+        return f"{rng} {self.unit}".strip()
+
+
+def _real(lo, hi, unit="", *, lo_open=False, hi_open=False):
+    return Param("real", lo, hi, lo_open, hi_open, unit=unit)
+
+
+def _sigma(allow_zero=False):
+    return _real(0.0, SIGMA_MAX, "px", lo_open=not allow_zero)
+
+
+#: the ranges of the filters' parameters (the filters check the same ones, see their docs)
+_FDOG = dict(sigma_c=_sigma(), rho=_real(0, 1), sigma_m=_sigma(True), tau=_real(0, 1),
+             phi=_real(0, 1e4, lo_open=True), pre_sigma=_sigma(True),
+             etf_radius=Param("int", 1, 64, unit="px"), etf_iterations=Param("int", 0, 50),
+             threshold=Param("option", options=("soft", "hard", "none")))
+_PENCIL = dict(kernel_fraction=_real(1e-3, 0.5, "of the longer side"),
+               line_width=_real(0, 16, "px", lo_open=True), stroke_gamma=_real(0, 10, lo_open=True),
+               directions=Param("int", 2, 64), weights=Param("weights"),
+               texture_lambda=_real(0, 100, lo_open=True), texture_angle=_real(-360, 360, "degrees"),
+               tone_blur=_sigma(True), rng=Param("seed"))
+_XDOG = dict(sigma=_sigma(), k=_real(1, 10, "(k * sigma <= 256 px)", lo_open=True), p=_real(0, 1000),
+             epsilon=_real(-1000, 1000), phi=_real(0, 1e4, lo_open=True),
+             threshold=Param("option", options=("soft", "hard")))
+_TONE = dict(tone_levels=Param("int", 0, 256, unit="(0 = no quantisation, else >= 2)"),
+             tone_weight=_real(0, 1), tone_gamma=_real(0, 100, lo_open=True))
+_LEARNED = dict(model=Param("model"), line_low=_real(0, 1), line_high=_real(0, 1),
+                line_width=Param("int", 0, 8, unit="px"), line_blur=_sigma(True), tone_weight=_real(0, 1))
+
+
+def _check_tone(p):
+    if p.get("tone_levels") == 1:
+        raise ValueError("tone_levels must be 0 (no quantisation) or in [2, 256], got 1")
+
+
+def _check_learned(p):
+    if not p["line_low"] < p["line_high"]:
+        raise ValueError(f"need 0 <= line_low < line_high <= 1, got {p['line_low']!r}, {p['line_high']!r}")
 
 
 @dataclass(frozen=True)
@@ -23,6 +120,9 @@ class Style:
         render: ``render(image, **params) -> ink`` with image float32 RGB [0, 1] and ink
             float32 (H, W) in [0, 1].
         best_for: what the style is good at.
+        ranges: parameter name -> :class:`Param`, the accepted values of every parameter
+            (``describe_params()`` lists them; ``sketchify styles --params``).
+        validate: optional check of the parameters together (e.g. ``line_low < line_high``).
     """
 
     name: str
@@ -30,6 +130,32 @@ class Style:
     params: dict
     render: Callable[..., np.ndarray] = field(repr=False)
     best_for: str = ""
+    ranges: dict = field(default_factory=dict, repr=False)
+    validate: Callable[[dict], None] | None = field(default=None, repr=False)
+
+    def check(self, overrides: dict | None = None) -> dict:
+        """The style's parameters with ``overrides`` applied, every one checked (cheap: no
+        image is touched). Unknown names, wrong types and values out of range raise a
+        ``ValueError`` that names the parameter, the accepted range and the value."""
+        overrides = dict(overrides or {})
+        unknown = sorted(set(overrides) - set(self.params), key=str)
+        if unknown:
+            raise ValueError(
+                f"unknown parameter(s) {', '.join(map(repr, unknown))} for style {self.name!r}; "
+                f"valid: {', '.join(sorted(self.params))}"
+            )
+        params = {**self.params, **overrides}
+        for k in overrides:
+            if k in self.ranges:
+                self.ranges[k].check(k, params[k])
+        if self.validate is not None:
+            self.validate(params)
+        return params
+
+    def describe_params(self) -> list[str]:
+        """One line per parameter: ``name=default  range``."""
+        return [f"{k}={v!r}  {self.ranges[k].describe() if k in self.ranges else ''}".rstrip()
+                for k, v in self.params.items()]
 
 
 def _ink(img, **p):
@@ -121,6 +247,7 @@ STYLES: dict[str, Style] = {
                  etf_radius=5, etf_iterations=2, threshold="soft"),
             _ink,
             "portraits and objects; the default line extractor, good input for vectorizing",
+            _FDOG,
         ),
         Style(
             "pencil",
@@ -129,6 +256,7 @@ STYLES: dict[str, Style] = {
                  weights=(52.0, 37.0, 11.0), texture_lambda=0.2, texture_angle=50.0, rng=0),
             _pencil,
             "landscapes, buildings and faces when you want shading, not only lines",
+            _PENCIL,
         ),
         Style(
             "contour",
@@ -137,6 +265,7 @@ STYLES: dict[str, Style] = {
                  etf_radius=6, etf_iterations=2, threshold="soft"),
             _contour,
             "colouring-book outlines and pen-plotter line art with few strokes",
+            _FDOG,
         ),
         Style(
             "xdog",
@@ -144,6 +273,7 @@ STYLES: dict[str, Style] = {
             dict(sigma=0.9, k=1.6, p=25.0, epsilon=0.35, phi=12.0, threshold="soft"),
             _xdog,
             "high-contrast, comic-like renderings",
+            _XDOG,
         ),
         Style(
             "shaded",
@@ -153,6 +283,8 @@ STYLES: dict[str, Style] = {
                  tone_weight=0.45, tone_gamma=1.3),
             _shaded,
             "illustrations that need light and shade with clean lines",
+            {**_FDOG, **_TONE},
+            _check_tone,
         ),
         Style(
             "learned",
@@ -161,6 +293,8 @@ STYLES: dict[str, Style] = {
             dict(model=None, line_low=0.35, line_high=0.6, line_width=1, line_blur=0.7, tone_weight=0.0),
             _learned,
             "object outlines without texture clutter; photos of scenes and things; vector output",
+            _LEARNED,
+            _check_learned,
         ),
         Style(
             "learned-pencil",
@@ -168,6 +302,8 @@ STYLES: dict[str, Style] = {
             dict(model=None, line_low=0.35, line_high=0.6, line_width=0, line_blur=0.6, tone_weight=0.9),
             _learned,
             "portraits and faces: the closest to an artist's pencil sketch on CUFS (SSIM)",
+            _LEARNED,
+            _check_learned,
         ),
     ]
 }
@@ -199,3 +335,14 @@ def default_style() -> str:
         return "ink"
     return "learned" if DEFAULT_MODEL.exists() else "ink"
 
+
+
+def _params_doc() -> str:
+    lines = ["", "Parameters of each style (default, accepted range; ``--set KEY=VALUE`` / keyword overrides):", ""]
+    for st in STYLES.values():
+        lines.append(f"``{st.name}``:")
+        lines.extend(f"    {line}" for line in st.describe_params())
+    return "\n".join(lines) + "\n"
+
+
+__doc__ = (__doc__ or "") + "\n" + _params_doc()

@@ -26,7 +26,61 @@ from ._raster import paint_guidance, rasterize
 from ._strokes import StrokeSet
 
 __all__ = ["PAINT_STYLES", "PaintParams", "paint_optimize", "params_to_strokes", "grid_init", "guidance_every",
-           "render_painting", "painting_svg"]
+           "render_painting", "painting_svg", "check_render_size", "MAX_RENDER_SIDE", "MAX_RENDER_PIXELS"]
+
+#: longest side of a rendered painting, pixels
+MAX_RENDER_SIDE = 16384
+#: most pixels of one rendered painting (width x height): 2**24, 16.8 Mpx (4096 x 4096; 0.2 GB
+#: as float32 RGB, about half a minute on one CPU core)
+MAX_RENDER_PIXELS = 2**24
+#: most pixels of all the frames of a painting-process animation together (2**25)
+MAX_FRAME_PIXELS = 2**25
+#: most steps of a run
+MAX_STEPS = 100_000
+
+
+def _int(value, name, lo, hi):
+    from filters._checks import check_int
+
+    return check_int(value, name, lo, hi)
+
+
+def check_render_size(width=None, height=None, *, aspect: float | None = None) -> tuple:
+    """Check a requested render size before any work: ``width``/``height`` None or integers
+    in [1, MAX_RENDER_SIDE] (16384), and (with the other side from ``aspect`` = height / width
+    where only one is given) at most MAX_RENDER_PIXELS (2**24) pixels in all. Returns
+    ``(width, height)`` as given; a ValueError names the parameter, range and value."""
+    if width is not None:
+        width = _int(width, "width", 1, MAX_RENDER_SIDE)
+    if height is not None:
+        height = _int(height, "height", 1, MAX_RENDER_SIDE)
+    w, h = width, height
+    if aspect is not None and (w is None) != (h is None):
+        if w is None:
+            w = max(1, round(h / aspect))
+        else:
+            h = max(1, round(w * aspect))
+        if max(w, h) > MAX_RENDER_SIDE:
+            name, v = ("width", width) if width is not None else ("height", height)
+            raise ValueError(f"{name} = {v} makes a {w} x {h} px painting; its longer side must be "
+                             f"at most {MAX_RENDER_SIDE} px")
+    if w is not None and h is not None and w * h > MAX_RENDER_PIXELS:
+        name, v = ("width", width) if width is not None else ("height", height)
+        raise ValueError(f"{name} = {v} makes a {w} x {h} px painting ({w * h} px); at most "
+                         f"{MAX_RENDER_PIXELS} px (e.g. 4096 x 4096) are allowed")
+    return width, height
+
+
+def _canvas_size(strokes, width=None, height=None) -> tuple[int, int]:
+    w0, h0 = strokes.meta.get("width", width), strokes.meta.get("height", height)
+    try:
+        w0, h0 = int(w0), int(h0)
+    except (TypeError, ValueError):
+        raise ValueError(f"strokes.meta must hold the painting's integer width and height, got "
+                         f"{w0!r} x {h0!r}") from None
+    if not (1 <= w0 <= MAX_RENDER_SIDE and 1 <= h0 <= MAX_RENDER_SIDE):
+        raise ValueError(f"strokes.meta width/height must be in [1, {MAX_RENDER_SIDE}], got {w0} x {h0}")
+    return w0, h0
 
 #: style -> (guidance every k-th canvas as a fraction of T (None = last only), shape penalties, noise)
 PAINT_STYLES = {
@@ -52,7 +106,13 @@ class PaintParams:
     every ``relocate_every`` steps during the first 80% of the run, strokes whose visible area
     on the final canvas is below ``relocate_min`` of the canvas (hidden by later strokes, or
     shrunk to nothing) are re-seeded where the painting's error is largest, as small strokes
-    with the photo's colour there, and moved to the end of the stroke order."""
+    with the photo's colour there, and moved to the end of the stroke order.
+
+    Ranges (checked on construction, a ValueError names the field): ``strokes`` integer in
+    [1, 10000], ``size`` integer in [16, 1024], ``steps`` integer in [0, 100000],
+    ``relocate_every`` integer in [0, 100000], ``seed`` integer in [0, 2**63 - 1], ``lr`` in
+    (0, 10], ``lam_perc``, ``lam_guide``, ``lam_shape`` in [0, 1e6], ``length_limit`` in
+    [0, 10], ``radius_limit``, ``init_std`` and ``relocate_min`` in [0, 1]."""
 
     strokes: int = 300
     style: str = "medium"
@@ -70,20 +130,20 @@ class PaintParams:
     relocate_min: float = 0.001
 
     def __post_init__(self):
-        if self.style not in PAINT_STYLES:
-            raise ValueError(f"style must be one of {', '.join(map(repr, PAINT_STYLES))}, got {self.style!r}")
-        if not (1 <= int(self.strokes) <= 10000):
-            raise ValueError(f"strokes must be in 1..10000, got {self.strokes!r}")
-        if not (16 <= int(self.size) <= 1024):
-            raise ValueError(f"size must be in 16..1024, got {self.size!r}")
-        if int(self.steps) < 0:
-            raise ValueError(f"steps must be >= 0, got {self.steps!r}")
-        if int(self.relocate_every) < 0:
-            raise ValueError(f"relocate_every must be >= 0, got {self.relocate_every!r}")
-        for k in ("lr", "lam_perc", "lam_guide", "lam_shape", "init_std", "relocate_min"):
-            v = float(getattr(self, k))
-            if not np.isfinite(v) or v < 0 or (k == "lr" and v == 0):
-                raise ValueError(f"{k} must be a finite number {'> 0' if k == 'lr' else '>= 0'}, got {v!r}")
+        from filters._checks import check_in, check_range, check_seed
+
+        check_in(self.style, "style", tuple(PAINT_STYLES))
+        _int(self.strokes, "strokes", 1, 10000)
+        _int(self.size, "size", 16, 1024)
+        _int(self.steps, "steps", 0, MAX_STEPS)
+        _int(self.relocate_every, "relocate_every", 0, MAX_STEPS)
+        check_seed(self.seed, "seed", allow_generator=False)
+        check_range(self.lr, "lr", 0.0, 10.0, lo_open=True)
+        for k in ("lam_perc", "lam_guide", "lam_shape"):
+            check_range(getattr(self, k), k, 0.0, 1e6)
+        check_range(self.length_limit, "length_limit", 0.0, 10.0)
+        for k in ("radius_limit", "init_std", "relocate_min"):
+            check_range(getattr(self, k), k, 0.0, 1.0)
 
 
 def _logit(p):
@@ -249,14 +309,31 @@ def render_painting(strokes: StrokeSet, width: int | None = None, height: int | 
 
     Edges keep ``softness`` output pixels at any size (crisp brush edges, as the SVG draws
     them). Returns the (H, W, 3) float32 image, and with ``frames_every = k > 0`` also the
-    list of canvases after every k strokes (for the painting-process animation)."""
-    w0, h0 = int(strokes.meta.get("width", width)), int(strokes.meta.get("height", height))
+    list of canvases after every k strokes (for the painting-process animation).
+
+    Bounds, checked before any work (ValueError naming the parameter): ``width``/``height``
+    integers in [1, 16384] with at most 2**24 pixels in all (:func:`check_render_size`),
+    ``frames_every`` an integer in [0, 100000] with all frames together at most 2**25 pixels,
+    ``softness`` in (0, 64]."""
+    from filters._checks import check_range
+
+    check_render_size(width, height)
+    w0, h0 = _canvas_size(strokes, width, height)
+    check_render_size(width, height, aspect=h0 / w0)
+    frames_every = _int(frames_every, "frames_every", 0, MAX_STEPS)
+    softness = check_range(softness, "softness", 0.0, 64.0, lo_open=True)
     if width is None and height is None:
         width, height = w0, h0
     elif height is None:
         height = max(1, round(h0 * width / w0))
     elif width is None:
         width = max(1, round(w0 * height / h0))
+    if frames_every > 0:
+        n_frames = -(-len(strokes) // frames_every)
+        if n_frames * width * height > MAX_FRAME_PIXELS:
+            raise ValueError(f"frames_every = {frames_every} gives {n_frames} frames of {width} x {height} px; "
+                             f"all frames together may have at most {MAX_FRAME_PIXELS} px (raise "
+                             "frames_every or lower the width)")
     sx, sy = width / w0, height / h0
     t = strokes.to_torch()
     ctrl = t["control"] * torch.tensor([sx, sy])
@@ -305,10 +382,15 @@ def painting_svg(strokes: StrokeSet, width: int | None = None, height: int | Non
                  precision: int = 2) -> str:
     """SVG of a painting: one filled shape per stroke (its outline follows the varying radius,
     round caps), in order, with its colour; opacity varying from start to end is a linear
-    gradient along the stroke. ``viewBox`` in the painting's pixels, drawn at width x height."""
-    w0, h0 = int(strokes.meta["width"]), int(strokes.meta["height"])
+    gradient along the stroke. ``viewBox`` in the painting's pixels, drawn at width x height
+    (integers in [1, 16384], at most 2**24 px in all, as :func:`render_painting`);
+    ``precision``: decimals of the coordinates, an integer in [0, 8]."""
+    check_render_size(width, height)
+    w0, h0 = _canvas_size(strokes)
+    precision = _int(precision, "precision", 0, 8)
     width = width or w0
-    height = height or round(h0 * width / w0)
+    height = height or max(1, round(h0 * width / w0))
+    check_render_size(width, height)
     f = f"{{:.{precision}f}}"
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" '
            f'viewBox="0 0 {w0} {h0}">', '<rect width="100%" height="100%" fill="#ffffff"/>', "<defs>"]

@@ -83,3 +83,82 @@ def test_pencil_reproducible(photo):
 def test_pencil_bad(square, kw):
     with pytest.raises(ValueError):
         filters.pencil(square, **kw)
+
+
+_DETERMINISM_SCRIPT = r"""
+import hashlib, sys
+import numpy as np
+sys.path.insert(0, {root!r})
+import sketchify
+
+rng = np.random.default_rng(7)
+h, w = 64, 80
+y, x = np.mgrid[0:h, 0:w].astype(np.float32)
+img = np.stack([0.6 + 0.3 * x / w, 0.5 + 0.2 * y / h, 0.7 * np.ones((h, w))], -1)
+img[10:40, 10:40] *= 0.3
+img = np.clip(img + 0.05 * rng.standard_normal(img.shape), 0, 1).astype(np.float32)
+keep = []
+digests = []
+for i in range(3):
+    keep.append(np.empty(20480 + 16 * i + 8, np.uint8))  # shift the heap: new buffer alignments
+    keep.append(np.empty(40 + 24 * i, np.uint8))
+    ink = sketchify.sketch(img, style="pencil").ink
+    digests.append(hashlib.sha256(ink.tobytes()).hexdigest())
+print(" ".join(digests))
+"""
+
+
+def _seeded_photo():
+    rng = np.random.default_rng(7)
+    h, w = 64, 80
+    y, x = np.mgrid[0:h, 0:w].astype(np.float32)
+    img = np.stack([0.6 + 0.3 * x / w, 0.5 + 0.2 * y / h, 0.7 * np.ones((h, w))], -1)
+    img[10:40, 10:40] *= 0.3
+    return np.clip(img + 0.05 * rng.standard_normal(img.shape), 0, 1).astype(np.float32)
+
+
+def test_pencil_is_bit_identical_across_calls_and_processes():
+    """The pencil style used to differ by a few grey levels between calls (the first call in
+    a process differed from later ones): cv2.magnitude's IPP code rounds differently with the
+    alignment of its buffers. Now every step is alignment- and thread-count-independent."""
+    import hashlib
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import sketchify
+
+    img = _seeded_photo()
+    keep, parts, inks = [], [], []
+    for i in range(3):
+        keep.append(np.empty(20480 + 16 * i + 8, np.uint8))  # perturb the heap between calls
+        keep.append(np.empty(40 + 24 * i, np.uint8))
+        parts.append(filters.pencil(img, rng=0, return_parts=True))
+        inks.append(sketchify.sketch(img, style="pencil").ink)
+    for p in parts[1:]:
+        for a, b in zip(p, parts[0]):
+            np.testing.assert_array_equal(a, b)
+    for ink in inks[1:]:
+        np.testing.assert_array_equal(ink, inks[0])
+    np.testing.assert_array_equal(inks[0], np.clip(parts[0][0], 0, 1))
+
+    # a fresh process (its first call, other thread settings) gives the same bytes
+    root = str(Path(__file__).resolve().parents[2])
+    want = hashlib.sha256(inks[0].tobytes()).hexdigest()
+    for threads in ("1", "2"):
+        env = {**os.environ, "OMP_NUM_THREADS": threads, "OPENBLAS_NUM_THREADS": threads}
+        out = subprocess.run([sys.executable, "-c", _DETERMINISM_SCRIPT.format(root=root)], env=env,
+                             capture_output=True, text=True, timeout=120, check=True)
+        assert out.stdout.split() == [want] * 3, out.stderr[-2000:]
+
+
+def test_reproducible_cg_solves_the_system():
+    import scipy.sparse as sp
+
+    from filters._pencil import _pcg
+
+    a = sp.diags([4.0] * 5) + sp.diags([1.0] * 4, 1) + sp.diags([1.0] * 4, -1)
+    b = np.arange(1.0, 6.0)
+    x = _pcg(a.tocsr(), b, np.zeros(5), 1.0 / a.diagonal(), rtol=1e-12, maxiter=50)
+    np.testing.assert_allclose(a @ x, b, rtol=1e-9)

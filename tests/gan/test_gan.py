@@ -135,10 +135,16 @@ def _tiny_pairs(root: Path, n: int = 6):
 
 
 def test_a_few_training_steps_lower_the_loss(tmp_path):
-    _tiny_pairs(tmp_path / "pairs")
-    cfg = TrainConfig(out=str(tmp_path / "run"), pairs=str(tmp_path / "pairs"), base=4, depth=2, crop=32,
-                      batch=4, steps=40, lr=1e-2, w_gan=0, perceptual="none", w_tv=0, val_every=40,
-                      save_every=40, threads=1, seed=0)
+    # Overfit one fixed batch: a single 48x48 pair, cropped whole (crop == image size), so every
+    # step sees the same data and the tone L1 falls by a large factor: 0.22 -> 0.004 (~55x) in
+    # 300 steps (~2 s); over training seeds 0-7 the worst run still fell ~8x (ratio 0.13), so
+    # the bound below holds with a wide margin on any CPU or library version. The old setting
+    # (6 pairs, random 32 px crops, 40 steps) fell only ~1.7x and was flaky at 0.6.
+    _tiny_pairs(tmp_path / "pairs", 1)
+    steps = 300
+    cfg = TrainConfig(out=str(tmp_path / "run"), pairs=str(tmp_path / "pairs"), base=4, depth=2, crop=48,
+                      batch=1, steps=steps, lr=1e-2, w_gan=0, perceptual="none", w_tv=0, val_every=steps,
+                      save_every=steps, threads=1, seed=0)
     pairs = folder_pairs(tmp_path / "pairs")
 
     def tone_l1(net):
@@ -154,14 +160,15 @@ def test_a_few_training_steps_lower_the_loss(tmp_path):
     before = tone_l1(start)
     train(cfg, progress=False)
     after = tone_l1(load_translator(tmp_path / "run" / "model.pt")[0])
-    assert after < 0.6 * before
-    assert json.loads((tmp_path / "run" / "config.json").read_text())["steps"] == 40
-    assert (tmp_path / "run" / "samples_000040.png").exists()
-    # resume: asking for more steps continues from step 40
-    cfg2 = TrainConfig(**{**cfg.__dict__, "steps": 45})
+    assert before > 0.1  # an untrained net is far off, so the ratio below means something
+    assert after < 0.5 * before, (before, after)
+    assert json.loads((tmp_path / "run" / "config.json").read_text())["steps"] == steps
+    assert (tmp_path / "run" / f"samples_{steps:06d}.png").exists()
+    # resume: asking for more steps continues from where it stopped
+    cfg2 = TrainConfig(**{**cfg.__dict__, "steps": steps + 5})
     train(cfg2, progress=False)
     blob = torch.load(tmp_path / "run" / "last.pt", weights_only=False)
-    assert blob["step"] == 45
+    assert blob["step"] == steps + 5
     assert len((tmp_path / "run" / "log.jsonl").read_text().splitlines()) == 2
 
 

@@ -257,3 +257,70 @@ def test_guidance_with_every_stroke_off_canvas_has_zero_gradients(backend):
     canvas, g = paint_guidance(ctrl, rad, op, col, tgt, backend=backend)
     g.backward()
     assert torch.all(canvas == 1) and float(ctrl.grad.abs().sum()) == 0
+
+
+@pytest.mark.parametrize("kw, name", [
+    (dict(strokes=0), "strokes"), (dict(strokes=10001), "strokes"), (dict(strokes=2.5), "strokes"),
+    (dict(strokes="300"), "strokes"), (dict(size=15), "size"), (dict(size=10**9), "size"),
+    (dict(steps=-1), "steps"), (dict(steps=100_001), "steps"), (dict(steps=float("inf")), "steps"),
+    (dict(relocate_every=-1), "relocate_every"), (dict(relocate_every=10**9), "relocate_every"),
+    (dict(seed=-1), "seed"), (dict(seed=99999999999999999999999), "seed"), (dict(seed=1.0), "seed"),
+    (dict(lr=0), "lr"), (dict(lr=float("nan")), "lr"), (dict(lr=1e3), "lr"),
+    (dict(lam_guide=-1), "lam_guide"), (dict(lam_perc=float("inf")), "lam_perc"),
+    (dict(lam_shape=1e9), "lam_shape"), (dict(length_limit=-0.1), "length_limit"),
+    (dict(radius_limit=float("nan")), "radius_limit"), (dict(init_std=2.0), "init_std"),
+    (dict(relocate_min=-1.0), "relocate_min"), (dict(style=None), "style"),
+])
+def test_paint_params_bounds(kw, name):
+    with pytest.raises(ValueError, match=name):
+        PaintParams(**kw)
+
+
+def test_paint_params_extremes_accepted():
+    PaintParams(strokes=10000, size=1024, steps=100_000, relocate_every=0, seed=2**63 - 1, lr=10.0)
+    PaintParams(strokes=np.int64(5), seed=np.int64(3))
+
+
+def _tiny_painting():
+    from vectorize._strokes import StrokeSet
+
+    ctrl = torch.tensor([[[2.0, 2.0], [8.0, 6.0], [14.0, 10.0]]])
+    s = StrokeSet.from_torch(ctrl, torch.tensor([[1.5, 1.0]]), torch.tensor([[0.9, 0.9]]),
+                             torch.tensor([[0.2, 0.4, 0.6]]))
+    s.meta.update(width=16, height=12, kind="painting")
+    return s
+
+
+@pytest.mark.parametrize("kw, name", [
+    (dict(width=100_000_000), "width"), (dict(width=0), "width"), (dict(width=2.5), "width"),
+    (dict(height=10**9), "height"), (dict(width=16384), "width"),  # 16384 x 12288 > 2**24 px
+    (dict(height=16000), "height"), (dict(width=64, frames_every=-1), "frames_every"),
+    (dict(width=6000), "width"),  # 6000 x 4500 > 2**24 px
+    (dict(width=64, softness=0), "softness"), (dict(width=64, softness=float("nan")), "softness"),
+])
+def test_render_size_is_bounded_before_any_work(kw, name):
+    with pytest.raises(ValueError, match=name):
+        render_painting(_tiny_painting(), **kw)
+
+
+def test_animation_frames_are_budgeted():
+    from vectorize._paint import check_render_size
+    from vectorize._strokes import StrokeSet
+
+    assert check_render_size(4096, 4096) == (4096, 4096)
+    img, frames = render_painting(_tiny_painting(), 64, frames_every=1)
+    assert len(frames) == 1 and img.shape == (48, 64, 3)
+    one = _tiny_painting()
+    many = StrokeSet(np.repeat(one.control, 100, 0), np.repeat(one.radius, 100, 0),
+                     np.repeat(one.opacity, 100, 0), np.repeat(one.color, 100, 0), meta=dict(one.meta))
+    with pytest.raises(ValueError, match="frames_every"):  # 100 frames of 1024 x 768 > 2**25 px
+        render_painting(many, 1024, frames_every=1)
+
+
+def test_painting_svg_bounds():
+    s = _tiny_painting()
+    assert painting_svg(s, 64).startswith("<svg")
+    for kw, name in [(dict(width=100_000_000), "width"), (dict(width=64, height=10**9), "height"),
+                     (dict(width=64, precision=99), "precision")]:
+        with pytest.raises(ValueError, match=name):
+            painting_svg(s, **kw)
