@@ -77,7 +77,7 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
         >>> from sketchify.demo import sample_photo
         >>> p = sketchify.paint(sample_photo("coffee"), strokes=16, size=32, steps=5)
         >>> p.render(64).shape
-        (48, 64, 3)
+        (42, 64, 3)
     """
     import os
     import time

@@ -40,9 +40,11 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
     else:
         from filters._checks import as_gray
 
-        img = np.asarray(drawing, dtype=np.float32)
+        from ._api import check_image_arg
+
+        img = check_image_arg(drawing, name="drawing")
         if img.ndim == 3:
-            img = as_gray(img[..., :3])
+            img = as_gray(img[..., :3]) if img.shape[2] >= 3 else img[..., 0]
     if max_side is not None:
         img = resize_max_side(img, max_side)
     ink = np.clip(1.0 - img, 0, 1).astype(np.float32)

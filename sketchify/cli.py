@@ -386,12 +386,8 @@ def cmd_styles(a) -> int:
         if missing and s.name.startswith("learned"):
             print(f"{'':14s} {missing}")
         if a.params:
-            ranges = getattr(s, "ranges", None) or {}
-            items = []
-            for k, v in s.params.items():
-                r = ranges.get(k)
-                items.append(f"{k}={v!r}" + (f" [{r}]" if r else ""))
-            print(f"{'':14s} " + ", ".join(items))
+            for line in s.describe_params():
+                print(f"{'':16s}{line}")
     return 0
 
 
@@ -532,12 +528,13 @@ def cmd_paint(a) -> int:
     from ._paint import paint, save_painting
 
     try:
-        from vectorize import PaintParams
+        from vectorize import PaintParams, check_render_size
 
         check_number("--strokes", a.strokes, lo=1, hi=10000, integer=True)
         check_number("--size", a.size, lo=8, hi=1024, integer=True)
         check_number("--steps", a.steps, lo=0, hi=100000, integer=True)
         check_number("--width", a.width, lo=8, hi=MAX_SIDE_LIMIT, integer=True)
+        check_render_size(a.width, aspect=1.0)
         check_number("--frames-every", a.frames_every, lo=1, integer=True)
         check_number("--relocate-every", a.relocate_every, lo=0, integer=True)
         check_number("--seed", a.seed, lo=0, hi=2**63 - 1, integer=True)
@@ -564,6 +561,7 @@ def cmd_paint(a) -> int:
                           disable=a.quiet or len(files) < 2, file=sys.stderr):
         try:
             img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
+            check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
             p = paint(img, strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, perceptual=a.perceptual,
                       vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
                       progress=not a.quiet and len(files) == 1)

@@ -20,7 +20,7 @@ __all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fi
 
 _RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points", "paint_guidance"}
 _PAINT = {"PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
-          "params_to_strokes", "guidance_every"}
+          "params_to_strokes", "guidance_every", "check_render_size"}
 
 
 def __getattr__(name):
