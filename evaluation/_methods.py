@@ -21,7 +21,8 @@ import cv2
 import numpy as np
 
 import filters
-from filters._checks import as_gray
+import sketchcore.checks
+from sketchcore.checks import as_gray
 from filters._gauss import gaussian
 
 __all__ = ["EDGE_METHODS", "edge_method", "dog_line_offset"]
@@ -68,7 +69,7 @@ def _xdog(img, *, mode="boundary", sigma=3.5, k=1.6, **kw):
         return filters.xdog(img, sigma=sigma, k=k, **kw)
     # the XDoG edge term: the negative lobe of G_sigma - G_{k sigma}, which the XDoG threshold
     # turns into ink
-    gray = as_gray(filters._checks.check_image(img))
+    gray = as_gray(sketchcore.checks.check_image(img))
     strength = np.maximum(gaussian(gray, sigma * k) - gaussian(gray, sigma), 0.0)
     if mode == "boundary":
         strength = _recenter(strength, img, dog_line_offset(0.0, sigma, 1.0, k), sigma)

@@ -63,7 +63,7 @@ class Method:
 
 
 def _gray(img):
-    from filters._checks import as_gray
+    from sketchcore.checks import as_gray
 
     return as_gray(img).astype(np.float32)
 
@@ -220,7 +220,7 @@ def method_status(names) -> dict[str, str | None]:
 
 
 def _sheet(photo, outs: dict, path: Path, height: int = 200):
-    from sketchify._io import save_image
+    from sketchcore.io import save_image
     from sketchify.demo import contact_sheet, stack_rows
 
     tiles = [photo] + [o.rendered for o in outs.values()]
@@ -250,7 +250,7 @@ def compare(photos, methods=DEFAULT_METHODS, out_dir="compare-report", *, bsds=N
     """
     from tqdm import tqdm
 
-    from sketchify._io import load_image, save_image
+    from sketchcore.io import load_image, save_image
 
     out = Path(out_dir)
     (out / "sheets").mkdir(parents=True, exist_ok=True)
@@ -431,7 +431,7 @@ def _rows(results):
 
 
 def _write_report(results, out: Path):
-    from sketchify._io import _atomic_write_bytes
+    from sketchcore.io import atomic_write_bytes
 
     proto = results.get("protocol", {})
     head, body = _rows(results)
@@ -454,7 +454,7 @@ def _write_report(results, out: Path):
                                          + f": {f['error']}" for f in results["failures"]]
     md += ["", "## Methods", ""] + [f"- **{m}** ({v['kind']}): {v['description']}" for m, v in results["methods"].items()]
     md += ["", "## Contact sheets", ""] + [f"### {s}\n\n![{s}]({v['sheet']})\n" for s, v in results["photos"].items()]
-    _atomic_write_bytes(out / "report.md", ("\n".join(md) + "\n").encode())
+    atomic_write_bytes(out / "report.md", ("\n".join(md) + "\n").encode())
     e = html.escape
     h = ["<!doctype html><meta charset='utf-8'><title>Sketchify comparison</title>",
          "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}"
@@ -473,5 +473,5 @@ def _write_report(results, out: Path):
             for f in results["failures"]) + "</ul>")
     h.append("<h2>Contact sheets</h2>")
     h += [f"<h3>{e(s)}</h3><img src='{e(v['sheet'])}' alt='{e(s)}'>" for s, v in results["photos"].items()]
-    _atomic_write_bytes(out / "report.html", "\n".join(h).encode())
-    _atomic_write_bytes(out / "results.json", (json.dumps(results, indent=2, default=str) + "\n").encode())
+    atomic_write_bytes(out / "report.html", "\n".join(h).encode())
+    atomic_write_bytes(out / "results.json", (json.dumps(results, indent=2, default=str) + "\n").encode())

@@ -53,7 +53,7 @@ def edge_f(a: np.ndarray, b: np.ndarray, tol: float = 2.0) -> float:
 
 
 def _gray(img):
-    from filters._checks import as_gray
+    from sketchcore.checks import as_gray
 
     return as_gray(img)
 

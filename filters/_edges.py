@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ._checks import as_gray, check_image, check_in, check_range, check_sigma
+from sketchcore.checks import as_gray, check_image, check_in, check_range, check_sigma
 from ._gauss import gaussian
 
 __all__ = ["sobel", "canny"]

@@ -6,7 +6,7 @@ import cv2
 import numexpr as ne
 import numpy as np
 
-from ._checks import as_gray, check_image, check_in, check_int, check_range, check_sigma
+from sketchcore.checks import as_gray, check_image, check_in, check_int, check_range, check_sigma
 from ._gauss import gaussian
 
 __all__ = ["edge_tangent_flow", "fdog"]

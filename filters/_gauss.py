@@ -5,14 +5,14 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ._checks import gaussian_ksize
+from sketchcore.checks import gaussian_ksize
 
 
 def gaussian(image: np.ndarray, sigma: float, name: str = "sigma") -> np.ndarray:
     """Gaussian blur with a kernel of radius ceil(3 sigma), reflect-101 borders.
 
     ``sigma <= 0`` returns the image unchanged; a kernel wider than
-    :data:`filters._checks.KERNEL_MAX` is refused with a ValueError naming ``name`` (callers
+    :data:`sketchcore.checks.KERNEL_MAX` is refused with a ValueError naming ``name`` (callers
     check their parameters against ``SIGMA_MAX`` first; this bounds derived scales too).
     """
     if sigma <= 0:

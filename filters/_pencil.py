@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import scipy.sparse as sp
 
-from ._checks import (KERNEL_MAX, as_gray, check_bool, check_image, check_int, check_range,
+from sketchcore.checks import (KERNEL_MAX, as_gray, check_bool, check_image, check_int, check_range,
                       check_seed, check_sigma, check_weights)
 
 __all__ = ["pencil", "pencil_texture", "pencil_tone_histogram", "line_kernels"]

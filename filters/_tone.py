@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ._checks import as_gray, check_image, check_in, check_int, check_range
+from sketchcore.checks import as_gray, check_image, check_in, check_int, check_range
 
 __all__ = ["guided_filter", "tone_map"]
 

@@ -67,7 +67,7 @@ def xdog_torch(
         >>> xdog_torch(torch.rand(2, 3, 16, 16)).shape
         torch.Size([2, 1, 16, 16])
     """
-    from ._checks import check_range
+    from sketchcore.checks import check_range
     from ._xdog import _check_dog
 
     _check_bchw(image)
@@ -115,7 +115,7 @@ def sobel_torch(image: torch.Tensor, *, eps: float = 1e-6, normalized: bool = Tr
         >>> sobel_torch(torch.rand(1, 1, 8, 8)).shape
         torch.Size([1, 1, 8, 8])
     """
-    from ._checks import check_bool, check_range
+    from sketchcore.checks import check_bool, check_range
 
     _check_bchw(image)
     eps = check_range(eps, "eps", 0.0, 1.0)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import (SIGMA_MAX, as_gray, check_image, check_in, check_range, check_sigma,
+from sketchcore.checks import (SIGMA_MAX, as_gray, check_image, check_in, check_range, check_sigma,
                       gaussian_ksize)
 from ._gauss import gaussian
 

@@ -8,8 +8,8 @@ Public API::
 """
 
 from ._api import Sketch, sketch
-from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError, MultiFrameWarning, SketchifyError
-from ._io import DEFAULT_MAX_PIXELS, load_image, save_image
+from sketchcore.errors import ImageReadError, ImageTooLargeError, ImageWriteError, MultiFrameWarning, SketchifyError
+from sketchcore.io import DEFAULT_MAX_PIXELS, load_image, save_image
 from ._paint import Painting, paint, save_painting
 from ._styles import DEFAULT_REFINE_STEPS, STYLES, Style, default_style, get_style
 from ._vector import save_svg, trace, vectorize

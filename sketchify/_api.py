@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._io import load_image, resize_max_side
+from sketchcore.io import load_image, resize_max_side
 from ._styles import get_style
 
 __all__ = ["Sketch", "sketch", "check_image_arg"]
@@ -94,7 +94,7 @@ def sketch(image, *, style: str = "ink", max_side: int | None = None, **override
     st = get_style(style)
     params = st.check(overrides)  # every parameter, before any work on the image
     if max_side is not None:
-        from filters._checks import check_int
+        from sketchcore.checks import check_int
 
         max_side = check_int(max_side, "max_side", 1, 65536)
     if isinstance(image, (str, Path)):

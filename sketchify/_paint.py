@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._io import load_image
+from sketchcore.io import load_image
 
 __all__ = ["Painting", "paint", "save_painting"]
 
@@ -82,7 +82,7 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
     import os
     import time
 
-    from filters._checks import check_bool, check_in, check_int, check_seed
+    from sketchcore.checks import check_bool, check_in, check_int, check_seed
     from vectorize import PaintParams, paint_optimize
 
     from ._api import check_image_arg
@@ -132,7 +132,7 @@ def save_painting(path, painting: Painting, *, width: int | None = None, protect
     2**24 px with the painting's aspect (checked before anything is rendered)."""
     from vectorize._paint import check_render_size
 
-    from ._io import _atomic_write_bytes, save_image
+    from sketchcore.io import atomic_write_bytes, save_image
 
     check_render_size(width)
     p = Path(path)
@@ -140,7 +140,7 @@ def save_painting(path, painting: Painting, *, width: int | None = None, protect
     # one render gives both the image and the animation's frames
     img, frames = painting.render(w, frames_every=frames_every) if animation is not None else (None, None)
     if p.suffix.lower() == ".svg":
-        _atomic_write_bytes(p, painting.svg(w).encode(), protect=protect)
+        atomic_write_bytes(p, painting.svg(w).encode(), protect=protect)
     else:
         save_image(p, painting.render(w) if img is None else img, protect=protect)
     if animation is not None:
@@ -152,5 +152,5 @@ def save_painting(path, painting: Painting, *, width: int | None = None, protect
         ims += [ims[-1]] * 5  # hold the finished painting
         buf = io.BytesIO()
         ims[0].save(buf, format="GIF", save_all=True, append_images=ims[1:], duration=80, loop=0)
-        _atomic_write_bytes(animation, buf.getvalue(), protect=protect)
+        atomic_write_bytes(animation, buf.getvalue(), protect=protect)
     return p

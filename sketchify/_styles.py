@@ -9,7 +9,7 @@ from typing import Callable
 import numpy as np
 
 import filters
-from filters._checks import (SIGMA_MAX, check_in, check_int, check_range, check_seed,
+from sketchcore.checks import (SIGMA_MAX, check_in, check_int, check_range, check_seed,
                              check_weights)
 
 __all__ = ["Style", "Param", "STYLES", "get_style", "DEFAULT_REFINE_STEPS", "default_style"]

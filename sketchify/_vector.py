@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ._api import sketch
-from ._io import load_image, resize_max_side
+from sketchcore.io import load_image, resize_max_side
 
 __all__ = ["vectorize", "trace", "save_svg"]
 
@@ -38,7 +38,7 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
     if isinstance(drawing, (str, Path)):
         img = load_image(drawing, mode="gray")
     else:
-        from filters._checks import as_gray
+        from sketchcore.checks import as_gray
 
         from ._api import check_image_arg
 
@@ -91,8 +91,8 @@ def save_svg(path, strokes, width: int, height: int, *, protect=(), **kw) -> dic
     """Write strokes as SVG (atomically); refuses to overwrite a protected input."""
     from vectorize import write_svg
 
-    from ._errors import ImageWriteError
-    from ._io import refuse_protected
+    from sketchcore.errors import ImageWriteError
+    from sketchcore.io import refuse_protected
 
     p = Path(path)
     refuse_protected(p, protect)

@@ -20,8 +20,8 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from ._errors import SketchifyError
-from ._io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
+from sketchcore.errors import SketchifyError
+from sketchcore.io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
 SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "train", "train-painter")
 #: file-name endings that make ``-o`` a single output file (anything else is a folder)
@@ -315,7 +315,7 @@ def cmd_sketch(a) -> int:
     from tqdm import tqdm
 
     from ._api import sketch
-    from ._io import load_image, save_image
+    from sketchcore.io import load_image, save_image
     from ._styles import get_style
 
     prog = "sketchify"
@@ -419,7 +419,7 @@ def cmd_trace(a) -> int:
     """Vectorize existing line art (dark lines on light paper) into SVG strokes."""
     from tqdm import tqdm
 
-    from ._io import load_image
+    from sketchcore.io import load_image
     from ._vector import save_svg, trace
 
     prog = "sketchify trace"
@@ -524,7 +524,7 @@ def cmd_paint(a) -> int:
         return _fail(prog, f"painting {missing}")
     from tqdm import tqdm
 
-    from ._io import load_image
+    from sketchcore.io import load_image
     from ._paint import paint, save_painting
 
     try:

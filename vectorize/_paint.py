@@ -40,7 +40,7 @@ MAX_STEPS = 100_000
 
 
 def _int(value, name, lo, hi):
-    from filters._checks import check_int
+    from sketchcore.checks import check_int
 
     return check_int(value, name, lo, hi)
 
@@ -130,7 +130,7 @@ class PaintParams:
     relocate_min: float = 0.001
 
     def __post_init__(self):
-        from filters._checks import check_in, check_range, check_seed
+        from sketchcore.checks import check_in, check_range, check_seed
 
         check_in(self.style, "style", tuple(PAINT_STYLES))
         _int(self.strokes, "strokes", 1, 10000)
@@ -315,7 +315,7 @@ def render_painting(strokes: StrokeSet, width: int | None = None, height: int | 
     integers in [1, 16384] with at most 2**24 pixels in all (:func:`check_render_size`),
     ``frames_every`` an integer in [0, 100000] with all frames together at most 2**25 pixels,
     ``softness`` in (0, 64]."""
-    from filters._checks import check_range
+    from sketchcore.checks import check_range
 
     check_render_size(width, height)
     w0, h0 = _canvas_size(strokes, width, height)

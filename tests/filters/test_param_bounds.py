@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import filters
-from filters._checks import KERNEL_MAX, SIGMA_MAX, check_range, check_seed, gaussian_ksize
+from sketchcore.checks import KERNEL_MAX, SIGMA_MAX, check_range, check_seed, gaussian_ksize
 from filters._gauss import gaussian
 
 IMG = np.full((12, 14, 3), 0.6, np.float32)

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ._errors import ImageReadError, ImageTooLargeError, ImageWriteError, MultiFrameWarning
+from .errors import ImageReadError, ImageTooLargeError, ImageWriteError, MultiFrameWarning
 
 __all__ = ["load_image", "save_image", "DEFAULT_MAX_PIXELS", "IMAGE_EXTENSIONS", "resize_max_side",
-           "input_byte_limit"]
+           "input_byte_limit", "atomic_write", "atomic_write_bytes", "atomic_write_text", "refuse_protected"]
 
 #: Default pixel-count limit (about 16k x 16k); larger files are refused before decoding.
 DEFAULT_MAX_PIXELS = 256_000_000
@@ -418,7 +418,7 @@ def _prepare_parent(p: Path) -> Path:
     return parent
 
 
-def _atomic_write(path, write, *, protect=()) -> Path:
+def atomic_write(path, write, *, protect=()) -> Path:
     """Write a file atomically: ``write(f)`` fills a short-named temporary file beside ``path``
     (``.sk-XXXX.part``, so any name the OS accepts for ``path`` works), which is fsynced and
     renamed over ``path``. On any failure, KeyboardInterrupt included, the temporary file is
@@ -456,9 +456,15 @@ def _atomic_write(path, write, *, protect=()) -> Path:
     return p
 
 
-def _atomic_write_bytes(path, data: bytes, *, protect=()) -> Path:
+def atomic_write_bytes(path, data: bytes, *, protect=()) -> Path:
     """Write ``data`` to ``path`` atomically (temporary file beside it, fsync, rename)."""
-    return _atomic_write(path, lambda f: f.write(data), protect=protect)
+    return atomic_write(path, lambda f: f.write(data), protect=protect)
+
+
+def atomic_write_text(path, text: str, *, protect=()) -> Path:
+    """Write UTF-8 ``text`` (newlines as given) to ``path`` atomically."""
+    return atomic_write_bytes(path, text.encode("utf-8"), protect=protect)
+
 
 
 def save_image(path, image: np.ndarray, *, quality: int = 95, protect=()) -> Path:
@@ -495,4 +501,4 @@ def save_image(path, image: np.ndarray, *, quality: int = 95, protect=()) -> Pat
     if fmt == "JPEG" and im.mode == "RGBA":
         im = im.convert("RGB")
     opts = {"quality": int(quality)} if fmt in ("JPEG", "WEBP") else {}
-    return _atomic_write(p, lambda f: im.save(f, format=fmt, **opts), protect=protect)
+    return atomic_write(p, lambda f: im.save(f, format=fmt, **opts), protect=protect)

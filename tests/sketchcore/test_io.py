@@ -253,8 +253,8 @@ import zlib  # noqa: E402
 
 from PIL import ImageOps  # noqa: E402
 
-from sketchify import _io  # noqa: E402
-from sketchify._errors import MultiFrameWarning  # noqa: E402
+from sketchcore import io as _io  # noqa: E402
+from sketchcore.errors import MultiFrameWarning  # noqa: E402
 
 
 def _chunk(t, d):
@@ -477,7 +477,7 @@ def test_save_replace_failure_names_final_path(tmp_path, monkeypatch):
 
     monkeypatch.setattr(_io.os, "replace", denied)
     with pytest.raises(ImageWriteError, match="Permission denied") as ei:
-        _io._atomic_write_bytes(out, b"data")
+        _io.atomic_write_bytes(out, b"data")
     assert ".part" not in str(ei.value) and "x.png" in str(ei.value)
     assert _parts(tmp_path) == [] and not out.exists()
 
@@ -521,7 +521,7 @@ def test_save_to_device_refused():
     with pytest.raises(ImageWriteError, match=r"/dev/full.*character device"):
         save_image("/dev/full", np.zeros((3, 3), np.float32))
     with pytest.raises(ImageWriteError, match=r"/dev/full"):
-        _io._atomic_write_bytes("/dev/full", b"x")
+        _io.atomic_write_bytes("/dev/full", b"x")
 
 
 def test_save_to_folder_or_fifo_refused(tmp_path):
@@ -563,10 +563,10 @@ def test_temp_name_is_short(tmp_path, monkeypatch):
     assert len(seen[0]) < 30
 
 
-def test_atomic_write_bytes_protects_inputs(tmp_path):
+def testatomic_write_bytes_protects_inputs(tmp_path):
     src = tmp_path / "in.svg"
     src.write_bytes(b"input")
     with pytest.raises(ImageWriteError, match="input"):
-        _io._atomic_write_bytes(src, b"output", protect=[src])
+        _io.atomic_write_bytes(src, b"output", protect=[src])
     assert src.read_bytes() == b"input"
-    assert _io._atomic_write_bytes(tmp_path / "o.svg", b"output").read_bytes() == b"output"
+    assert _io.atomic_write_bytes(tmp_path / "o.svg", b"output").read_bytes() == b"output"

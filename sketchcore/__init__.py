@@ -1,0 +1,22 @@
+"""The shared low layer: what every stage needs and nothing stage-specific.
+
+* :mod:`sketchcore.io` — safe image I/O into the array contract (float32 RGB/gray in [0, 1]),
+  atomic writes (temporary file beside the target, fsync, rename), protected inputs;
+* :mod:`sketchcore.checks` — the guard clauses (ranges, ints, options, seeds, images) whose
+  messages name the parameter, the expected range and the value;
+* :mod:`sketchcore.errors` — one family of exceptions (:class:`SketchifyError`);
+* :mod:`sketchcore.sheets` — labelled contact sheets.
+
+It imports nothing of this project's: ``filters``, ``vectorize``, ``gan``, ``sketchify`` and
+``evaluation`` all build on it (see "How the code is laid out" in the README).
+"""
+
+from .errors import ImageReadError, ImageTooLargeError, ImageWriteError, MultiFrameWarning, SketchifyError
+from .io import (DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS, atomic_write, atomic_write_bytes, atomic_write_text,
+                 input_byte_limit, load_image, refuse_protected, resize_max_side, save_image)
+from .sheets import contact_sheet, stack_rows
+
+__all__ = ["SketchifyError", "ImageReadError", "ImageTooLargeError", "ImageWriteError", "MultiFrameWarning",
+           "DEFAULT_MAX_PIXELS", "IMAGE_EXTENSIONS", "load_image", "save_image", "resize_max_side",
+           "input_byte_limit", "atomic_write", "atomic_write_bytes", "atomic_write_text", "refuse_protected",
+           "contact_sheet", "stack_rows"]
