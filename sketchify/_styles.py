@@ -104,6 +104,19 @@ def _check_tone(p):
         raise ValueError("tone_levels must be 0 (no quantisation) or in [2, 256], got 1")
 
 
+def _prepare_learned(p):
+    """Load the translator once (cached per checkpoint): no torch or a bad model file fails here."""
+    try:
+        from gan import CheckpointError, cached_translator
+    except ImportError as e:
+        raise ValueError("the 'learned' styles need PyTorch, which is not installed: "
+                         "pip install 'sketchify[torch]'") from e
+    try:
+        cached_translator(p.get("model"))
+    except CheckpointError as e:
+        raise ValueError(str(e)) from e
+
+
 def _check_learned(p):
     if not p["line_low"] < p["line_high"]:
         raise ValueError(f"need 0 <= line_low < line_high <= 1, got {p['line_low']!r}, {p['line_high']!r}")
@@ -123,6 +136,8 @@ class Style:
         ranges: parameter name -> :class:`Param`, the accepted values of every parameter
             (``describe_params()`` lists them; ``sketchify styles --params``).
         validate: optional check of the parameters together (e.g. ``line_low < line_high``).
+        prepare: optional ``prepare(params)`` that loads what the style needs (the learned
+            styles load their model), so a batch fails before any work, not on the first photo.
     """
 
     name: str
@@ -132,6 +147,16 @@ class Style:
     best_for: str = ""
     ranges: dict = field(default_factory=dict, repr=False)
     validate: Callable[[dict], None] | None = field(default=None, repr=False)
+    prepare: Callable[[dict], None] | None = field(default=None, repr=False)
+
+    def ready(self, overrides: dict | None = None) -> dict:
+        """:meth:`check` the parameters, then ``prepare`` them (e.g. load the model): what
+        a batch calls once before any photo. Raises ValueError (a missing extra or a bad
+        model file included) with the reason."""
+        params = self.check(overrides)
+        if self.prepare is not None:
+            self.prepare(params)
+        return params
 
     def check(self, overrides: dict | None = None) -> dict:
         """The style's parameters with ``overrides`` applied, every one checked (cheap: no
@@ -295,6 +320,7 @@ STYLES: dict[str, Style] = {
             "object outlines without texture clutter; photos of scenes and things; vector output",
             _LEARNED,
             _check_learned,
+            _prepare_learned,
         ),
         Style(
             "learned-pencil",
@@ -304,6 +330,7 @@ STYLES: dict[str, Style] = {
             "portraits and faces: the closest to an artist's pencil sketch on CUFS (SSIM)",
             _LEARNED,
             _check_learned,
+            _prepare_learned,
         ),
     ]
 }

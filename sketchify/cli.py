@@ -311,7 +311,6 @@ def _load_noting(load, f, notes, **kw):
 
 def cmd_sketch(a) -> int:
     """Sketch photos (raster, or SVG by the output's extension / --format svg)."""
-    import numpy as np
     from tqdm import tqdm
 
     from ._api import sketch
@@ -324,14 +323,10 @@ def cmd_sketch(a) -> int:
             from ._styles import default_style
 
             a.style = default_style()
-        get_style(a.style)
         overrides = _parse_overrides(a.overrides)
         _check_common(a)
         _check_vector_args(a)
-        # validate the style parameters once on a tiny image, so nonsense fails before any work
-        probe = np.full((16, 16, 3), 0.5, np.float32)
-        probe[4:12, 4:12] = 0.1
-        sketch(probe, style=a.style, **overrides)
+        get_style(a.style).ready(overrides)  # every parameter checked, the model loaded: before any work
         plan = OutputPlan(a.inputs, a.output, fmt=a.format, suffixes=SKETCH_SUFFIXES,
                           extras=("_ink.png",) if a.save_ink else ())
         plan.prepare()
