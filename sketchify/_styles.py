@@ -237,10 +237,9 @@ def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_wei
     from skimage.filters import apply_hysteresis_threshold
 
     try:
-        from gan import cached_translator
+        from gan import CheckpointError, cached_translator
     except ImportError as e:  # pragma: no cover - depends on the install
         raise ValueError("the 'learned' style needs torch: pip install 'sketchify[torch]'") from e
-    from gan._model import CheckpointError
 
     if not 0 <= line_low < line_high <= 1:
         raise ValueError(f"need 0 <= line_low < line_high <= 1, got {line_low!r}, {line_high!r}")
