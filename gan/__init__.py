@@ -20,7 +20,8 @@ _NAMES = {
     "save_painter": "_painter", "load_painter": "_painter",
     "PiDiNet": "_edgenet", "PDCConv": "_edgenet", "pdc_kernel": "_edgenet", "save_edges": "_edgenet",
     "load_edges": "_edgenet", "EdgeTrainConfig": "_edgetrain", "train_edges": "_edgetrain",
-    "predict_edges": "_edgetrain", "consensus_bce": "_edgetrain", "dice_loss": "_edgetrain",
+    "predict_edges": "_edgenet", "consensus_bce": "_edgetrain", "dice_loss": "_edgetrain",
+    "EdgeDetector": "_edgenet", "cached_edge_detector": "_edgenet", "DEFAULT_EDGES": "_edgenet",
     "TrainConfig": "_train", "train": "_train", "build_datasets": "_train", "evaluate_translator": "_train",
 }
 

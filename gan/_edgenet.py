@@ -26,7 +26,8 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-__all__ = ["PDC_TYPES", "pdc_kernel", "PDCConv", "PiDiNet", "pdc_explicit", "save_edges", "load_edges"]
+__all__ = ["PDC_TYPES", "pdc_kernel", "PDCConv", "PiDiNet", "pdc_explicit", "save_edges", "load_edges",
+           "predict_edges", "EdgeDetector", "cached_edge_detector", "DEFAULT_EDGES"]
 
 PDC_TYPES = ("cv", "cd", "ad", "rd")
 # clockwise neighbour of each of the 9 positions of a flattened 3x3 window (PiDiNet's "ad")
@@ -304,3 +305,66 @@ def load_edges(path, *, fold: bool = True) -> tuple[PiDiNet, dict]:
     if fold:
         net.fold()
     return net, {"arch": arch, **blob.get("extra", {}), "step": blob.get("step")}
+
+
+#: the outline network shipped with the package (see gan/weights/MODEL_CARD_edges.md)
+DEFAULT_EDGES = __import__("pathlib").Path(__file__).resolve().parent / "weights" / "edges.pt"
+
+
+@torch.no_grad()
+def predict_edges(net: PiDiNet, image, scales=(1.0,)):
+    """Fused boundary probability (H, W) float32 of a float32 RGB [0, 1] photo (H, W, 3);
+    several ``scales`` (e.g. ``(0.5, 1, 1.5)``) are run and averaged (multi-scale inference)."""
+    import cv2
+    import numpy as np
+
+    h, w = image.shape[:2]
+    acc = np.zeros((h, w), np.float32)
+    for s in scales:
+        if not (0.1 <= float(s) <= 4):
+            raise ValueError(f"scales must be in [0.1, 4], got {s!r}")
+        size = (max(8, round(w * s)), max(8, round(h * s)))
+        im = image if s == 1 else cv2.resize(image, size, interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+        x = torch.from_numpy(np.ascontiguousarray(im, dtype=np.float32)).permute(2, 0, 1)[None]
+        p = torch.sigmoid(net(x)[-1])[0, 0].numpy()
+        acc += p if s == 1 else cv2.resize(p, (w, h), interpolation=cv2.INTER_LINEAR)
+    return acc / len(scales)
+
+
+class EdgeDetector:
+    """Photo -> boundary probability with a trained :class:`PiDiNet` (folded for speed).
+
+    Example:
+        >>> import numpy as np
+        >>> from gan import EdgeDetector, DEFAULT_EDGES
+        >>> det = EdgeDetector() if DEFAULT_EDGES.exists() else None
+        >>> det is None or det(np.full((40, 48, 3), 0.5, np.float32)).shape == (40, 48)
+        True
+    """
+
+    def __init__(self, path=None):
+        self.path = DEFAULT_EDGES if path is None else path
+        self.net, self.meta = load_edges(self.path, fold=True)
+
+    def __call__(self, image, *, scales=(1.0,)):
+        import numpy as np
+
+        a = np.asarray(image, np.float32)
+        if a.ndim == 2:
+            a = np.repeat(a[..., None], 3, axis=2)
+        if a.ndim != 3 or a.shape[2] != 3:
+            raise ValueError(f"image must be (H, W) or (H, W, 3), got shape {a.shape}")
+        return predict_edges(self.net, a[..., :3], scales=tuple(scales))
+
+
+_EDGE_CACHE: dict = {}
+
+
+def cached_edge_detector(path=None) -> EdgeDetector:
+    """One :class:`EdgeDetector` per checkpoint per process."""
+    from pathlib import Path
+
+    key = str(DEFAULT_EDGES if path is None else Path(path).resolve())
+    if key not in _EDGE_CACHE:
+        _EDGE_CACHE[key] = EdgeDetector(path)
+    return _EDGE_CACHE[key]

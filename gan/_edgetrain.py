@@ -39,7 +39,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-from ._edgenet import PiDiNet, count_parameters
+from ._edgenet import PiDiNet, count_parameters, predict_edges
 
 __all__ = ["EdgeTrainConfig", "consensus_bce", "dice_loss", "edge_loss", "train_edges",
            "load_bsds_train", "EdgeAugmenter", "predict_edges"]
@@ -222,23 +222,6 @@ def _save(path: Path, blob: dict) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     torch.save(blob, tmp)
     os.replace(tmp, path)
-
-
-@torch.no_grad()
-def predict_edges(net: PiDiNet, image: np.ndarray, scales=(1.0,)) -> np.ndarray:
-    """Fused boundary probability (H, W) float32 of a float32 RGB [0, 1] photo; several
-    ``scales`` are averaged (multi-scale inference)."""
-    import cv2
-
-    h, w = image.shape[:2]
-    acc = np.zeros((h, w), np.float32)
-    for s in scales:
-        im = image if s == 1 else cv2.resize(image, (max(8, round(w * s)), max(8, round(h * s))),
-                                             interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
-        x = torch.from_numpy(np.ascontiguousarray(im)).permute(2, 0, 1)[None].float()
-        p = torch.sigmoid(net(x)[-1])[0, 0].numpy()
-        acc += p if s == 1 else cv2.resize(p, (w, h), interpolation=cv2.INTER_LINEAR)
-    return acc / len(scales)
 
 
 def validate(net: PiDiNet, cfg: EdgeTrainConfig, out: Path, step: int) -> dict:

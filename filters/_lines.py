@@ -1,0 +1,193 @@
+"""Soft boundary map -> drawn lines: thin, keep the strong, link the gaps, drop the crumbs.
+
+What a person expects from an edge network's output drawn as ink: whole strokes, not dashes.
+The steps (each a function of its own):
+
+1. :func:`thin_edges` — non-maximum suppression across the edge (Canny's step), on the map
+   blurred a little for a stable direction;
+2. hysteresis between ``low`` and ``high`` (weak pixels survive where they touch strong ones);
+3. :func:`link_gaps` — from each line end, look ahead along the line's own tangent (a cone of
+   +-``cone`` degrees, up to ``gap`` px) for another line and bridge the gap with a straight
+   segment;
+4. :func:`drop_short` — connected pieces shorter than ``min_length`` px of centerline go;
+5. line weight from the network's confidence: a pixel of the centerline is drawn as a disc of
+   radius ``width * confidence`` (at least a one-pixel line).
+
+Input: a soft map float32 (H, W) in [0, 1] (1 = certainly a boundary). Output: ink (H, W) in
+[0, 1].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sketchcore.checks import check_image, check_int, check_range
+
+__all__ = ["thin_edges", "link_gaps", "drop_short", "draw_lines"]
+
+_DIRS = ((0, 22.5, (0, 1)), (157.5, 180.1, (0, 1)), (22.5, 67.5, (1, 1)), (67.5, 112.5, (1, 0)),
+         (112.5, 157.5, (1, -1)))
+
+
+def thin_edges(strength: np.ndarray, *, sigma: float = 1.0) -> np.ndarray:
+    """Keep a pixel of a soft edge map only where it is a maximum across the edge (along the
+    gradient of the map blurred by ``sigma``, quantised to 4 directions): one-pixel lines.
+    Returns float32 (H, W): the strength on the kept pixels, 0 elsewhere."""
+    import cv2
+
+    s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
+    sigma = check_range(sigma, "sigma", 0, 16, lo_open=True)
+    sm = cv2.GaussianBlur(s, (0, 0), sigma)
+    gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3)
+    ang = (np.rad2deg(np.arctan2(gy, gx)) + 180.0) % 180.0
+    p = np.pad(s, 1, mode="edge")
+    h, w = s.shape
+
+    def at(dy, dx):
+        return p[1 + dy: 1 + dy + h, 1 + dx: 1 + dx + w]
+
+    keep = np.zeros_like(s, bool)
+    for lo, hi, (dy, dx) in _DIRS:
+        sel = (ang >= lo) & (ang < hi)
+        keep |= sel & (s >= at(dy, dx)) & (s >= at(-dy, -dx))
+    return np.where(keep, s, 0.0).astype(np.float32)
+
+
+def _endpoints(skel: np.ndarray) -> np.ndarray:
+    import cv2
+
+    n = cv2.filter2D(skel.astype(np.uint8), -1, np.ones((3, 3), np.float32), borderType=cv2.BORDER_CONSTANT)
+    return np.argwhere(skel & (n == 2))  # itself + one neighbour
+
+
+def _tangent(skel: np.ndarray, y: int, x: int, steps: int) -> np.ndarray | None:
+    """Unit direction pointing *out* of the line at end (y, x), from the last ``steps`` pixels."""
+    h, w = skel.shape
+    path = [(y, x)]
+    seen = {(y, x)}
+    cy, cx = y, x
+    for _ in range(steps):
+        nxt = None
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                q = (cy + dy, cx + dx)
+                if q not in seen and 0 <= q[0] < h and 0 <= q[1] < w and skel[q]:
+                    nxt = q
+                    break
+            if nxt:
+                break
+        if nxt is None:
+            break
+        seen.add(nxt)
+        path.append(nxt)
+        cy, cx = nxt
+    if len(path) < 3:
+        return None
+    d = np.array(path[0], float) - np.array(path[-1], float)
+    n = np.hypot(*d)
+    return d / n if n > 0 else None
+
+
+def link_gaps(lines: np.ndarray, *, gap: float = 6.0, cone: float = 30.0, steps: int = 6) -> np.ndarray:
+    """Bridge gaps between line pieces: from each end of a one-pixel line, the nearest pixel
+    of *another* piece within ``gap`` px and ``cone`` degrees of the end's tangent is joined
+    to it by a straight segment. ``lines`` bool (H, W) (thin); returns bool (H, W)."""
+    import cv2
+    from skimage.measure import label
+
+    gap = check_range(gap, "gap", 0, 64)
+    cone = check_range(cone, "cone", 0, 90)
+    steps = check_int(steps, "steps", 2, 64)
+    skel = np.asarray(lines, bool).copy()
+    if gap == 0 or not skel.any():
+        return skel
+    lab = label(skel, connectivity=2)
+    out = skel.astype(np.uint8)
+    r = int(np.ceil(gap))
+    yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
+    dist = np.hypot(yy, xx)
+    cos_min = np.cos(np.deg2rad(cone))
+    h, w = skel.shape
+    for y, x in _endpoints(skel):
+        t = _tangent(skel, int(y), int(x), steps)
+        if t is None:
+            continue
+        y0, y1, x0, x1 = max(0, y - r), min(h, y + r + 1), max(0, x - r), min(w, x + r + 1)
+        win = lab[y0:y1, x0:x1]
+        dy, dx = yy[y0 - y + r: y1 - y + r, x0 - x + r: x1 - x + r], xx[y0 - y + r: y1 - y + r, x0 - x + r: x1 - x + r]
+        d = dist[y0 - y + r: y1 - y + r, x0 - x + r: x1 - x + r]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = (dy * t[0] + dx * t[1]) / d
+        ok = (win > 0) & (win != lab[y, x]) & (d <= gap) & (d > 0) & (cos >= cos_min)
+        if not ok.any():
+            continue
+        k = np.argmin(np.where(ok, d, np.inf))
+        ty, tx = np.unravel_index(k, ok.shape)
+        cv2.line(out, (int(x), int(y)), (int(x0 + tx), int(y0 + ty)), 1, 1)
+    return out.astype(bool)
+
+
+def drop_short(lines: np.ndarray, *, min_length: float = 8.0) -> np.ndarray:
+    """Remove 8-connected pieces with fewer than ``min_length`` pixels (a one-pixel line's
+    pixel count is about its length in px). ``lines`` bool (H, W); returns bool (H, W)."""
+    from skimage.measure import label
+
+    min_length = check_range(min_length, "min_length", 0, 1e6)
+    a = np.asarray(lines, bool)
+    if min_length <= 1 or not a.any():
+        return a.copy()
+    lab = label(a, connectivity=2)
+    sizes = np.bincount(lab.ravel())
+    sizes[0] = 0
+    return (sizes >= min_length)[lab]
+
+
+def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap: float = 6.0,
+               min_length: float = 10.0, width: float = 1.5, sigma: float = 1.0) -> np.ndarray:
+    """A soft boundary map drawn as whole pen strokes (see the module docstring).
+
+    Args:
+        strength: float32 (H, W) in [0, 1], e.g. :func:`gan.predict_edges`'s map.
+        low, high: hysteresis thresholds on the thinned map, 0 <= low < high <= 1.
+        gap: bridge gaps up to this many px along a line's tangent (0: no linking).
+        min_length: drop pieces shorter than this (px; 0 keeps all).
+        width: stroke radius in px at full confidence, in [0, 8] (0: one-pixel lines).
+        sigma: the blur (px) behind the thinning direction.
+
+    Returns:
+        ink float32 (H, W) in [0, 1].
+
+    Example:
+        >>> import numpy as np
+        >>> m = np.zeros((32, 32), np.float32); m[8:24, 16] = 0.9
+        >>> ink = draw_lines(m, min_length=4)
+        >>> bool(ink[16, 16] > 0.5), bool(ink[16, 4] == 0)
+        (True, True)
+    """
+    import cv2
+    from skimage.filters import apply_hysteresis_threshold
+
+    s = check_image(strength, name="strength", channels=(1,))
+    low = check_range(low, "low", 0, 1)
+    high = check_range(high, "high", 0, 1)
+    if not low < high:
+        raise ValueError(f"need low < high, got low={low!r}, high={high!r}")
+    width = check_range(width, "width", 0, 8)
+    thin = thin_edges(s, sigma=sigma)
+    keep = apply_hysteresis_threshold(thin, low, high)
+    keep = link_gaps(keep, gap=gap)
+    keep = drop_short(keep, min_length=min_length)
+    conf = np.where(keep, np.maximum(s, low), 0).astype(np.float32)
+    if width <= 0:
+        return keep.astype(np.float32)
+    ink = keep.astype(np.float32)
+    # line weight from confidence: discs of radius width * confidence, in half-pixel levels
+    for r in np.arange(0.5, width + 1e-6, 0.5):
+        sel = (conf * width >= r).astype(np.uint8)
+        if not sel.any():
+            break
+        k = int(np.ceil(r))
+        disc = (np.hypot(*np.mgrid[-k:k + 1, -k:k + 1]) <= r + 0.25).astype(np.uint8)
+        ink = np.maximum(ink, cv2.dilate(sel, disc).astype(np.float32))
+    return np.clip(cv2.GaussianBlur(ink, (0, 0), 0.5) * 1.5, 0.0, 1.0).astype(np.float32)
