@@ -224,34 +224,56 @@ def _save(path: Path, blob: dict) -> None:
     os.replace(tmp, path)
 
 
-def validate(net: PiDiNet, cfg: EdgeTrainConfig, out: Path, step: int) -> dict:
-    """pyEdgeEval ODS/OIS/AP of the fused map on the first ``val_n`` val photos."""
+def write_val_maps(net: PiDiNet, root, split: str, names, out_dir, *, scales=(1.0,)) -> float:
+    """Fused maps of ``names`` (BSDS ``images/<split>/<name>.jpg``) as 8-bit PNGs in
+    ``out_dir``; returns the mean seconds per photo."""
     import cv2
 
-    root = Path(cfg.bsds)
-    names = sorted(p.stem for p in (root / "images" / "val").glob("*.jpg"))[: cfg.val_n]
-    pred = out / "val_maps"
-    pred.mkdir(parents=True, exist_ok=True)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    was_training = net.training
     net.eval()
     t0 = time.perf_counter()
     for n in names:
-        img = cv2.cvtColor(cv2.imread(str(root / "images" / "val" / f"{n}.jpg")), cv2.COLOR_BGR2RGB)
-        e = predict_edges(net, img.astype(np.float32) / 255.0)
-        cv2.imwrite(str(pred / f"{n}.png"), np.round(e * 255).astype(np.uint8))
-    t_inf = (time.perf_counter() - t0) / max(1, len(names))
-    net.train()
+        img = cv2.cvtColor(cv2.imread(str(Path(root) / "images" / split / f"{n}.jpg")), cv2.COLOR_BGR2RGB)
+        e = predict_edges(net, img.astype(np.float32) / 255.0, scales=scales)
+        cv2.imwrite(str(out_dir / f"{n}.png"), np.round(e * 255).astype(np.uint8))
+    net.train(was_training)
+    return (time.perf_counter() - t0) / max(1, len(names))
+
+
+def score_maps(pred_dir, root, split: str, names, *, thresholds: int, nproc: int = 1) -> dict:
+    """pyEdgeEval ODS / OIS / AP (standard tolerance, thinning, NMS on the soft maps)."""
     try:
         from pyEdgeEval.evaluators.bsds import BSDS500Evaluator
-    except ImportError:
-        return {"val_error": "pyEdgeEval not installed"}
+    except ImportError as exc:
+        raise ImportError("scoring needs pyEdgeEval: pip install 'sketchify[eval]'") from exc
     import logging
 
     logging.getLogger("pyEdgeEval").setLevel(logging.WARNING)
-    ev = BSDS500Evaluator(dataset_root=str(root), pred_root=str(pred), split="val")
-    ev.set_sample_names([f"val/{n}" for n in names])
+    ev = BSDS500Evaluator(dataset_root=str(root), pred_root=str(pred_dir), split="val")
+    ev.split = split
+    ev.set_sample_names([f"{split}/{n}" for n in names])
     ev.set_eval_params(scale=1.0, apply_thinning=True, apply_nms=True, max_dist=0.0075)
-    res = ev.evaluate(thresholds=cfg.val_thresholds, nproc=1, save_dir=None, no_split_dir=True)
-    return {"val_ODS": float(res["ODS_f1"]), "val_OIS": float(res["OIS_f1"]), "val_AP": float(res["AP"]),
+    res = ev.evaluate(thresholds=thresholds, nproc=nproc, save_dir=None, no_split_dir=True)
+    return {"ODS": float(res["ODS_f1"]), "OIS": float(res["OIS_f1"]), "AP": float(res["AP"]),
+            "n": len(names), "thresholds": thresholds}
+
+
+def val_names(root, split: str = "val", n: int | None = None) -> list[str]:
+    return sorted(p.stem for p in (Path(root) / "images" / split).glob("*.jpg")
+                  if (Path(root) / "groundTruth" / split / f"{p.stem}.mat").exists())[:n]
+
+
+def validate(net: PiDiNet, cfg: EdgeTrainConfig, out: Path, step: int) -> dict:
+    """pyEdgeEval ODS/OIS/AP of the fused map on the first ``val_n`` val photos."""
+    names = val_names(cfg.bsds, "val", cfg.val_n)
+    t_inf = write_val_maps(net, cfg.bsds, "val", names, out / "val_maps")
+    try:
+        res = score_maps(out / "val_maps", cfg.bsds, "val", names, thresholds=cfg.val_thresholds)
+    except ImportError as exc:
+        return {"val_error": str(exc)}
+    return {"val_ODS": res["ODS"], "val_OIS": res["OIS"], "val_AP": res["AP"],
             "val_n": len(names), "val_thresholds": cfg.val_thresholds, "s_per_val_image": t_inf}
 
 
