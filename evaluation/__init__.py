@@ -1,15 +1,29 @@
-"""Evaluation: the BSDS500 boundary benchmark and a timing harness."""
+"""Evaluation: the judge on top of the stages (it may import ``sketchify``; nothing imports it).
+
+One method registry (:data:`METHODS`, records of :class:`Method`) feeds every runner: the
+comparison report (:func:`evaluation.compare.compare`, ``sketchify compare``), the BSDS500 boundary benchmark
+(:data:`EDGE_METHODS`, :func:`run_bsds`), similarity to artist sketches
+(:data:`SKETCH_METHODS`, ``python -m evaluation cufs``) and the tracer benchmark
+(:data:`TRACERS`); plus a timing harness.
+"""
 
 from ._bench import format_ratios, time_methods
-from ._methods import EDGE_METHODS, edge_method
+from ._methods import (DEFAULT_METHODS, EDGE_METHODS, METHODS, SKETCH_METHODS, TRACERS, Method, Output,
+                       edge_method, method_status)
+from ._tracers import available as tracers_available
+from ._tracers import count_paths_segments, fidelity, render_svg, tracer_status
 
-__all__ = ["EDGE_METHODS", "edge_method", "time_methods", "format_ratios",
-           "run_bsds", "score_bsds", "write_edge_maps"]
+__all__ = ["METHODS", "DEFAULT_METHODS", "Method", "Output", "method_status", "EDGE_METHODS", "edge_method",
+           "SKETCH_METHODS", "TRACERS", "tracer_status", "tracers_available", "count_paths_segments",
+           "render_svg", "fidelity", "time_methods", "format_ratios",
+           "run_bsds", "score_bsds", "write_edge_maps", "list_bsds_images"]
+
+_LAZY = {"run_bsds": "bsds", "score_bsds": "bsds", "write_edge_maps": "bsds", "list_bsds_images": "bsds"}
 
 
 def __getattr__(name):
-    if name in ("run_bsds", "score_bsds", "write_edge_maps", "list_bsds_images"):
-        from . import bsds
+    if name in _LAZY:
+        import importlib
 
-        return getattr(bsds, name)
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'evaluation' has no attribute {name!r}")

@@ -1,7 +1,8 @@
-"""Outside tracers and SVG measurements shared by the comparison and the tracer benchmark.
+"""Tracer adapters and SVG measurements shared by the comparison and the tracer benchmark.
 
-Every tracer takes a boolean line map (True = ink) and a scratch folder and returns SVG text.
-potrace comes from Debian (``apt install potrace``), autotrace's centerline mode from PyPI
+Every tracer takes a boolean line map (True = ink) and a scratch folder and returns SVG text;
+the registry (:data:`evaluation.TRACERS`, the ``trace`` of a :class:`evaluation.Method`) names
+them. potrace comes from Debian (``apt install potrace``), autotrace's centerline mode from PyPI
 ``pyautotrace``, ``vtracer`` from PyPI; :func:`tracer_status` says which are installed.
 """
 
@@ -16,7 +17,8 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage as ndi
 
-__all__ = ["TRACERS", "tracer_status", "count_paths_segments", "render_svg", "fidelity"]
+__all__ = ["tracer_status", "available", "count_paths_segments", "render_svg", "fidelity",
+           "run_sketchify", "run_potrace", "run_autotrace", "run_vtracer"]
 
 _NUM = r"-?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _ARGS = {"m": 2, "l": 2, "h": 1, "v": 1, "c": 6, "s": 4, "q": 4, "t": 2, "a": 7, "z": 0}
@@ -49,6 +51,7 @@ def render_svg(svg: str, w: int, h: int) -> np.ndarray:
 
 
 def fidelity(mask: np.ndarray, ren: np.ndarray) -> tuple[float, float]:
+    """(IoU, symmetric mean chamfer distance in px) of a re-rendered SVG against its line map."""
     inter = float((mask & ren).sum())
     union = float((mask | ren).sum())
     if not ren.any() or not mask.any():
@@ -95,13 +98,9 @@ def run_vtracer(mask, tmp):
                                             mode="spline")
 
 
-TRACERS = {"sketchify": run_sketchify, "autotrace-centerline": run_autotrace,
-           "potrace": run_potrace, "vtracer": run_vtracer}
-
-
 def tracer_status() -> dict[str, str | None]:
     """name -> None if usable, else why not (a line for the report)."""
-    st: dict[str, str | None] = {"sketchify": None}
+    st: dict[str, str | None] = {"sketchify (trace)": None}
     st["potrace"] = None if shutil.which("potrace") else "potrace is not installed (apt install potrace)"
     for name, mod, pkg in (("autotrace-centerline", "autotrace", "pyautotrace"), ("vtracer", "vtracer", "vtracer")):
         try:
@@ -112,5 +111,6 @@ def tracer_status() -> dict[str, str | None]:
     return st
 
 
-def available():
+def available() -> dict[str, bool]:
+    """name -> whether the tracer is installed here."""
     return {k: v is None for k, v in tracer_status().items()}

@@ -22,6 +22,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from sketchcore import atomic_write_text
+
 __all__ = ["write_edge_maps", "score_bsds", "run_bsds", "list_bsds_images"]
 
 
@@ -45,7 +47,7 @@ def write_edge_maps(method: Callable[[np.ndarray], np.ndarray], images: Sequence
     """
     from tqdm import tqdm
 
-    from sketchify import load_image, save_image
+    from sketchcore import load_image, save_image
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -112,7 +114,7 @@ def run_bsds(method: str, bsds_root, *, split: str = "val", out_dir="results/bsd
                      thresholds=thresholds, nproc=nproc, save_dir=str(out / "scores"))
     res.update(method=method, split=split, n_images=len(images), thresholds=thresholds,
                params=params, seconds_per_image=t_img, scoring_seconds=time.perf_counter() - t0)
-    (out / "summary.json").write_text(json.dumps(res, indent=2))
+    atomic_write_text(out / "summary.json", json.dumps(res, indent=2))
     return res
 
 

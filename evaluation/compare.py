@@ -1,9 +1,7 @@
 """``sketchify compare``: run any set of methods on any set of photos and write one report.
 
-A *method* maps a float32 RGB photo in [0, 1] to a :class:`Output`: the rendered drawing (gray,
-paper = 1) that a person looks at, optionally a soft edge map (for the boundary benchmark) and,
-for vector methods, the SVG with its stroke / segment counts. The registry :data:`METHODS`
-holds every style of this toolkit, its vector output re-rendered, and outside baselines
+The methods are the records of the registry :data:`METHODS` (see :mod:`evaluation._methods`):
+every style of this toolkit, its vector output re-rendered, and outside baselines
 (``cv2.pencilSketch``, ``cv2.stylization``, and the tracers potrace, autotrace centerline and
 vtracer run on the same line map as Sketchify's vectorizer). An outside tool that is missing is
 skipped with a line in the report.
@@ -17,211 +15,34 @@ The report (``report.md``, ``report.html``, ``results.json``, ``sheets/*.jpg``, 
   published test-split ODS of Canny, Structured Edges, HED and humans;
 * with photo -> sketch pairs (``--pairs DIR`` with ``photos/`` + ``sketches/``, or ``--cufs ROOT``
   for the held-out CUFS pairs): SSIM and edge F per method.
+
+The command line is :func:`main` (``sketchify compare ...``, or ``python -m evaluation compare``).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import html
 import json
 import shutil
+import sys
 import tempfile
 import time
 import traceback
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
-__all__ = ["Output", "Method", "METHODS", "method_status", "compare", "PUBLISHED_ODS"]
+from ._methods import DEFAULT_METHODS, METHODS, Method, Output, method_status
+
+__all__ = ["Output", "Method", "METHODS", "DEFAULT_METHODS", "method_status", "compare", "main",
+           "build_parser", "PUBLISHED_ODS"]
 
 #: published BSDS500 *test* ODS (the data README): reference iso-F curves on the PR plot
 PUBLISHED_ODS = {"Canny": 0.611, "Structured Edges": 0.743, "HED": 0.788, "human": 0.80}
 
 
-@dataclass
-class Output:
-    """What a method gives for one photo."""
-
-    rendered: np.ndarray  # (H, W) gray, paper = 1
-    edges: np.ndarray | None = None  # (H, W) soft boundary strength in [0, 1], or None
-    svg: str | None = None
-    paths: int | None = None
-    segments: int | None = None
-
-
-@dataclass(frozen=True)
-class Method:
-    """A registry entry: ``run(photo) -> Output``; ``needs()`` says why it cannot run (or None)."""
-
-    name: str
-    kind: str  # "raster", "vector" or "outside"
-    description: str
-    run: Callable[[np.ndarray], Output] = dataclasses.field(repr=False)
-    needs: Callable[[], str | None] = dataclasses.field(default=lambda: None, repr=False)
-
-
-def _gray(img):
-    from sketchcore.checks import as_gray
-
-    return as_gray(img).astype(np.float32)
-
-
-def _style(name, edge_method=None):
-    def run(photo):
-        import sketchify
-
-        from ._methods import edge_method as get
-
-        res = sketchify.sketch(photo, style=name)
-        edges = get(edge_method)(photo) if edge_method else res.ink
-        return Output(res.rendered, edges)
-    return run
-
-
-def _edge_only(name):
-    def run(photo):
-        from ._methods import edge_method
-
-        e = edge_method(name)(photo)
-        return Output((1.0 - e).astype(np.float32), e)
-    return run
-
-
-def _needs_model():
-    try:
-        import torch  # noqa: F401
-
-        from gan import DEFAULT_MODEL
-    except ImportError:
-        return "torch is not installed (pip install 'sketchify[torch]')"
-    return None if DEFAULT_MODEL.exists() else f"the shipped model {DEFAULT_MODEL} is missing"
-
-
-def _learned_tone(photo):
-    from .cufs import _learned_tone as tone
-
-    r = np.clip(tone(photo), 0, 1).astype(np.float32)
-    return Output(r, None)
-
-
-def _cv2_pencil(photo):
-    import cv2
-
-    bgr = (photo[..., ::-1] * 255 + 0.5).astype(np.uint8)
-    gray, _ = cv2.pencilSketch(bgr, sigma_s=60, sigma_r=0.07, shade_factor=0.05)
-    r = gray.astype(np.float32) / 255.0
-    return Output(r, 1.0 - r)
-
-
-def _cv2_stylization(photo):
-    import cv2
-
-    bgr = (photo[..., ::-1] * 255 + 0.5).astype(np.uint8)
-    out = cv2.stylization(bgr, sigma_s=60, sigma_r=0.45)
-    r = _gray(out[..., ::-1].astype(np.float32) / 255.0)
-    return Output(r, None)
-
-
-def _line_map(photo):
-    """The line map every tracer gets: the ``ink`` style, binarized as Sketchify's tracer does."""
-    import sketchify
-    import vectorize
-
-    return vectorize.binarize(sketchify.sketch(photo, style="ink").ink)
-
-
-def _vector(style):
-    def run(photo):
-        import sketchify
-        import vectorize
-
-        from ._tracers import count_paths_segments, render_svg
-
-        strokes, ink = sketchify.vectorize(photo, style=style)
-        svg, _ = vectorize.to_svg(strokes, ink.shape[1], ink.shape[0])
-        ren = render_svg(svg, ink.shape[1], ink.shape[0])
-        p, s = count_paths_segments(svg)
-        r = np.where(ren, 0.0, 1.0).astype(np.float32)
-        return Output(r, 1.0 - r, svg, p, s)
-    return run
-
-
-def _tracer(name):
-    def run(photo):
-        from ._tracers import TRACERS, count_paths_segments, render_svg
-
-        mask = _line_map(photo)
-        with tempfile.TemporaryDirectory() as tmp:
-            svg = TRACERS[name](mask, tmp)
-        ren = render_svg(svg, mask.shape[1], mask.shape[0])
-        p, s = count_paths_segments(svg)
-        r = np.where(ren, 0.0, 1.0).astype(np.float32)
-        return Output(r, 1.0 - r, svg, p, s)
-
-    def needs():
-        from ._tracers import tracer_status
-
-        return tracer_status().get(name)
-    return run, needs
-
-
-def _cairo_needed():
-    try:
-        import cairosvg  # noqa: F401
-    except ImportError:
-        return "cairosvg is not installed (pip install 'sketchify[render]'); it re-renders SVG"
-    return None
-
-
-def _registry() -> dict[str, Method]:
-    m = [
-        Method("photo (gray)", "raster", "the plain grayscale photo (a strong SSIM baseline)",
-               lambda p: Output(_gray(p), None)),
-        Method("xdog", "raster", "XDoG (Winnemöller et al. 2012), soft threshold", _style("xdog", "xdog")),
-        Method("fdog", "raster", "flow-based DoG edge strength (Kang et al. 2007)", _edge_only("fdog")),
-        Method("canny", "raster", "Canny edge strength, automatic thresholds", _edge_only("canny")),
-        Method("sobel", "raster", "Sobel gradient magnitude", _edge_only("sobel")),
-        Method("ink", "raster", "the ink style (FDoG line drawing)", _style("ink", "fdog")),
-        Method("pencil", "raster", "the pencil style (Lu et al. 2012)", _style("pencil")),
-        Method("learned", "raster", "the Stage B translator's outline, thinned (shipped model)",
-               _style("learned", "learned"), _needs_model),
-        Method("learned (tone)", "raster", "the Stage B translator's tone head (pencil shading)",
-               _learned_tone, _needs_model),
-        Method("ink (vector)", "vector", "ink style -> Sketchify strokes -> SVG, re-rendered",
-               _vector("ink"), _cairo_needed),
-        Method("cv2.pencilSketch", "outside", "OpenCV's pencil sketch (gray output)", _cv2_pencil),
-        Method("cv2.stylization", "outside", "OpenCV's edge-preserving stylization (gray)", _cv2_stylization),
-    ]
-    for name in ("potrace", "autotrace-centerline", "vtracer"):
-        run, needs = _tracer(name)
-        m.append(Method(name, "outside", f"{name} on the ink style's line map, re-rendered", run,
-                        lambda needs=needs: needs() or _cairo_needed()))
-    return {x.name: x for x in m}
-
-
-METHODS: dict[str, Method] = _registry()
-DEFAULT_METHODS = ("photo (gray)", "xdog", "canny", "ink", "pencil", "learned", "ink (vector)",
-                   "cv2.pencilSketch", "autotrace-centerline")
-
-
-def method_status(names) -> dict[str, str | None]:
-    """name -> None if the method can run here, else why not."""
-    out = {}
-    for n in names:
-        if n not in METHODS:
-            raise ValueError(f"unknown method {n!r}; choose from {', '.join(METHODS)}")
-        try:
-            out[n] = METHODS[n].needs()
-        except Exception as e:  # noqa: BLE001 - a probe must never crash the report
-            out[n] = f"cannot check: {e}"
-    return out
-
-
 def _sheet(photo, outs: dict, path: Path, height: int = 200):
-    from sketchcore.io import save_image
-    from sketchify.demo import contact_sheet, stack_rows
+    from sketchcore import contact_sheet, save_image, stack_rows
 
     tiles = [photo] + [o.rendered for o in outs.values()]
     labels = ["photo"] + list(outs)
@@ -238,25 +59,12 @@ def _cufs_pairs(cufs):
     return {name.split("/")[-1]: (photo, sk) for name, photo, sk in load_pairs(cufs, "val")}
 
 
-def compare(photos, methods=DEFAULT_METHODS, out_dir="compare-report", *, bsds=None, split="val",
-            gt_dir=None, pairs_dir=None, cufs=None, subset=None, thresholds=15, nproc=1,
-            max_side=None, progress=True) -> dict:
-    """Run ``methods`` on ``photos`` (paths) and write the report into ``out_dir``.
+def _edge_folder(edge_dir: Path, method: str) -> Path:
+    return edge_dir / method.replace(" ", "_").replace("(", "").replace(")", "")
 
-    Ground truth (optional, at most one kind): ``bsds`` root + ``split`` (the photos default to
-    that split's images), ``gt_dir`` of BSDS ``.mat`` files named like the photos, ``pairs_dir``
-    (``photos/`` + ``sketches/``; the photos default to its photos), or ``cufs`` root (the
-    held-out pairs). Returns the results dict also written to ``results.json``.
-    """
-    from tqdm import tqdm
 
-    from sketchcore.io import load_image, save_image
-
-    out = Path(out_dir)
-    (out / "sheets").mkdir(parents=True, exist_ok=True)
-    status = method_status(methods)
-    run_methods = [m for m in methods if status[m] is None]
-    skipped = {m: why for m, why in status.items() if why is not None}
+def _inputs(photos, pairs_dir, cufs, bsds, split, subset):
+    """(items: [(stem, path or None)], sketch files by stem, CUFS pairs by stem)."""
     photos = [Path(p) for p in photos]
     sketches: dict = {}
     if pairs_dir:
@@ -273,12 +81,90 @@ def compare(photos, methods=DEFAULT_METHODS, out_dir="compare-report", *, bsds=N
     if subset:
         photos = photos[:subset]
     items = [(p.stem, p) for p in photos] + [(k, None) for k in cufs_pairs]
+    return items, sketches, cufs_pairs
+
+
+class _Tally:
+    """Per-method measurements over the photos: time, vector counts, similarity to sketches."""
+
+    def __init__(self, methods):
+        self.times = {m: [] for m in methods}
+        self.vec = {m: {"paths": [], "segments": [], "svg_bytes": []} for m in methods}
+        self.sim = {m: {"ssim": [], "edge_f": []} for m in methods}
+
+    def add(self, m: str, o: Output, seconds: float, sketch) -> None:
+        self.times[m].append(seconds)
+        if o.svg is not None:
+            self.vec[m]["paths"].append(o.paths)
+            self.vec[m]["segments"].append(o.segments)
+            self.vec[m]["svg_bytes"].append(len(o.svg.encode()))
+        if sketch is not None and sketch.shape == o.rendered.shape:
+            from .cufs import edge_f, ssim
+
+            self.sim[m]["ssim"].append(ssim(o.rendered, sketch))
+            self.sim[m]["edge_f"].append(edge_f(o.rendered, sketch))
+
+    def table(self) -> dict:
+        table = {}
+        for m, times in self.times.items():
+            row = {"seconds_per_photo": float(np.median(times)) if times else None, "n": len(times)}
+            if self.vec[m]["segments"]:
+                row.update({k: float(np.mean(v)) for k, v in self.vec[m].items()})
+            sim = self.sim[m]
+            if sim["ssim"]:
+                row.update(ssim=float(np.mean(sim["ssim"])), edge_f=float(np.mean(sim["edge_f"])),
+                           n_pairs=len(sim["ssim"]))
+            table[m] = row
+        return table
+
+
+def _run_methods(photo, methods, stem, label, tally: _Tally, sketch, edge_dir: Path | None, failures) -> dict:
+    """Every method on one photo: name -> Output (a failure is listed and skipped); edge maps
+    go to ``edge_dir/<method>/<stem>.png`` when the boundaries are scored."""
+    from sketchcore import save_image
+
+    outs = {}
+    for m in methods:
+        t0 = time.perf_counter()
+        try:
+            o = METHODS[m].run(photo)
+        except Exception as e:  # noqa: BLE001 - report and go on with the rest
+            failures.append({"photo": label, "method": m, "error": f"{type(e).__name__}: {e}",
+                             "trace": traceback.format_exc(limit=2)})
+            continue
+        tally.add(m, o, time.perf_counter() - t0, sketch)
+        outs[m] = o
+        if o.edges is not None and edge_dir is not None:
+            d = _edge_folder(edge_dir, m)
+            d.mkdir(exist_ok=True)
+            save_image(d / f"{stem}.png", np.clip(o.edges, 0, 1))
+    return outs
+
+
+def compare(photos, methods=DEFAULT_METHODS, out_dir="compare-report", *, bsds=None, split="val",
+            gt_dir=None, pairs_dir=None, cufs=None, subset=None, thresholds=15, nproc=1,
+            max_side=None, progress=True) -> dict:
+    """Run ``methods`` on ``photos`` (paths) and write the report into ``out_dir``.
+
+    Ground truth (optional, at most one kind): ``bsds`` root + ``split`` (the photos default to
+    that split's images), ``gt_dir`` of BSDS ``.mat`` files named like the photos, ``pairs_dir``
+    (``photos/`` + ``sketches/``; the photos default to its photos), or ``cufs`` root (the
+    held-out pairs). Returns the results dict also written to ``results.json``.
+    """
+    from tqdm import tqdm
+
+    from sketchcore import load_image
+
+    out = Path(out_dir)
+    (out / "sheets").mkdir(parents=True, exist_ok=True)
+    status = method_status(methods)
+    run_methods = [m for m in methods if status[m] is None]
+    items, sketches, cufs_pairs = _inputs(photos, pairs_dir, cufs, bsds, split, subset)
     results: dict = {"methods": {m: {"kind": METHODS[m].kind, "description": METHODS[m].description}
                                  for m in run_methods},
-                     "skipped": skipped, "failures": [], "photos": {}}
-    times = {m: [] for m in run_methods}
-    vec = {m: {"paths": [], "segments": [], "svg_bytes": []} for m in run_methods}
-    sim = {m: {"ssim": [], "edge_f": []} for m in run_methods}
+                     "skipped": {m: why for m, why in status.items() if why is not None},
+                     "failures": [], "photos": {}}
+    tally = _Tally(run_methods)
     edge_dir = Path(tempfile.mkdtemp(prefix="sketchify-compare-"))
     try:
         for stem, path in tqdm(items, desc="compare", unit="photo", disable=not progress):
@@ -292,42 +178,11 @@ def compare(photos, methods=DEFAULT_METHODS, out_dir="compare-report", *, bsds=N
                 sk = load_image(sketches[stem], mode="gray")
             elif stem in cufs_pairs:
                 sk = cufs_pairs[stem][1]
-            outs = {}
-            for m in run_methods:
-                t0 = time.perf_counter()
-                try:
-                    o = METHODS[m].run(photo)
-                except Exception as e:  # noqa: BLE001
-                    results["failures"].append({"photo": str(path or stem), "method": m,
-                                                "error": f"{type(e).__name__}: {e}",
-                                                "trace": traceback.format_exc(limit=2)})
-                    continue
-                times[m].append(time.perf_counter() - t0)
-                outs[m] = o
-                if o.svg is not None:
-                    vec[m]["paths"].append(o.paths)
-                    vec[m]["segments"].append(o.segments)
-                    vec[m]["svg_bytes"].append(len(o.svg.encode()))
-                if o.edges is not None and (bsds or gt_dir):
-                    d = edge_dir / m.replace(" ", "_").replace("(", "").replace(")", "")
-                    d.mkdir(exist_ok=True)
-                    save_image(d / f"{stem}.png", np.clip(o.edges, 0, 1))
-                if sk is not None and sk.shape == o.rendered.shape:
-                    from .cufs import edge_f, ssim
-
-                    sim[m]["ssim"].append(ssim(o.rendered, sk))
-                    sim[m]["edge_f"].append(edge_f(o.rendered, sk))
+            outs = _run_methods(photo, run_methods, stem, str(path or stem), tally, sk,
+                                edge_dir if (bsds or gt_dir) else None, results["failures"])
             _sheet(photo, outs, out / "sheets" / f"{stem}.jpg")
             results["photos"][stem] = {"sheet": f"sheets/{stem}.jpg", "methods": list(outs)}
-        table = {}
-        for m in run_methods:
-            row = {"seconds_per_photo": float(np.median(times[m])) if times[m] else None, "n": len(times[m])}
-            if vec[m]["segments"]:
-                row.update({k: float(np.mean(v)) for k, v in vec[m].items()})
-            if sim[m]["ssim"]:
-                row.update(ssim=float(np.mean(sim[m]["ssim"])), edge_f=float(np.mean(sim[m]["edge_f"])),
-                           n_pairs=len(sim[m]["ssim"]))
-            table[m] = row
+        table = tally.table()
         if bsds or gt_dir:
             _score_boundaries(table, edge_dir, bsds, split, gt_dir, thresholds, nproc, out, results)
         results["table"] = table
@@ -354,7 +209,7 @@ def _score_boundaries(table, edge_dir, bsds, split, gt_dir, thresholds, nproc, o
     curves = {}
     try:
         for m, row in table.items():
-            d = edge_dir / m.replace(" ", "_").replace("(", "").replace(")", "")
+            d = _edge_folder(edge_dir, m)
             if not d.is_dir():
                 continue
             gt = root / "groundTruth" / split
@@ -431,7 +286,7 @@ def _rows(results):
 
 
 def _write_report(results, out: Path):
-    from sketchcore.io import atomic_write_bytes
+    from sketchcore import atomic_write_bytes
 
     proto = results.get("protocol", {})
     head, body = _rows(results)
@@ -475,3 +330,93 @@ def _write_report(results, out: Path):
     h += [f"<h3>{e(s)}</h3><img src='{e(v['sheet'])}' alt='{e(s)}'>" for s, v in results["photos"].items()]
     atomic_write_bytes(out / "report.html", "\n".join(h).encode())
     atomic_write_bytes(out / "results.json", (json.dumps(results, indent=2, default=str) + "\n").encode())
+
+
+PROG = "sketchify compare"
+
+
+def build_parser(prog: str = PROG):
+    """The ``compare`` command's options (argparse)."""
+    import argparse
+
+    from sketchify.cli import MAX_SIDE_LIMIT
+
+    p = argparse.ArgumentParser(
+        prog=prog, description="Run methods side by side on photos and write report.md / report.html / "
+                               "results.json.")
+    p.add_argument("photos", nargs="*", metavar="PHOTO", help="photos or folders (default: the ground truth's)")
+    p.add_argument("-o", "--output", required=True, help="report folder")
+    p.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), help="method names (see the report)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--bsds", help="BSDS500 root: score boundaries (ODS/OIS/AP) on --split")
+    g.add_argument("--gt", help="folder of BSDS-style .mat boundary files named like the photos")
+    g.add_argument("--pairs", help="folder with photos/ and sketches/ (same names): SSIM and edge F")
+    g.add_argument("--cufs", help="CUFS root: the 18 held-out photo -> sketch pairs")
+    p.add_argument("--split", default="val", choices=["train", "val", "test"], help="BSDS500 split (default val)")
+    p.add_argument("--subset", type=int, default=None, help="only the first N photos (>= 1)")
+    p.add_argument("--thresholds", type=int, default=15, help="boundary thresholds (1..999; 99 = full protocol)")
+    p.add_argument("--nproc", type=int, default=1, help="scoring processes (1..64)")
+    p.add_argument("--max-side", type=int, default=None,
+                   help=f"downscale photos to this longer side (1..{MAX_SIDE_LIMIT})")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def _check_args(a) -> list[Path]:
+    """Every option checked before any work; the photos (folders expanded). Raises UsageError."""
+    from sketchify.cli import MAX_SIDE_LIMIT, UsageError, check_number, expand_inputs
+
+    bad = [m for m in a.methods if m not in METHODS]
+    if bad:
+        raise UsageError(f"unknown method(s) {bad}; choose from {list(METHODS)}")
+    check_number("--subset", a.subset, lo=1, integer=True)
+    check_number("--thresholds", a.thresholds, lo=1, hi=999, integer=True)
+    check_number("--nproc", a.nproc, lo=1, hi=64, integer=True)
+    check_number("--max-side", a.max_side, lo=1, hi=MAX_SIDE_LIMIT, integer=True)
+    for flag, path in (("--bsds", a.bsds), ("--gt", a.gt), ("--pairs", a.pairs), ("--cufs", a.cufs)):
+        if path is not None and not Path(path).is_dir():
+            raise UsageError(f"{flag} {path}: no such folder")
+    photos = expand_inputs(a.photos) if a.photos else []
+    if not photos and not (a.bsds or a.pairs or a.cufs):
+        raise UsageError("give photos, or --bsds / --pairs / --cufs")
+    if a.gt and not photos:
+        raise UsageError("--gt scores the photos you give: name them (or their folder)")
+    out = Path(a.output)
+    if a.output in ("-", "") or (out.exists() and not out.is_dir()):
+        raise UsageError(f"-o {a.output} must name a report folder")
+    return photos
+
+
+def _fail(exc) -> int:
+    print(f"{PROG}: error: {exc}", file=sys.stderr)
+    return 2
+
+
+def main(argv=None) -> int:
+    """``sketchify compare PHOTOS... -o REPORT_DIR [...]``: the comparison as a command.
+
+    Exit status 0, 1 if any photo or method failed (the report lists it), 2 for a usage error
+    (``sketchify compare: error: ...``, found before any work)."""
+    from sketchcore import SketchifyError
+
+    a = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        photos = _check_args(a)
+    except (ValueError, SketchifyError) as exc:
+        return _fail(exc)
+    try:
+        res = compare(photos, a.methods, a.output, bsds=a.bsds, split=a.split, gt_dir=a.gt, pairs_dir=a.pairs,
+                      cufs=a.cufs, subset=a.subset, thresholds=a.thresholds, nproc=a.nproc,
+                      max_side=a.max_side, progress=not a.quiet)
+    except (FileNotFoundError, ValueError, OSError, SketchifyError) as exc:
+        return _fail(exc)
+    for m, why in res["skipped"].items():
+        print(f"skipped {m}: {why}", file=sys.stderr)
+    for f in res["failures"]:
+        print(f"failed {f['photo']}{' / ' + f['method'] if f['method'] else ''}: {f['error']}", file=sys.stderr)
+    print(f"wrote {Path(a.output) / 'report.md'} ({len(res['photos'])} photos, {len(res['table'])} methods)")
+    return 1 if res["failures"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

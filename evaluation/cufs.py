@@ -14,10 +14,11 @@ import argparse
 import json
 import sys
 import time
-from pathlib import Path
-from typing import Callable
-
 import numpy as np
+
+from sketchcore import atomic_write_text
+
+from ._methods import SKETCH_METHODS, learned_tone
 
 __all__ = ["SKETCH_METHODS", "ssim", "edge_f", "score_pairs", "load_pairs"]
 
@@ -50,35 +51,6 @@ def edge_f(a: np.ndarray, b: np.ndarray, tol: float = 2.0) -> float:
     prec = float((db[ea] <= tol).mean())
     rec = float((da[eb] <= tol).mean())
     return 0.0 if prec + rec == 0 else 2 * prec * rec / (prec + rec)
-
-
-def _gray(img):
-    from sketchcore.checks import as_gray
-
-    return as_gray(img)
-
-
-def _style(name, **kw):
-    def f(img):
-        import sketchify
-
-        return sketchify.sketch(img, style=name, **kw).rendered
-    return f
-
-
-def _learned_tone(img, model=None):
-    from gan import cached_translator
-
-    return 1.0 - cached_translator(model)(img)["tone"]
-
-#: rendered-sketch methods (photo float32 RGB -> gray (H, W), paper = 1)
-SKETCH_METHODS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
-    "gray": _gray,
-    "pencil": _style("pencil"),
-    "xdog": _style("xdog"),
-    "ink": _style("ink"),
-    "learned": _learned_tone,
-}
 
 
 def load_pairs(root, part: str = "val", holdout: int = 18, seed: int = 0):
@@ -117,14 +89,13 @@ def main(argv=None) -> int:
         ap.error(f"unknown method(s) {bad}; choose from {list(SKETCH_METHODS)}")
     methods = {m: SKETCH_METHODS[m] for m in a.methods}
     if "learned" in methods:
-        methods["learned"] = lambda img: _learned_tone(img, a.model)
+        methods["learned"] = lambda img: learned_tone(img, a.model)
     res = score_pairs(methods, load_pairs(a.cufs, a.part))
     print("| method | SSIM | edge F (2 px) | s/image |\n|---|---|---|---|")
     for m, r in res.items():
         print(f"| {m} | {r['ssim']:.3f} | {r['edge_f']:.3f} | {r['seconds_per_image']:.3f} |")
     if a.out:
-        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
-        Path(a.out).write_text(json.dumps({"part": a.part, "model": a.model, "results": res}, indent=2) + "\n")
+        atomic_write_text(a.out, json.dumps({"part": a.part, "model": a.model, "results": res}, indent=2) + "\n")
     return 0
 
 

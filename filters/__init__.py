@@ -2,10 +2,15 @@
 
 Every filter takes a float32 image in [0, 1] — (H, W) gray or (H, W, 3) RGB — as its first
 positional argument, keyword-only parameters after it, and returns an *ink* map in [0, 1]
-(1 = full ink) unless its docstring says otherwise. The torch versions used for training
-live in :mod:`filters.torch` (imported lazily, it needs torch and kornia).
+(1 = full ink) unless its docstring says otherwise. Edge maps can be thinned
+(:func:`thin_edges`) and a DoG line moved back onto its boundary (:func:`recenter_edges`).
+The torch versions used for training (``xdog_torch`` / ``XDoG``, ``sobel_torch`` / ``Sobel``,
+``rgb_to_luma``) are names of this package too, imported on first use (they need torch and
+kornia): ``from filters import XDoG``; they stay out of ``__all__`` so that
+``from filters import *`` does not need torch.
 """
 
+from ._edgemaps import dog_edge_strength, dog_line_offset, recenter_edges, thin_edges
 from ._edges import canny, sobel
 from ._fdog import edge_tangent_flow, fdog
 from ._pencil import pencil, pencil_texture, pencil_tone_histogram
@@ -15,6 +20,7 @@ from ._xdog import dog, xdog
 __all__ = [
     "xdog", "dog", "fdog", "edge_tangent_flow", "canny", "sobel", "tone_map", "guided_filter",
     "pencil", "pencil_texture", "pencil_tone_histogram",
+    "thin_edges", "dog_line_offset", "dog_edge_strength", "recenter_edges",
 ]
 
 _TORCH_NAMES = {"xdog_torch", "XDoG", "sobel_torch", "Sobel", "rgb_to_luma"}

@@ -7,7 +7,7 @@ pytest.importorskip("pyEdgeEval")
 
 from evaluation import EDGE_METHODS, edge_method, format_ratios, time_methods  # noqa: E402
 from evaluation.bsds import list_bsds_images, run_bsds, score_bsds  # noqa: E402
-from evaluation._methods import dog_line_offset  # noqa: E402
+from filters import dog_line_offset  # noqa: E402
 from sketchify import save_image  # noqa: E402
 
 

@@ -1,0 +1,122 @@
+"""Edge-map post-processing: thinning by non-maximum suppression, and moving a DoG line
+drawing's displaced line back onto the boundary it was drawn from."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from sketchcore.checks import as_gray, check_image, check_range
+from ._gauss import gaussian
+
+__all__ = ["thin_edges", "dog_line_offset", "dog_edge_strength", "recenter_edges"]
+
+
+def _blurred_gradient(image: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """3x3 Sobel derivatives (gx, gy) of ``image`` blurred with an OpenCV Gaussian of ``sigma``."""
+    sm = cv2.GaussianBlur(image, (0, 0), sigma)
+    gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3)
+    return gx, gy
+
+
+def thin_edges(strength: np.ndarray, *, sigma: float = 1.0) -> np.ndarray:
+    """Non-maximum suppression of a soft edge map: crisp one-pixel lines (Canny's thinning).
+
+    A pixel is kept only where it is a maximum across the edge, along the gradient direction
+    of the map blurred with ``sigma``, quantised to 4 directions; every other pixel becomes 0.
+
+    Args:
+        strength: float32 (H, W) edge strength in [0, 1] (brighter = more edge).
+        sigma: Gaussian blur (px) of the map for a stable direction, in (0, 16].
+
+    Returns:
+        float32 (H, W): ``strength`` where it is a cross-edge maximum, else 0.
+
+    Example:
+        >>> import numpy as np
+        >>> from filters import thin_edges
+        >>> s = np.zeros((9, 9), np.float32); s[:, 3:6] = [0.5, 1.0, 0.5]
+        >>> thin_edges(s)[4, 2:7].tolist()
+        [0.0, 0.0, 1.0, 0.0, 0.0]
+    """
+    s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
+    gx, gy = _blurred_gradient(s, check_range(sigma, "sigma", 0.0, 16.0, lo_open=True))
+    ang = (np.rad2deg(np.arctan2(gy, gx)) + 180.0) % 180.0
+    p = np.pad(s, 1, mode="edge")
+    h, w = s.shape
+
+    def at(dy, dx):
+        return p[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+
+    keep = np.zeros_like(s, bool)
+    for lo, hi, (dy, dx) in ((0, 22.5, (0, 1)), (157.5, 180.1, (0, 1)), (22.5, 67.5, (1, 1)),
+                             (67.5, 112.5, (1, 0)), (112.5, 157.5, (1, -1))):
+        sel = (ang >= lo) & (ang < hi)
+        keep |= sel & (s >= at(dy, dx)) & (s >= at(-dy, -dx))
+    return np.where(keep, s, 0.0).astype(np.float32)
+
+
+def dog_line_offset(pre_sigma: float, sigma_c: float, rho: float, k: float = 1.6) -> float:
+    """Distance (px) from a step edge to the minimum of its DoG response (the drawn line).
+
+    The DoG line drawings (XDoG, FDoG) draw their line on the *dark side* of a step edge,
+    about ``1.2 sigma_c`` plus the pre-smoothing away from it; this measures that distance on
+    a 1D step profile: ``G_{sigma_c} - rho G_{k sigma_c}``, then blurred with ``pre_sigma``.
+
+    Example:
+        >>> from filters import dog_line_offset
+        >>> 0.5 < dog_line_offset(0.0, 1.0, 0.99) < 5
+        True
+    """
+    x = np.arange(-40, 40.001, 0.05)
+    step = (x >= 0).astype(np.float64)
+
+    def g(s):
+        kern = np.exp(-0.5 * (x / s) ** 2)
+        return kern / kern.sum()
+
+    prof = np.convolve(step, g(sigma_c), "same") - rho * np.convolve(step, g(k * sigma_c), "same")
+    if pre_sigma > 0:
+        prof = np.convolve(prof, g(pre_sigma), "same")
+    inner = np.abs(x) < 20
+    return float(-x[inner][np.argmin(prof[inner])])
+
+
+def dog_edge_strength(image: np.ndarray, *, sigma: float, k: float = 1.6) -> np.ndarray:
+    """The XDoG edge term: the negative lobe ``max(G_{k sigma} - G_sigma, 0)`` of the
+    difference of Gaussians of the luminance, which the XDoG threshold turns into ink.
+
+    Args:
+        image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
+        sigma, k: inner scale (px) and the ratio of the outer one, as in :func:`filters.xdog`.
+
+    Returns:
+        float32 (H, W) unnormalized strength >= 0, on the dark side of each edge.
+    """
+    gray = as_gray(check_image(image))
+    return np.maximum(gaussian(gray, sigma * k) - gaussian(gray, sigma), 0.0)
+
+
+def recenter_edges(strength: np.ndarray, image: np.ndarray, *, offset: float, sigma: float) -> np.ndarray:
+    """Read ``strength`` ``offset`` px from each pixel down the (smoothed) image gradient, i.e.
+    towards the dark side: a DoG line drawn ``offset`` px beside a boundary lands on it.
+
+    Args:
+        strength: (H, W) edge strength of ``image`` (e.g. :func:`dog_edge_strength`).
+        image: float32 (H, W) or (H, W, 3) RGB in [0, 1], the photo the strength came from.
+        offset: the distance (px) to read from, e.g. :func:`dog_line_offset`.
+        sigma: Gaussian scale (px) of the gradient's smoothing (at least 1 is used).
+
+    Returns:
+        float32 (H, W), bilinear samples of ``strength`` (borders replicated).
+    """
+    gray = as_gray(image)
+    gx, gy = _blurred_gradient(gray, max(sigma, 1.0))
+    mag = np.sqrt(gx * gx + gy * gy) + 1e-12
+    h, w = gray.shape
+    xs, ys = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+    mx = (xs - offset * gx / mag).astype(np.float32)
+    my = (ys - offset * gy / mag).astype(np.float32)
+    return cv2.remap(strength.astype(np.float32), mx, my, cv2.INTER_LINEAR,
+                     borderMode=cv2.BORDER_REPLICATE)
