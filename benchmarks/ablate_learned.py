@@ -15,10 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 VARIANTS = {
     "full": {},
@@ -32,7 +29,7 @@ def main() -> None:
     from evaluation.bsds import run_bsds
     from evaluation.cufs import load_pairs, score_pairs
     from gan import Translator
-    from gan._train import TrainConfig, train
+    from gan import TrainConfig, train
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--bsds", required=True)

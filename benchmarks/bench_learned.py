@@ -12,17 +12,13 @@ from __future__ import annotations
 
 import argparse
 import platform
-import sys
-from pathlib import Path
 
 import cv2
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-import sketchify  # noqa: E402
-from evaluation import format_ratios, time_methods  # noqa: E402
-from sketchify.demo import sample_photo  # noqa: E402
+import sketchify
+from evaluation import format_ratios, time_methods
+from sketchify.demo import sample_photo
 
 
 def main() -> None:

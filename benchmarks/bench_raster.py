@@ -11,15 +11,11 @@ memory. Ratios are dense / culled, measured in one run.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
 
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from vectorize._raster import _coverage, _pixel_grid, rasterize, rasterize_dense  # noqa: E402
+from vectorize import rasterize, rasterize_dense
 
 
 def strokes(n, size, seed=0):
@@ -33,22 +29,23 @@ def strokes(n, size, seed=0):
 
 
 def dense_ink_chunked(c, r, o, h, w, target, chunk=50):
-    """Dense ink forward + backward in stroke chunks: total log-transmittance first, then
-    per-chunk recomputation with autograd (exact gradient of the same loss)."""
-    pix = _pixel_grid(h, w, c.device, c.dtype).reshape(1, -1, 2)
+    """Dense ink forward + backward in stroke chunks: total log-transmittance first (the sum
+    over chunks of log(1 - ink of the chunk)), then per-chunk recomputation with autograd
+    (exact gradient of the same loss)."""
+    def log_transmittance(i):
+        ink = rasterize_dense(c[i:i + chunk], r[i:i + chunk], o[i:i + chunk], h, w).reshape(-1)
+        return torch.log1p(-ink.clamp(max=1 - 1e-6))
+
     with torch.no_grad():
         total = torch.zeros(h * w)
         for i in range(0, len(c), chunk):
-            cov = _coverage(c[i:i + chunk, None], r[i:i + chunk, None], o[i:i + chunk, None], pix, 0.5)
-            total += torch.log1p(-cov.clamp(max=1 - 1e-6)).sum(0)
+            total += log_transmittance(i)
     tot = total.clone().requires_grad_(True)
     loss = ((1 - torch.exp(tot)) - target.reshape(-1)).abs().mean()
     loss.backward()
     g = tot.grad
     for i in range(0, len(c), chunk):
-        cov = _coverage(c[i:i + chunk, None], r[i:i + chunk, None], o[i:i + chunk, None], pix, 0.5)
-        part = torch.log1p(-cov.clamp(max=1 - 1e-6)).sum(0)
-        part.backward(g)
+        log_transmittance(i).backward(g)
     return loss
 
 

@@ -21,14 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import sketchify
+import vectorize
+from sketchify import load_image
 
-import sketchify  # noqa: E402
-import vectorize  # noqa: E402
-from sketchify import load_image  # noqa: E402
-
-from evaluation._tracers import (TRACERS, available, count_paths_segments, fidelity,  # noqa: E402
-                                 render_svg as render)
+from evaluation import TRACERS, count_paths_segments, fidelity
+from evaluation import render_svg as render
+from evaluation import tracers_available as available
 
 def inputs(a):
     import cv2

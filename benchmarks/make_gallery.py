@@ -6,14 +6,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-import sketchify  # noqa: E402
-from sketchify.demo import contact_sheet, sample_photo, stack_rows  # noqa: E402
+import sketchify
+from sketchcore import contact_sheet, stack_rows
+from sketchify.demo import sample_photo
 
 
 def main() -> None:

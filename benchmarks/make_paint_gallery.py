@@ -11,12 +11,9 @@ from __future__ import annotations
 
 import argparse
 import io
-import sys
 from pathlib import Path
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def main() -> None:
@@ -24,8 +21,9 @@ def main() -> None:
     import torch
     from PIL import Image
 
+    from sketchcore import contact_sheet, stack_rows
     from sketchify import paint, save_image
-    from sketchify.demo import contact_sheet, sample_photo, stack_rows
+    from sketchify.demo import sample_photo
     from vectorize import PAINT_STYLES
 
     ap = argparse.ArgumentParser()

@@ -7,17 +7,14 @@ from __future__ import annotations
 
 import argparse
 import io
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-import sketchify  # noqa: E402
-import vectorize  # noqa: E402
-from sketchify.demo import contact_sheet, sample_photo, stack_rows  # noqa: E402
+import sketchify
+import vectorize
+from sketchcore import contact_sheet, stack_rows
+from sketchify.demo import sample_photo
 
 
 def main() -> None:

@@ -12,14 +12,10 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
-import sys
 import tempfile
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from evaluation.bsds import list_bsds_images, score_bsds, write_edge_maps  # noqa: E402
-from evaluation._methods import edge_method  # noqa: E402
+from evaluation.bsds import list_bsds_images, score_bsds, write_edge_maps
+from evaluation import edge_method
 
 
 def main() -> None:
