@@ -23,6 +23,7 @@ _NAMES = {
     "predict_edges": "_edgenet", "consensus_bce": "_edgetrain", "dice_loss": "_edgetrain",
     "EdgeDetector": "_edgenet", "cached_edge_detector": "_edgenet", "DEFAULT_EDGES": "_edgenet",
     "TrainConfig": "_train", "train": "_train", "build_datasets": "_train", "evaluate_translator": "_train",
+    "config_from_args": "_train",
 }
 
 __all__ = sorted(_NAMES)

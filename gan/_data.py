@@ -12,6 +12,9 @@ Sources (each a list of :class:`Pair`, read through path arguments, never copied
 * :func:`folder_pairs` — a plain ``photos/`` + ``sketches/`` folder (same file stems) so that
   users can train their own style.
 
+Every image is read with :func:`sketchcore.load_image` (EXIF orientation, 16-bit, palette,
+transparency on white paper, CMYK), the same reader as the user's photos at inference time.
+
 :class:`CropDataset` turns pairs into random crops (seeded per epoch and index) with flips,
 and computes the Stage A input maps once per photo.
 """
@@ -23,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
+
+from sketchcore import load_image
 
 from ._inputs import make_input
 
@@ -42,29 +47,8 @@ class Pair:
     name: str = ""
 
 
-def _load(path, mode="rgb"):
-    """Read a training image (8/16-bit, any PIL mode) as float32 RGB (H, W, 3) or gray (H, W).
-
-    ``gan`` may not import ``sketchify`` (layers only import downwards), so training data is
-    read here with PIL; user photos at inference time go through ``sketchify.load_image``.
-    """
-    from PIL import Image, ImageOps
-
-    try:
-        with Image.open(path) as im:
-            im = ImageOps.exif_transpose(im)
-            if im.mode in ("I;16", "I;16B", "I"):
-                a = np.asarray(im, np.float32)
-                a = a / (65535.0 if a.max() > 255 else 255.0)
-                return a if mode == "gray" else np.repeat(a[..., None], 3, axis=2)
-            if im.mode in ("RGBA", "LA", "PA") or (im.mode == "P" and "transparency" in im.info):
-                im = im.convert("RGBA")
-                bg = Image.new("RGBA", im.size, (255, 255, 255, 255))
-                im = Image.alpha_composite(bg, im)
-            a = np.asarray(im.convert("L" if mode == "gray" else "RGB"), np.float32) / 255.0
-    except OSError as e:
-        raise OSError(f"{path}: cannot read this image ({e})") from e
-    return a
+#: what ``gan._painter`` reads its photos with (the one image reader, :func:`sketchcore.load_image`)
+_load = load_image
 
 
 def _images(folder) -> list[Path]:
@@ -90,7 +74,7 @@ def bsds_pairs(root, split: str = "train", limit: int | None = None) -> list[Pai
             continue
         gt = loadmat(str(m))["groundTruth"]
         b = np.mean([gt[0, j]["Boundaries"][0, 0].astype(np.float32) for j in range(gt.shape[1])], 0)
-        out.append(Pair(_load(p), outline=b.astype(np.float32), name=f"bsds/{p.stem}"))
+        out.append(Pair(load_image(p), outline=b.astype(np.float32), name=f"bsds/{p.stem}"))
     if not out:
         raise FileNotFoundError(f"no BSDS500 images with ground truth in {root}/images/{split}")
     return out
@@ -117,7 +101,7 @@ def cufs_pairs(root, part: str = "train", holdout: int = 18, seed: int = 0) -> l
     for i in ids:
         ph = next((d / "photos").glob(f"{i}.*"))
         sk = next((d / "sketches").glob(f"{i}.*"))
-        photo, sketch = _load(ph), _load(sk, mode="gray")
+        photo, sketch = load_image(ph), load_image(sk, mode="gray")
         if sketch.shape != photo.shape[:2]:
             import cv2
 
@@ -133,8 +117,8 @@ def synthetic_pairs(folder) -> list[Pair]:
     for p in _images(d / "photos"):
         o, t = d / "outline" / f"{p.stem}.png", d / "tone" / f"{p.stem}.png"
         if o.exists() and t.exists():
-            out.append(Pair(_load(p), outline=1.0 - _load(o, mode="gray"), tone=1.0 - _load(t, mode="gray"),
-                            name=f"synth/{p.stem}"))
+            out.append(Pair(load_image(p), outline=1.0 - load_image(o, mode="gray"),
+                            tone=1.0 - load_image(t, mode="gray"), name=f"synth/{p.stem}"))
     if not out:
         raise FileNotFoundError(f"no synthetic renders in {d} (make them with python -m gan.synth --out {d})")
     return out
@@ -146,7 +130,7 @@ def pencil_pairs(folder, limit: int | None = None, rng=0) -> list[Pair]:
 
     out = []
     for k, p in enumerate(_images(folder)[:limit]):
-        photo = _load(p)
+        photo = load_image(p)
         out.append(Pair(photo, tone=filters.pencil(photo, rng=(rng, k) if isinstance(rng, int) else rng),
                         name=f"pencil/{p.stem}"))
     return out
@@ -163,7 +147,7 @@ def folder_pairs(folder, target: str = "tone") -> list[Pair]:
     for p in _images(d / "photos"):
         if p.stem not in sketches:
             continue
-        photo, sk = _load(p), _load(sketches[p.stem], mode="gray")
+        photo, sk = load_image(p), load_image(sketches[p.stem], mode="gray")
         if sk.shape != photo.shape[:2]:
             raise ValueError(f"{sketches[p.stem]}: size {sk.shape[::-1]} differs from its photo {photo.shape[1::-1]}")
         out.append(Pair(photo, **{target: (1.0 - sk).astype(np.float32)}, name=f"folder/{p.stem}"))

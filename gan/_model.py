@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from sketchcore import atomic_write
+
 from ._inputs import make_input
 from ._nets import UNetTranslator
 
@@ -27,17 +29,12 @@ def save_translator(path, net: UNetTranslator, *, use_stage_a: bool, extra: dict
                     half: bool = False) -> Path:
     """Write a generator-only checkpoint (atomically): weights, architecture, and ``extra``
     (config, validation numbers...). ``half`` stores float16 weights (half the size)."""
-    path = Path(path)
     sd = {k: (v.half() if half and v.is_floating_point() else v).cpu() for k, v in net.state_dict().items()}
     blob = {"format": _FORMAT, "version": 1,
             "arch": {"in_channels": net.in_channels, "base": net.base, "depth": net.depth,
                      "use_stage_a": bool(use_stage_a)},
             "model": sd, "extra": json.loads(json.dumps(extra or {}, default=str))}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(blob, tmp)
-    tmp.replace(path)
-    return path
+    return atomic_write(path, lambda f: torch.save(blob, f))
 
 
 def _read(path) -> dict:

@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import math
 import os
 import time
 from dataclasses import dataclass
@@ -26,6 +25,9 @@ from pathlib import Path
 import numpy as np
 import torch
 from torch import nn
+
+from sketchcore import atomic_write, atomic_write_text, save_image
+from sketchcore.checks import check_positive
 
 from ._data import CropDataset, bsds_pairs, cufs_pairs, folder_pairs, pencil_pairs, synthetic_pairs
 from ._inputs import input_channels
@@ -130,9 +132,7 @@ class TrainConfig:
         if self.crop % (2**self.depth):
             raise ValueError(f"crop ({self.crop}) must be a multiple of 2**depth ({2**self.depth})")
         for k in ("lr", "w_bce", "w_l1", "w_tv", "w_gan", "w_perc"):
-            v = float(getattr(self, k))
-            if not math.isfinite(v) or v < 0 or (k == "lr" and v == 0):
-                raise ValueError(f"{k} must be a finite number {'> 0' if k == 'lr' else '>= 0'}, got {v!r}")
+            check_positive(float(getattr(self, k)), k, allow_zero=k != "lr")
         if self.gan_mode not in ("lsgan", "vanilla"):
             raise ValueError(f"gan_mode must be 'lsgan' or 'vanilla', got {self.gan_mode!r}")
         if self.perceptual not in ("disc-features", "vgg16", "none"):
@@ -144,7 +144,7 @@ class TrainConfig:
             raise ValueError("no training data: give at least one of bsds, cufs, synth, pencil, pairs")
 
     def save(self, path) -> None:
-        Path(path).write_text(json.dumps(dataclasses.asdict(self), indent=2) + "\n")
+        atomic_write_text(path, json.dumps(dataclasses.asdict(self), indent=2) + "\n")
 
     @classmethod
     def load(cls, path) -> "TrainConfig":
@@ -241,8 +241,6 @@ def evaluate_translator(net, val: dict, use_stage_a: bool, device="cpu", inputs:
 
 def _grid(batch, out, path):
     """Sample grid: input photo | outline target | outline | tone target | tone (rows = samples)."""
-    from PIL import Image
-
     n = min(4, batch["x"].shape[0])
     rows = []
     for i in range(n):
@@ -250,15 +248,177 @@ def _grid(batch, out, path):
         cols = [ph] + [np.repeat(1 - a[i, 0].detach().cpu().numpy()[..., None], 3, 2)
                        for a in (batch["outline"], out["outline"], batch["tone"], out["tone"])]
         rows.append(np.hstack(cols))
-    img = (np.clip(np.vstack(rows), 0, 1) * 255 + 0.5).astype(np.uint8)
-    tmp = Path(path).with_name(f".{Path(path).name}.tmp.png")
-    Image.fromarray(img).save(tmp)
-    tmp.replace(path)
+    save_image(path, (np.clip(np.vstack(rows), 0, 1) * 255 + 0.5).astype(np.uint8))
 
 
 def _dist_info():
     ws = int(os.environ.get("WORLD_SIZE", "1"))
     return ws, int(os.environ.get("RANK", "0")), int(os.environ.get("LOCAL_RANK", "0"))
+
+
+@dataclass
+class _Nets:
+    """What one training run optimises: the generator, the discriminators (one per head, or
+    None without the GAN loss), their optimisers, the losses; ``Gm``/``Dm`` are the same nets
+    wrapped for DDP (or themselves)."""
+
+    G: nn.Module
+    Ds: nn.ModuleDict | None
+    opt_g: torch.optim.Optimizer
+    opt_d: torch.optim.Optimizer | None
+    perc: nn.Module | None
+    gan_loss: GANLoss
+    c_in: int
+    Gm: nn.Module = None
+    Dm: nn.Module | None = None
+
+    @property
+    def use_gan(self) -> bool:
+        return self.Ds is not None
+
+    def disc(self, head):
+        return self.Dm.module[head] if hasattr(self.Dm, "module") else self.Dm[head]
+
+
+def _init_device(cfg: TrainConfig, world: int, local_rank: int) -> torch.device:
+    """The device of this process; under torchrun, the process group (gloo on CPU, NCCL on CUDA)."""
+    import torch.distributed as dist
+
+    device = torch.device(cfg.device)
+    if world > 1:
+        if not dist.is_initialized():
+            dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
+        if device.type == "cuda":
+            device = torch.device("cuda", local_rank)
+            torch.cuda.set_device(device)
+    if cfg.threads > 0:
+        torch.set_num_threads(cfg.threads)
+    return device
+
+
+def _build_nets(cfg: TrainConfig, device) -> _Nets:
+    """Generator and discriminators initialised from ``cfg.seed``, with Adam and the losses."""
+    gen = torch.Generator().manual_seed(cfg.seed)
+    torch.manual_seed(cfg.seed)  # dropout-free nets; BN and cuDNN only (no global use elsewhere)
+    c_in = input_channels(cfg.use_stage_a)
+    G = init_weights(UNetTranslator(c_in, cfg.base, cfg.depth), generator=gen).to(device)
+    use_gan = cfg.w_gan > 0
+    Ds = nn.ModuleDict({h: init_weights(PatchDiscriminator(3 + 1, cfg.disc_width), generator=gen)
+                        for h in ("outline", "tone")}).to(device) if use_gan else None
+    opt_g = torch.optim.Adam(G.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
+    opt_d = torch.optim.Adam(Ds.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2)) if use_gan else None
+    perc = PerceptualLoss(cfg.perceptual, cfg.vgg_weights).to(device) if cfg.perceptual != "none" else None
+    return _Nets(G, Ds, opt_g, opt_d, perc, GANLoss(cfg.gan_mode), c_in)
+
+
+def _resume(nets: _Nets, ckpt: Path, device) -> int:
+    """Load ``last.pt`` into the nets and optimisers; the step it was saved at."""
+    blob = torch.load(ckpt, map_location=device, weights_only=False)
+    nets.G.load_state_dict(blob["model"])
+    nets.opt_g.load_state_dict(blob["opt_g"])
+    if nets.use_gan and blob.get("disc") is not None:
+        nets.Ds.load_state_dict(blob["disc"])
+        nets.opt_d.load_state_dict(blob["opt_d"])
+    return int(blob["step"])
+
+
+def _wrap_ddp(nets: _Nets, world: int, device) -> None:
+    nets.Gm, nets.Dm = nets.G, nets.Ds
+    if world > 1:
+        from torch.nn.parallel import DistributedDataParallel as DDP
+
+        ids = [device.index] if device.type == "cuda" else None
+        nets.Gm = DDP(nets.G, device_ids=ids)
+        nets.Dm = DDP(nets.Ds, device_ids=ids) if nets.use_gan else None
+
+
+def _loader(cfg: TrainConfig, data, world: int, rank: int):
+    """(sampler, DataLoader): seeded shuffling, one shard per process under DDP."""
+    if world > 1:
+        sampler = torch.utils.data.distributed.DistributedSampler(data, world, rank, shuffle=True, seed=cfg.seed)
+    else:
+        sampler = torch.utils.data.RandomSampler(data, generator=torch.Generator().manual_seed(cfg.seed))
+    loader = torch.utils.data.DataLoader(data, batch_size=cfg.batch, sampler=sampler, drop_last=True,
+                                         num_workers=0)
+    return sampler, loader
+
+
+def _d_step(nets: _Nets, photo, pred, targets, sel, logs) -> None:
+    """One optimiser step of the discriminators (real target vs generated, per head)."""
+    nets.opt_d.zero_grad(set_to_none=True)
+    ld = 0.0
+    for h in ("outline", "tone"):
+        if sel[h].any():
+            D = nets.disc(h)
+            c, r, f = photo[sel[h]], targets[h][sel[h]], pred[h][sel[h]].detach()
+            ld = ld + 0.5 * (nets.gan_loss(D(c, r), True) + nets.gan_loss(D(c, f), False))
+    if torch.is_tensor(ld):
+        ld.backward()
+        nets.opt_d.step()
+        logs["d"] = float(ld.detach())
+
+
+def _g_loss(cfg: TrainConfig, nets: _Nets, photo, pred, targets, sel, logs):
+    """The generator's loss: balanced BCE (outline), L1 + perceptual (tone), TV, adversarial."""
+    lg = pred["outline"].sum() * 0.0
+    if sel["outline"].any():
+        m = sel["outline"][:, None, None, None].float()
+        lb = balanced_bce(pred["outline_logit"], targets["outline"], mask=m.expand_as(targets["outline"]))
+        lg = lg + cfg.w_bce * lb
+        logs["bce"] = float(lb.detach())
+    if sel["tone"].any():
+        s = sel["tone"]
+        l1 = (pred["tone"][s] - targets["tone"][s]).abs().mean()
+        lg = lg + cfg.w_l1 * l1
+        logs["l1"] = float(l1.detach())
+        if nets.perc is not None and cfg.w_perc > 0:
+            lp = nets.perc(pred["tone"][s], targets["tone"][s], disc=nets.disc("tone") if nets.use_gan else None,
+                           cond=photo[s])
+            lg = lg + cfg.w_perc * lp
+            logs["perc"] = float(lp.detach())
+    # TV smooths the tone only: on the outline it fights thin lines
+    lg = lg + cfg.w_tv * tv_loss(pred["tone"])
+    if nets.use_gan:
+        la = 0.0
+        for h in ("outline", "tone"):
+            if sel[h].any():
+                la = la + nets.gan_loss(nets.disc(h)(photo[sel[h]], pred[h][sel[h]]), True)
+        if torch.is_tensor(la):
+            lg = lg + cfg.w_gan * la
+            logs["g_adv"] = float(la.detach())
+    return lg
+
+
+def _train_step(cfg: TrainConfig, nets: _Nets, batch, device):
+    """Discriminators then generator on one batch: (generator output, loss logs)."""
+    x = batch["x"].to(device)
+    photo = x[:, :3]
+    pred = nets.Gm(x)
+    targets = {h: batch[h].to(device) for h in ("outline", "tone")}
+    sel = {h: batch[f"has_{h}"].to(device) > 0 for h in ("outline", "tone")}
+    logs: dict = {}
+    if nets.use_gan:
+        _d_step(nets, photo, pred, targets, sel, logs)
+    nets.opt_g.zero_grad(set_to_none=True)
+    _g_loss(cfg, nets, photo, pred, targets, sel, logs).backward()
+    nets.opt_g.step()
+    return pred, logs
+
+
+def _save_checkpoints(cfg: TrainConfig, nets: _Nets, out: Path, step: int, last_val: dict, t0: float) -> None:
+    """``last.pt`` (everything needed to resume) and ``model.pt`` (the generator), atomically."""
+    cfg_d = dataclasses.asdict(cfg)
+    blob = {"format": "sketchify-train", "version": 1, "step": step,
+            "config": cfg_d, "model": nets.G.state_dict(),
+            "opt_g": nets.opt_g.state_dict(), "disc": nets.Ds.state_dict() if nets.use_gan else None,
+            "opt_d": nets.opt_d.state_dict() if nets.use_gan else None,
+            "arch": {"in_channels": nets.c_in, "base": cfg.base, "depth": cfg.depth,
+                     "use_stage_a": cfg.use_stage_a},
+            "extra": {"config": cfg_d, "step": step, "val": last_val}}
+    atomic_write(out / "last.pt", lambda f: torch.save(blob, f))
+    save_translator(out / "model.pt", nets.G, use_stage_a=cfg.use_stage_a,
+                    extra={"config": cfg_d, "step": step, "val": last_val,
+                           "train_time_s": round(time.time() - t0, 1)})
 
 
 def train(cfg: TrainConfig, progress: bool = True) -> dict:
@@ -273,67 +433,23 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
     from tqdm import tqdm
 
     world, rank, local_rank = _dist_info()
-    device = torch.device(cfg.device)
-    if world > 1:
-        if not dist.is_initialized():
-            dist.init_process_group("nccl" if device.type == "cuda" else "gloo")
-        if device.type == "cuda":
-            device = torch.device("cuda", local_rank)
-            torch.cuda.set_device(device)
-    if cfg.threads > 0:
-        torch.set_num_threads(cfg.threads)
+    device = _init_device(cfg, world, local_rank)
     out = Path(cfg.out)
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         cfg.save(out / "config.json")
-    gen = torch.Generator().manual_seed(cfg.seed)
-    torch.manual_seed(cfg.seed)  # dropout-free nets; BN and cuDNN only (no global use elsewhere)
-    c_in = input_channels(cfg.use_stage_a)
-    G = init_weights(UNetTranslator(c_in, cfg.base, cfg.depth), generator=gen).to(device)
-    use_gan = cfg.w_gan > 0
-    Ds = nn.ModuleDict({h: init_weights(PatchDiscriminator(3 + 1, cfg.disc_width), generator=gen)
-                        for h in ("outline", "tone")}).to(device) if use_gan else None
-    opt_g = torch.optim.Adam(G.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
-    opt_d = torch.optim.Adam(Ds.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2)) if use_gan else None
-    perc = PerceptualLoss(cfg.perceptual, cfg.vgg_weights).to(device) if cfg.perceptual != "none" else None
-    gan_loss = GANLoss(cfg.gan_mode)
-    step = 0
+    nets = _build_nets(cfg, device)
     ckpt = out / "last.pt"
-    if cfg.resume and ckpt.exists():
-        blob = torch.load(ckpt, map_location=device, weights_only=False)
-        G.load_state_dict(blob["model"])
-        opt_g.load_state_dict(blob["opt_g"])
-        if use_gan and blob.get("disc") is not None:
-            Ds.load_state_dict(blob["disc"])
-            opt_d.load_state_dict(blob["opt_d"])
-        step = int(blob["step"])
-    Gm, Dm = G, Ds
-    if world > 1:
-        from torch.nn.parallel import DistributedDataParallel as DDP
-
-        ids = [device.index] if device.type == "cuda" else None
-        Gm = DDP(G, device_ids=ids)
-        Dm = DDP(Ds, device_ids=ids) if use_gan else None
+    step = _resume(nets, ckpt, device) if cfg.resume and ckpt.exists() else 0
+    _wrap_ddp(nets, world, device)
     data, val = build_datasets(cfg)
-    if world > 1:
-        sampler = torch.utils.data.distributed.DistributedSampler(data, world, rank, shuffle=True, seed=cfg.seed)
-    else:
-        sampler = torch.utils.data.RandomSampler(data, generator=torch.Generator().manual_seed(cfg.seed))
-    loader = torch.utils.data.DataLoader(data, batch_size=cfg.batch, sampler=sampler, drop_last=True,
-                                         num_workers=0)
+    sampler, loader = _loader(cfg, data, world, rank)
     steps_per_epoch = max(1, len(loader))
     last_val: dict = {}
     val_inputs: dict = {}  # network inputs of the validation pairs, computed once
     logf = open(out / "log.jsonl", "a") if rank == 0 else None
     bar = tqdm(total=cfg.steps, initial=step, desc="train", disable=not progress or rank != 0)
     t0 = time.time()
-
-    def d_of(head):
-        return Dm.module[head] if hasattr(Dm, "module") else Dm[head]
-
-    def masked(batch, key):
-        return batch[f"has_{key}"].to(device) > 0
-
     while step < cfg.steps:
         epoch = step // steps_per_epoch
         for ds in data.datasets:
@@ -343,79 +459,20 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
         for batch in loader:
             if step >= cfg.steps:
                 break
-            x = batch["x"].to(device)
-            photo = x[:, :3]
-            pred = Gm(x)
-            targets = {h: batch[h].to(device) for h in ("outline", "tone")}
-            sel = {h: masked(batch, h) for h in ("outline", "tone")}
-            # --- discriminators
-            logs = {}
-            if use_gan:
-                opt_d.zero_grad(set_to_none=True)
-                ld = 0.0
-                for h in ("outline", "tone"):
-                    if sel[h].any():
-                        D = d_of(h)
-                        c, r, f = photo[sel[h]], targets[h][sel[h]], pred[h][sel[h]].detach()
-                        ld = ld + 0.5 * (gan_loss(D(c, r), True) + gan_loss(D(c, f), False))
-                if torch.is_tensor(ld):
-                    ld.backward()
-                    opt_d.step()
-                    logs["d"] = float(ld.detach())
-            # --- generator
-            opt_g.zero_grad(set_to_none=True)
-            lg = pred["outline"].sum() * 0.0
-            if sel["outline"].any():
-                m = sel["outline"][:, None, None, None].float()
-                lb = balanced_bce(pred["outline_logit"], targets["outline"], mask=m.expand_as(targets["outline"]))
-                lg = lg + cfg.w_bce * lb
-                logs["bce"] = float(lb.detach())
-            if sel["tone"].any():
-                s = sel["tone"]
-                l1 = (pred["tone"][s] - targets["tone"][s]).abs().mean()
-                lg = lg + cfg.w_l1 * l1
-                logs["l1"] = float(l1.detach())
-                if perc is not None and cfg.w_perc > 0:
-                    lp = perc(pred["tone"][s], targets["tone"][s], disc=d_of("tone") if use_gan else None,
-                              cond=photo[s])
-                    lg = lg + cfg.w_perc * lp
-                    logs["perc"] = float(lp.detach())
-            # TV smooths the tone only: on the outline it fights thin lines
-            lg = lg + cfg.w_tv * tv_loss(pred["tone"])
-            if use_gan:
-                la = 0.0
-                for h in ("outline", "tone"):
-                    if sel[h].any():
-                        la = la + gan_loss(d_of(h)(photo[sel[h]], pred[h][sel[h]]), True)
-                if torch.is_tensor(la):
-                    lg = lg + cfg.w_gan * la
-                    logs["g_adv"] = float(la.detach())
-            lg.backward()
-            opt_g.step()
+            pred, logs = _train_step(cfg, nets, batch, device)
             step += 1
             bar.update(1)
             bar.set_postfix({k: f"{v:.3f}" for k, v in logs.items()})
-            if rank == 0:
-                if step % cfg.val_every == 0 or step == cfg.steps:
-                    last_val = evaluate_translator(G, val, cfg.use_stage_a, device, val_inputs)
-                    logf.write(json.dumps({"step": step, "time_s": round(time.time() - t0, 1), **logs,
-                                           **last_val}) + "\n")
-                    logf.flush()
-                    _grid({k: batch[k] for k in ("x", "outline", "tone")}, pred, out / f"samples_{step:06d}.png")
-                if step % cfg.save_every == 0 or step == cfg.steps:
-                    blob = {"format": "sketchify-train", "version": 1, "step": step,
-                            "config": dataclasses.asdict(cfg), "model": G.state_dict(),
-                            "opt_g": opt_g.state_dict(), "disc": Ds.state_dict() if use_gan else None,
-                            "opt_d": opt_d.state_dict() if use_gan else None,
-                            "arch": {"in_channels": c_in, "base": cfg.base, "depth": cfg.depth,
-                                     "use_stage_a": cfg.use_stage_a},
-                            "extra": {"config": dataclasses.asdict(cfg), "step": step, "val": last_val}}
-                    tmp = out / ".last.pt.tmp"
-                    torch.save(blob, tmp)
-                    tmp.replace(ckpt)
-                    save_translator(out / "model.pt", G, use_stage_a=cfg.use_stage_a,
-                                    extra={"config": dataclasses.asdict(cfg), "step": step, "val": last_val,
-                                           "train_time_s": round(time.time() - t0, 1)})
+            if rank != 0:
+                continue
+            if step % cfg.val_every == 0 or step == cfg.steps:
+                last_val = evaluate_translator(nets.G, val, cfg.use_stage_a, device, val_inputs)
+                logf.write(json.dumps({"step": step, "time_s": round(time.time() - t0, 1), **logs,
+                                       **last_val}) + "\n")
+                logf.flush()
+                _grid({k: batch[k] for k in ("x", "outline", "tone")}, pred, out / f"samples_{step:06d}.png")
+            if step % cfg.save_every == 0 or step == cfg.steps:
+                _save_checkpoints(cfg, nets, out, step, last_val, t0)
     bar.close()
     if logf:
         logf.close()

@@ -12,7 +12,7 @@ torch = pytest.importorskip("torch")
 from gan import (CheckpointError, GANLoss, PatchDiscriminator, PerceptualLoss, TrainConfig,  # noqa: E402
                  Translator, UNetTranslator, VGG16Features, balanced_bce, folder_pairs, load_translator,
                  load_vgg16, make_input, save_translator, train, tv_loss)
-from gan._inputs import STAGE_A_MAPS  # noqa: E402
+from gan import STAGE_A_MAPS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 
