@@ -98,6 +98,67 @@ def _gauss1d(sigma: float, radius: int) -> np.ndarray:
     return np.exp(-0.5 * (s / sigma) ** 2) / (np.sqrt(2 * np.pi) * sigma)
 
 
+def _check_fdog(sigma_c, rho, sigma_m, tau, phi, pre_sigma, iterations, threshold):
+    """The checked parameters (in the order of the signature; ``threshold`` last)."""
+    checked = (check_sigma(sigma_c, "sigma_c"), check_range(rho, "rho", 0.0, 1.0),
+               check_sigma(sigma_m, "sigma_m", allow_zero=True), check_range(tau, "tau", 0.0, 1.0),
+               check_range(phi, "phi", 0.0, 1e4, lo_open=True),
+               check_sigma(pre_sigma, "pre_sigma", allow_zero=True), check_int(iterations, "iterations", 1, 10))
+    check_in(threshold, "threshold", ("soft", "hard", "none"))
+    return checked
+
+
+def _check_flow(flow, shape) -> np.ndarray:
+    """The tangent field of a precomputed ``(tangent, magnitude)`` flow, checked against ``shape``."""
+    if not isinstance(flow, (tuple, list)) or len(flow) != 2:
+        raise ValueError("flow must be a (tangent, magnitude) pair from edge_tangent_flow()")
+    tangent = np.asarray(flow[0], dtype=np.float32)
+    if tangent.shape != shape + (2,):
+        raise ValueError(f"flow tangent must have shape {shape + (2,)}, got {tangent.shape}")
+    if not np.all(np.isfinite(tangent)):
+        raise ValueError("flow tangent contains NaN or infinite values")
+    return tangent
+
+
+def _across_flow(src, f, grid, tx, ty) -> np.ndarray:
+    """The 1D DoG ``f`` (taps -rc..rc) across the flow: sampled along the normal (the gradient
+    direction, the tangent rotated by -90 degrees) through each pixel."""
+    xs, ys = grid
+    nx, ny = ty, -tx
+    rc = (len(f) - 1) // 2
+    resp = np.zeros(src.shape, np.float32)
+    for i, s in enumerate(range(-rc, rc + 1)):
+        if s == 0:
+            resp += np.float32(f[i]) * src
+            continue
+        resp += np.float32(f[i]) * cv2.remap(src, xs + s * nx, ys + s * ny, cv2.INTER_LINEAR,
+                                             borderMode=cv2.BORDER_REPLICATE)
+    return resp
+
+
+def _along_flow(resp, gm, grid, tx, ty) -> np.ndarray:
+    """Gaussian ``gm`` (taps -rm..rm) of ``resp`` along the flow curve through each pixel, traced
+    both ways with unit steps and bilinear sampling of the tangent (kept pointing onward)."""
+    xs, ys = grid
+    rm = (len(gm) - 1) // 2
+    acc = np.float32(gm[rm]) * resp
+    for direction in (1.0, -1.0):
+        px, py = xs.copy(), ys.copy()
+        dx, dy = direction * tx, direction * ty
+        for k in range(1, rm + 1):
+            px += dx
+            py += dy
+            acc += np.float32(gm[rm + k]) * cv2.remap(resp, px, py, cv2.INTER_LINEAR,
+                                                      borderMode=cv2.BORDER_REPLICATE)
+            if k == rm:
+                break
+            ntx = cv2.remap(tx, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            nty = cv2.remap(ty, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            sgn = np.where(ntx * dx + nty * dy < 0, -1.0, 1.0).astype(np.float32)
+            dx, dy = ntx * sgn, nty * sgn
+    return acc
+
+
 def fdog(
     image: np.ndarray,
     *,
@@ -157,68 +218,31 @@ def fdog(
         >>> bool(ink[12, 20]), bool(ink[24, 24])
         (True, False)
     """
-    sigma_c = check_sigma(sigma_c, "sigma_c")
-    rho = check_range(rho, "rho", 0.0, 1.0)
-    sigma_m = check_sigma(sigma_m, "sigma_m", allow_zero=True)
-    tau = check_range(tau, "tau", 0.0, 1.0)
-    phi = check_range(phi, "phi", 0.0, 1e4, lo_open=True)
-    pre_sigma = check_sigma(pre_sigma, "pre_sigma", allow_zero=True)
-    iterations = check_int(iterations, "iterations", 1, 10)
-    check_in(threshold, "threshold", ("soft", "hard", "none"))
+    sigma_c, rho, sigma_m, tau, phi, pre_sigma, iterations = _check_fdog(
+        sigma_c, rho, sigma_m, tau, phi, pre_sigma, iterations, threshold)
     etf_radius, etf_iterations, _, etf_sigma = _check_etf(etf_radius, etf_iterations, 1.0, etf_sigma,
                                                           prefix="etf_")
     img = as_gray(check_image(image))
-    if flow is not None:
-        if not isinstance(flow, (tuple, list)) or len(flow) != 2:
-            raise ValueError("flow must be a (tangent, magnitude) pair from edge_tangent_flow()")
-        tangent = np.asarray(flow[0], dtype=np.float32)
-        if tangent.shape != img.shape + (2,):
-            raise ValueError(f"flow tangent must have shape {img.shape + (2,)}, got {tangent.shape}")
-        if not np.all(np.isfinite(tangent)):
-            raise ValueError("flow tangent contains NaN or infinite values")
+    tangent = _check_flow(flow, img.shape) if flow is not None else None
     img = gaussian(img, pre_sigma, "pre_sigma")
-    if flow is None:
+    if tangent is None:
         tangent, _ = edge_tangent_flow(img, radius=etf_radius, iterations=etf_iterations,
                                        sigma=etf_sigma)
     tx = np.ascontiguousarray(tangent[..., 0])
     ty = np.ascontiguousarray(tangent[..., 1])
     h, w = img.shape
-    xs, ys = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-
+    grid = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
     sigma_s = 1.6 * sigma_c
     rc = int(np.ceil(3.0 * sigma_s))
     f = _gauss1d(sigma_c, rc) - rho * _gauss1d(sigma_s, rc)
     rm = int(np.ceil(3.0 * sigma_m)) if sigma_m > 0 else 0
     gm = _gauss1d(sigma_m, rm) if rm > 0 else np.ones(1)
     gm = gm / gm.sum()
-    # normal = tangent rotated by -90 degrees = gradient direction
-    nx, ny = ty, -tx
 
     src = img
     ink = None
     for _ in range(iterations):
-        resp = np.zeros((h, w), np.float32)
-        for i, s in enumerate(range(-rc, rc + 1)):
-            if s == 0:
-                resp += np.float32(f[i]) * src
-                continue
-            resp += np.float32(f[i]) * cv2.remap(src, xs + s * nx, ys + s * ny, cv2.INTER_LINEAR,
-                                                 borderMode=cv2.BORDER_REPLICATE)
-        acc = np.float32(gm[rm]) * resp
-        for direction in (1.0, -1.0):
-            px, py = xs.copy(), ys.copy()
-            dx, dy = direction * tx, direction * ty
-            for k in range(1, rm + 1):
-                px += dx
-                py += dy
-                acc += np.float32(gm[rm + k]) * cv2.remap(resp, px, py, cv2.INTER_LINEAR,
-                                                          borderMode=cv2.BORDER_REPLICATE)
-                if k == rm:
-                    break
-                ntx = cv2.remap(tx, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-                nty = cv2.remap(ty, px, py, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-                sgn = np.where(ntx * dx + nty * dy < 0, -1.0, 1.0).astype(np.float32)
-                dx, dy = ntx * sgn, nty * sgn
+        acc = _along_flow(_across_flow(src, f, grid, tx, ty), gm, grid, tx, ty)
         if threshold == "none" and iterations == 1:
             return acc
         soft = np.where(acc < 0, -np.tanh(phi * acc), 0.0).astype(np.float32)

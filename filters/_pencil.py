@@ -185,6 +185,49 @@ def _solve_beta(ln_h: np.ndarray, ln_j: np.ndarray, lam: float) -> np.ndarray:
     return beta.reshape(h, w).astype(np.float32)
 
 
+def _stroke_ink(img, kernel_fraction, directions, line_width, stroke_gamma) -> np.ndarray:
+    """Step 1, the stroke map: the gradient classified by its strongest line-segment direction,
+    each class convolved with its segment again and summed; ink in [0, 1]."""
+    h, w = img.shape
+    gx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=1)
+    gy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=1)
+    # np.sqrt, not cv2.magnitude: OpenCV's IPP magnitude rounds differently depending on the
+    # alignment of its buffers, which changes from call to call (the first call in a process
+    # differed from later ones by a few grey levels)
+    grad = np.sqrt(gx * gx + gy * gy)
+    ks = min(KERNEL_MAX, max(3, int(round(max(h, w) * kernel_fraction))))
+    kernels = line_kernels(ks, directions, line_width)
+    resp = np.stack([cv2.filter2D(grad, -1, k, borderType=cv2.BORDER_REFLECT) for k in kernels])
+    best = np.argmax(resp, axis=0)
+    stroke = np.zeros_like(img)
+    for i, k in enumerate(kernels):
+        ci = np.where(best == i, grad, 0.0).astype(np.float32)
+        stroke += cv2.filter2D(ci, -1, k, borderType=cv2.BORDER_REFLECT)
+    m = float(np.quantile(stroke, 0.995)) if stroke.size > 1 else float(stroke.max())
+    return np.clip(stroke / m, 0.0, 1.0) ** stroke_gamma if m > 0 else np.zeros_like(img)
+
+
+def _pencil_tone(img, tone_blur, weights) -> np.ndarray:
+    """Step 2, the tone map: the (blurred) luminance histogram-matched to the pencil tones."""
+    lum = cv2.GaussianBlur(img, (0, 0), tone_blur) if tone_blur > 0 else img
+    tone = _match_histogram(lum, pencil_tone_histogram(weights=weights))
+    return np.clip(tone, 1e-3, 1.0)
+
+
+def _textured_tone(tone, rng, angle, lam) -> np.ndarray:
+    """Step 3, the texture rendering ``P ** beta`` of the tone (paper white = 1); ``beta`` is
+    smooth, so it is solved at <= 256 px and upsampled."""
+    h, w = tone.shape
+    tex = pencil_texture((h, w), rng=rng, angle=angle)
+    scale = min(1.0, 256.0 / max(h, w))
+    sh, sw = max(2, int(round(h * scale))), max(2, int(round(w * scale)))
+    small_tex = cv2.resize(tex, (sw, sh), interpolation=cv2.INTER_AREA)
+    small_tone = cv2.resize(tone, (sw, sh), interpolation=cv2.INTER_AREA)
+    beta = _solve_beta(np.log(small_tex), np.log(small_tone), lam * scale * scale)
+    beta = cv2.resize(beta, (w, h), interpolation=cv2.INTER_CUBIC).clip(0.0, None)
+    return np.power(tex, beta)
+
+
 def pencil(
     image: np.ndarray,
     *,
@@ -259,40 +302,9 @@ def pencil(
     rng = check_seed(rng, "rng", allow_none=True)
     return_parts = check_bool(return_parts, "return_parts")
     img = as_gray(check_image(image))
-    h, w = img.shape
-
-    # 1. stroke map
-    gx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=1)
-    gy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=1)
-    # np.sqrt, not cv2.magnitude: OpenCV's IPP magnitude rounds differently depending on the
-    # alignment of its buffers, which changes from call to call (the first call in a process
-    # differed from later ones by a few grey levels)
-    grad = np.sqrt(gx * gx + gy * gy)
-    ks = min(KERNEL_MAX, max(3, int(round(max(h, w) * kernel_fraction))))
-    kernels = line_kernels(ks, directions, line_width)
-    resp = np.stack([cv2.filter2D(grad, -1, k, borderType=cv2.BORDER_REFLECT) for k in kernels])
-    best = np.argmax(resp, axis=0)
-    stroke = np.zeros_like(img)
-    for i, k in enumerate(kernels):
-        ci = np.where(best == i, grad, 0.0).astype(np.float32)
-        stroke += cv2.filter2D(ci, -1, k, borderType=cv2.BORDER_REFLECT)
-    m = float(np.quantile(stroke, 0.995)) if stroke.size > 1 else float(stroke.max())
-    stroke_ink = np.clip(stroke / m, 0.0, 1.0) ** stroke_gamma if m > 0 else np.zeros_like(img)
-
-    # 2. tone map
-    lum = cv2.GaussianBlur(img, (0, 0), tone_blur) if tone_blur > 0 else img
-    tone = _match_histogram(lum, pencil_tone_histogram(weights=weights))
-    tone = np.clip(tone, 1e-3, 1.0)
-
-    # 3. texture rendering; beta is smooth, so solve at <= 256 px and upsample
-    tex = pencil_texture((h, w), rng=rng, angle=texture_angle)
-    scale = min(1.0, 256.0 / max(h, w))
-    sh, sw = max(2, int(round(h * scale))), max(2, int(round(w * scale)))
-    small_tex = cv2.resize(tex, (sw, sh), interpolation=cv2.INTER_AREA)
-    small_tone = cv2.resize(tone, (sw, sh), interpolation=cv2.INTER_AREA)
-    beta = _solve_beta(np.log(small_tex), np.log(small_tone), texture_lambda * scale * scale)
-    beta = cv2.resize(beta, (w, h), interpolation=cv2.INTER_CUBIC).clip(0.0, None)
-    textured = np.power(tex, beta)
+    stroke_ink = _stroke_ink(img, kernel_fraction, directions, line_width, stroke_gamma)
+    tone = _pencil_tone(img, tone_blur, weights)
+    textured = _textured_tone(tone, rng, texture_angle, texture_lambda)
     rendered = (1.0 - stroke_ink) * textured
     ink = np.clip(1.0 - rendered, 0.0, 1.0).astype(np.float32)
     if return_parts:
