@@ -23,36 +23,9 @@ import numpy as np
 
 from sketchcore.checks import check_image, check_int, check_range
 
-__all__ = ["thin_edges", "link_gaps", "drop_short", "draw_lines"]
+from ._edgemaps import thin_edges
 
-_DIRS = ((0, 22.5, (0, 1)), (157.5, 180.1, (0, 1)), (22.5, 67.5, (1, 1)), (67.5, 112.5, (1, 0)),
-         (112.5, 157.5, (1, -1)))
-
-
-def thin_edges(strength: np.ndarray, *, sigma: float = 1.0) -> np.ndarray:
-    """Keep a pixel of a soft edge map only where it is a maximum across the edge (along the
-    gradient of the map blurred by ``sigma``, quantised to 4 directions): one-pixel lines.
-    Returns float32 (H, W): the strength on the kept pixels, 0 elsewhere."""
-    import cv2
-
-    s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
-    sigma = check_range(sigma, "sigma", 0, 16, lo_open=True)
-    sm = cv2.GaussianBlur(s, (0, 0), sigma)
-    gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3)
-    gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3)
-    ang = (np.rad2deg(np.arctan2(gy, gx)) + 180.0) % 180.0
-    p = np.pad(s, 1, mode="edge")
-    h, w = s.shape
-
-    def at(dy, dx):
-        return p[1 + dy: 1 + dy + h, 1 + dx: 1 + dx + w]
-
-    keep = np.zeros_like(s, bool)
-    for lo, hi, (dy, dx) in _DIRS:
-        sel = (ang >= lo) & (ang < hi)
-        keep |= sel & (s >= at(dy, dx)) & (s >= at(-dy, -dx))
-    return np.where(keep, s, 0.0).astype(np.float32)
-
+__all__ = ["link_gaps", "drop_short", "draw_lines"]
 
 def _endpoints(skel: np.ndarray) -> np.ndarray:
     import cv2

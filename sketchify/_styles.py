@@ -205,30 +205,6 @@ def _shaded(img, *, tone_levels, tone_weight, tone_gamma, **p):
     return 1.0 - (1.0 - lines) * (1.0 - tone_weight * tone)
 
 
-def _nms(strength: np.ndarray) -> np.ndarray:
-    """Keep a pixel of a soft edge map only where it is a maximum across the edge (along its
-    gradient direction, quantised to 4 directions): crisp one-pixel lines."""
-    import cv2
-
-    s = strength.astype(np.float32)
-    sm = cv2.GaussianBlur(s, (0, 0), 1.0)
-    gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3)
-    gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3)
-    ang = (np.rad2deg(np.arctan2(gy, gx)) + 180.0) % 180.0
-    p = np.pad(s, 1, mode="edge")
-    h, w = s.shape
-
-    def at(dy, dx):
-        return p[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
-
-    keep = np.zeros_like(s, bool)
-    for lo, hi, (dy, dx) in ((0, 22.5, (0, 1)), (157.5, 180.1, (0, 1)), (22.5, 67.5, (1, 1)),
-                             (67.5, 112.5, (1, 0)), (112.5, 157.5, (1, -1))):
-        sel = (ang >= lo) & (ang < hi)
-        keep |= sel & (s >= at(dy, dx)) & (s >= at(-dy, -dx))
-    return np.where(keep, s, 0.0).astype(np.float32)
-
-
 def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_weight):
     """Outline (and tone) of the Stage B translator, drawn as crisp lines: non-maximum
     suppression across the outline, hysteresis between ``line_low`` and ``line_high`` (weak
@@ -251,7 +227,7 @@ def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_wei
         out = cached_translator(model)(img)
     except CheckpointError as e:
         raise ValueError(str(e)) from e
-    nms = _nms(out["outline"])
+    nms = filters.thin_edges(out["outline"])
     keep = apply_hysteresis_threshold(nms, line_low, line_high)
     lines = (np.clip((nms - line_low) / (line_high - line_low), 0, 1) * keep).astype(np.float32)
     if line_width > 0:

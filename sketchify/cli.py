@@ -74,7 +74,7 @@ def check_number(flag: str, value, *, lo=None, hi=None, lo_open=False, integer=F
     return value
 
 
-def _expand_inputs(inputs) -> list[Path]:
+def expand_inputs(inputs) -> list[Path]:
     """Files and folders (their images, sorted) -> files. An existing folder without images
     is a usage error; a missing file stays in the list (it fails on its own, and the batch
     goes on)."""
@@ -106,7 +106,7 @@ class OutputPlan:
     def __init__(self, inputs, output: str, *, fmt: str, suffixes, extras=(), kind="output"):
         if output in ("-", ""):
             raise UsageError("-o: writing to standard output is not supported; give a file or a folder")
-        self.files = _expand_inputs(inputs)
+        self.files = expand_inputs(inputs)
         out = Path(output)
         self.out = out
         self.single = out.suffix.lower() in suffixes and not out.is_dir()
@@ -459,7 +459,7 @@ def cmd_train(argv) -> int:
     missing = _torch_missing()
     if missing:
         return _fail(prog, missing)
-    from gan._train import config_from_args, train
+    from gan import config_from_args, train
 
     cfg = config_from_args(argv)
     try:
@@ -469,46 +469,6 @@ def cmd_train(argv) -> int:
     print(json.dumps(res, indent=2))
     print(f"model: {Path(cfg.out) / 'model.pt'} (use it with --style learned --set model=PATH)")
     return 0
-
-
-def cmd_compare(a) -> int:
-    """Side-by-side comparison of methods on photos, with a report (see evaluation.compare)."""
-    from evaluation.compare import METHODS, compare
-
-    prog = "sketchify compare"
-    try:
-        bad = [m for m in a.methods if m not in METHODS]
-        if bad:
-            raise UsageError(f"unknown method(s) {bad}; choose from {list(METHODS)}")
-        check_number("--subset", a.subset, lo=1, integer=True)
-        check_number("--thresholds", a.thresholds, lo=1, hi=999, integer=True)
-        check_number("--nproc", a.nproc, lo=1, hi=64, integer=True)
-        _check_common(a)
-        for flag, path in (("--bsds", a.bsds), ("--gt", a.gt), ("--pairs", a.pairs), ("--cufs", a.cufs)):
-            if path is not None and not Path(path).is_dir():
-                raise UsageError(f"{flag} {path}: no such folder")
-        photos = _expand_inputs(a.photos) if a.photos else []
-        if not photos and not (a.bsds or a.pairs or a.cufs):
-            raise UsageError("give photos, or --bsds / --pairs / --cufs")
-        if a.gt and not photos:
-            raise UsageError("--gt scores the photos you give: name them (or their folder)")
-        out = Path(a.output)
-        if a.output in ("-", "") or (out.exists() and not out.is_dir()):
-            raise UsageError(f"-o {a.output} must name a report folder")
-    except (ValueError, SketchifyError) as exc:
-        return _fail(prog, exc)
-    try:
-        res = compare(photos, a.methods, a.output, bsds=a.bsds, split=a.split, gt_dir=a.gt, pairs_dir=a.pairs,
-                      cufs=a.cufs, subset=a.subset, thresholds=a.thresholds, nproc=a.nproc,
-                      max_side=a.max_side, progress=not a.quiet)
-    except (FileNotFoundError, ValueError, OSError, SketchifyError) as exc:
-        return _fail(prog, exc)
-    for m, why in res["skipped"].items():
-        print(f"skipped {m}: {why}", file=sys.stderr)
-    for f in res["failures"]:
-        print(f"failed {f['photo']}{' / ' + f['method'] if f['method'] else ''}: {f['error']}", file=sys.stderr)
-    print(f"wrote {Path(a.output) / 'report.md'} ({len(res['photos'])} photos, {len(res['table'])} methods)")
-    return 1 if res["failures"] else 0
 
 
 def cmd_paint(a) -> int:
@@ -658,26 +618,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     _vector_options(p, "tracing and SVG")
     p.set_defaults(func=cmd_trace)
-    from evaluation.compare import DEFAULT_METHODS  # no torch at import
-
-    p = sub.add_parser("compare", help="methods side by side, with ODS/OIS/AP or SSIM, into a report",
-                       description="Run methods side by side on photos and write report.md / report.html / "
-                                   "results.json.")
-    p.add_argument("photos", nargs="*", metavar="PHOTO", help="photos or folders (default: the ground truth's)")
-    p.add_argument("-o", "--output", required=True, help="report folder")
-    p.add_argument("--methods", nargs="+", default=list(DEFAULT_METHODS), help="method names (see the report)")
-    g = p.add_mutually_exclusive_group()
-    g.add_argument("--bsds", help="BSDS500 root: score boundaries (ODS/OIS/AP) on --split")
-    g.add_argument("--gt", help="folder of BSDS-style .mat boundary files named like the photos")
-    g.add_argument("--pairs", help="folder with photos/ and sketches/ (same names): SSIM and edge F")
-    g.add_argument("--cufs", help="CUFS root: the 18 held-out photo -> sketch pairs")
-    p.add_argument("--split", default="val", choices=["train", "val", "test"], help="BSDS500 split (default val)")
-    p.add_argument("--subset", type=int, default=None, help="only the first N photos (>= 1)")
-    p.add_argument("--thresholds", type=int, default=15, help="boundary thresholds (1..999; 99 = full protocol)")
-    p.add_argument("--nproc", type=int, default=1, help="scoring processes (1..64)")
-    p.add_argument("--max-side", type=int, default=None, help=f"downscale photos to this longer side (1..{MAX_SIDE_LIMIT})")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_compare)
     p = sub.add_parser("paint", help="paint photos with a few hundred brush strokes (needs torch)",
                        description="Paint a photo with a few hundred coloured brush strokes (Im2Painting).")
     p.add_argument("inputs", nargs="+", metavar="PHOTO", help="photos (files or folders)")
@@ -705,13 +645,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_paint)
     # train and train-painter build their flags from their config dataclasses (which import
     # torch): their own parsers print the full option list for 'sketchify train --help'
-    for name, fn, text in (("train", cmd_train, "train the Stage B translator (needs torch; --help lists the options)"),
+    for name, fn, text in (("compare", None, "methods side by side, with ODS/OIS/AP or SSIM, into a report "
+                                             "(the evaluation package; --help lists the options)"),
+                           ("train", cmd_train, "train the Stage B translator (needs torch; --help lists the options)"),
                            ("train-painter", cmd_train_painter,
                             "train the feed-forward painter network (needs torch; --help lists the options)")):
         p = sub.add_parser(name, help=text, add_help=False)
         p.add_argument("args", nargs=argparse.REMAINDER)
         p.set_defaults(func=fn, raw=True)
     return ap
+
+
+#: subcommands that live in packages above this one (the judge sits on top of the face), found
+#: through the ``sketchify.commands`` entry points of the installed distribution
+PLUGIN_COMMANDS = ("compare",)
+
+
+def _run_plugin(name: str, argv) -> int:
+    from importlib.metadata import entry_points
+
+    eps = {ep.name: ep for ep in entry_points(group="sketchify.commands")}
+    if name not in eps:
+        return _fail(f"sketchify {name}", f"the '{name}' command is not installed (reinstall sketchify: "
+                                          "pip install -e '.[eval]')")
+    return eps[name].load()(list(argv))
 
 
 def _run(argv) -> int:
@@ -724,6 +681,8 @@ def _run(argv) -> int:
         argv = ["sketch"] + argv
     if argv[0] in ("train", "train-painter"):
         return (cmd_train if argv[0] == "train" else cmd_train_painter)(argv[1:])
+    if argv[0] in PLUGIN_COMMANDS:
+        return _run_plugin(argv[0], argv[1:])
     a = ap.parse_args(argv)
     if a.command is None:
         ap.print_help(sys.stderr)

@@ -92,4 +92,6 @@ def test_the_checker_sees_a_violation(tmp_path):
     probe.write_text("from sketchify import sketch\nfrom vectorize._fit import x\nfrom . import _gauss\n"
                      "from sketchcore.checks import check_range\n")
     bad = violations("filters", probe, tmp_path)
-    assert len(bad) == 2 and "sketchify" in bad[0] and "vectorize._fit" in bad[1], bad
+    lines = {b.split(":")[1].split(" ")[0] for b in bad}
+    assert lines == {"1", "2"}, bad  # the upward import and the private one; not lines 3 and 4
+    assert any("imports sketchify" in b for b in bad) and any("vectorize._fit" in b for b in bad)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters._lines import draw_lines, drop_short, link_gaps, thin_edges  # noqa: PLC2701 - until exported
+from filters import draw_lines, drop_short, link_gaps, thin_edges
 
 
 def _ring(h=64, w=64, r=20, width=3.0, gaps=()):
