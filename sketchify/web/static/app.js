@@ -35,8 +35,9 @@ const postJSON = (path, body) => api(path, {
   method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
 
 // ---------- parameter sliders ----------
-// Real parameters whose documented range is much wider than their default get a cubic scale
-// centred on the default: fine steps near it, the whole documented range at the ends.
+// Real parameters whose documented range is much wider than their default get a logarithmic
+// scale (ranges from 0 or above; the left end is the range's lower end) or a cubic one centred
+// on the default (ranges across 0): fine steps near the default, the whole range reachable.
 function scaleFor(p) {
   const lo = p.lo, hi = p.hi, d = Number(p.default);
   if (p.kind === "int") {
@@ -50,10 +51,18 @@ function scaleFor(p) {
     return Math.min(hi, Math.max(lo, v));
   };
   const round = (v) => clamp(Number(Number(v).toPrecision(3)));
-  const wide = span / Math.max(Math.abs(d), span / 1e4) > 40 && d > lo && d < hi;
+  const wide = span / Math.max(Math.abs(d), span / 1e4) > 15 && d > lo && d < hi;
   const N = 1000;
   if (!wide) {
     return { n: N, toValue: (u) => round(lo + span * u / N), toPos: (v) => Math.round((v - lo) / span * N) };
+  }
+  if (lo >= 0 && d > 0) {
+    const a = Math.log(lo > 0 ? lo : d / 100), b = Math.log(hi);
+    return {
+      n: N,
+      toValue: (u) => (u <= 0 ? clamp(lo) : round(Math.exp(a + (b - a) * u / N))),
+      toPos: (v) => (v <= Math.exp(a) ? 0 : Math.round((Math.log(v) - a) / (b - a) * N)),
+    };
   }
   return {
     n: N,
@@ -74,8 +83,9 @@ function buildControls() {
   $("style-desc").append(st.description);
   if (st.best_for) {
     const b = document.createElement("span");
-    b.textContent = ` Best for ${st.best_for}.`;
-    $("style-desc").append(document.createElement("br"), b);
+    b.textContent = `Best for ${st.best_for}.`;
+    b.className = "best";
+    $("style-desc").append(b);
   }
   const box = $("sliders");
   box.innerHTML = "";
