@@ -324,7 +324,7 @@ async function compare() {
     const f = document.createElement("figure");
     const c = document.createElement("figcaption");
     c.textContent = title;
-    if (sub) { const s = document.createElement("span"); s.className = "stats"; s.textContent = sub; c.append(s); }
+    const s = document.createElement("span"); s.className = "stats"; s.textContent = sub || ""; c.append(s);
     const fr = document.createElement("div"); fr.className = "frame";
     f.append(c, fr); grid.append(f);
     return fr;
@@ -333,7 +333,7 @@ async function compare() {
   ph.src = S.photoURL; ph.className = "shown"; ph.alt = "photo";
   tile("photo", S.photo.name).append(ph);
   const names = [...document.querySelectorAll("#c-styles input:checked")].map((i) => i.value);
-  const frames = names.map((n) => { const fr = tile(n, ""); fr.classList.add("loading"); return [n, fr]; });
+  const frames = names.map((n) => { const fr = tile(n, "…"); fr.classList.add("loading"); return [n, fr]; });
   for (const [n, fr] of frames) {   // one at a time: the previews of other users go on
     try {
       const resp = await postJSON("/api/sketch", { photo: S.photo.id, style: n, params: {}, max_side: 512 });
@@ -343,6 +343,7 @@ async function compare() {
       fr.previousSibling.querySelector(".stats").textContent = `${(Number(resp.headers.get("X-Sketch-Seconds")) * 1000).toFixed(0)} ms`;
     } catch (e) {
       const d = document.createElement("div"); d.className = "err"; d.textContent = e.message; fr.append(d);
+      fr.previousSibling.querySelector(".stats").textContent = "";
     } finally { fr.classList.remove("loading"); }
   }
 }
