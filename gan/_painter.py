@@ -4,9 +4,10 @@ Encoder: ResNet-18-style (BasicBlocks 2-2-2-2, 64-128-256-512 channels) on a 128
 ending in 512 x 4 x 4 features. Decoders: ``fc`` (D_FC, two fully connected layers; for
 abstraction) or ``lstm`` (D_LSTM: FC -> bidirectional LSTM over the T strokes -> FC; for precise
 paintings and styles). Sigmoid outputs: (B, T, 13) stroke parameters in [0, 1], in the layout
-of :mod:`vectorize._paint`. Trained without stroke supervision: the loss renders the strokes
-(a callable given by the caller, e.g. ``vectorize.paint_guidance``; ``gan`` does not import
-``vectorize``) and compares them with the photo.
+of :func:`painting.params_to_strokes`. Trained without stroke supervision: the loss
+(:func:`painting.painter_loss`, the guidance L1 of the configured brush) renders the strokes
+and compares them with the photo. ``gan`` imports ``painting`` (which sits below it) for that
+loss only.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["PainterNet", "PainterConfig", "train_painter", "save_painter", "load_painter"]
+__all__ = ["PainterNet", "PainterConfig", "train_painter", "default_loss", "save_painter", "load_painter"]
 
 
 class _Basic(nn.Module):
@@ -131,19 +132,26 @@ class PainterConfig:
             raise ValueError(f"decoder must be 'fc' or 'lstm', got {self.decoder!r}")
         if not (math.isfinite(self.lr) and self.lr > 0):
             raise ValueError(f"lr must be > 0, got {self.lr!r}")
+        from painting import BRUSHES
+
+        if self.style not in BRUSHES:
+            raise ValueError(f"style must be one of {list(BRUSHES)}")
+
+
+def _save_torch(path, obj) -> Path:
+    """``torch.save`` atomically (:func:`sketchcore.atomic_write`)."""
+    from sketchcore import atomic_write
+
+    return atomic_write(path, lambda f: torch.save(obj, f))
 
 
 def save_painter(path, net: PainterNet, extra: dict | None = None) -> Path:
-    path = Path(path)
+    """Write a painter checkpoint (architecture, weights, ``extra`` as JSON) atomically."""
     blob = {"format": "sketchify-painter", "version": 1,
             "arch": {"strokes": net.strokes, "decoder": net.decoder, "width": net.width, "size": net.size,
                      "hidden": net.hidden},
             "model": net.state_dict(), "extra": json.loads(json.dumps(extra or {}, default=str))}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(blob, tmp)
-    tmp.replace(path)
-    return path
+    return _save_torch(path, blob)
 
 
 def load_painter(path) -> tuple[PainterNet, dict]:
@@ -191,19 +199,54 @@ def _photo_batches(folder, size, batch, seed):
         yield torch.from_numpy(np.stack(out))
 
 
-def train_painter(cfg: PainterConfig, loss_fn, progress: bool = True) -> dict:
-    """Train the painter without stroke supervision: ``loss_fn(params (B, T, 13), photos (B, 3,
-    S, S)) -> scalar`` renders the strokes and compares (e.g. the guidance L1 of the style).
-    Adam (lr 2e-4, betas 0.5/0.99 as the paper). Writes ``config.json``, ``last.pt`` (resume),
-    ``painter.pt`` and ``log.jsonl`` into ``cfg.out``."""
+def default_loss(cfg: PainterConfig):
+    """The training loss of ``cfg``: :func:`painting.painter_loss` with the guidance schedule
+    of its brush (``cfg.style``) for ``cfg.strokes`` strokes."""
+    from painting import guidance_every, painter_loss
+
+    every = guidance_every(cfg.style, cfg.strokes)
+    return lambda params, photos: painter_loss(params, photos, every=every)
+
+
+def train_painter(cfg: PainterConfig, loss_fn=None, progress: bool = True) -> dict:
+    """Train the painter without stroke supervision. The loss is the guidance L1 of the
+    brush ``cfg.style`` (:func:`default_loss`); ``loss_fn(params (B, T, 13), photos (B, 3,
+    S, S)) -> scalar`` replaces it. Adam (lr 2e-4, betas 0.5/0.99 as the paper). Writes
+    ``config.json``, ``last.pt`` (resume), ``painter.pt`` and ``log.jsonl`` into ``cfg.out``;
+    returns the last logged step, loss and time."""
     from tqdm import tqdm
 
+    from sketchcore import atomic_write_text
+
+    loss_fn = default_loss(cfg) if loss_fn is None else loss_fn
     if cfg.threads > 0:
         torch.set_num_threads(cfg.threads)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2) + "\n")
+    atomic_write_text(out / "config.json", json.dumps(dataclasses.asdict(cfg), indent=2) + "\n")
     torch.manual_seed(cfg.seed)
+    net, opt, step = _start(cfg, out)
+    batches = _photo_batches(cfg.photos, cfg.size, cfg.batch, cfg.seed + step)
+    t0 = time.time()
+    last = {}
+    with open(out / "log.jsonl", "a") as log, tqdm(total=cfg.steps, initial=step, desc="painter",
+                                                    disable=not progress) as bar:
+        while step < cfg.steps:
+            loss = _train_step(net, opt, loss_fn, next(batches).to(cfg.device))
+            step += 1
+            bar.update(1)
+            bar.set_postfix(loss=f"{loss:.4f}")
+            last = {"step": step, "loss": loss, "time_s": round(time.time() - t0, 1)}
+            if step % cfg.save_every == 0 or step == cfg.steps:
+                log.write(json.dumps(last) + "\n")
+                log.flush()
+                _save_torch(out / "last.pt", {"step": step, "model": net.state_dict(), "opt": opt.state_dict()})
+                save_painter(out / "painter.pt", net, {"config": dataclasses.asdict(cfg), **last})
+    return last
+
+
+def _start(cfg: PainterConfig, out: Path):
+    """The network and its Adam optimiser, resumed from ``out/last.pt`` when asked; and the step."""
     net = PainterNet(cfg.strokes, cfg.decoder, cfg.width, cfg.size).to(cfg.device)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
     step = 0
@@ -212,27 +255,13 @@ def train_painter(cfg: PainterConfig, loss_fn, progress: bool = True) -> dict:
         net.load_state_dict(blob["model"])
         opt.load_state_dict(blob["opt"])
         step = int(blob["step"])
-    batches = _photo_batches(cfg.photos, cfg.size, cfg.batch, cfg.seed + step)
-    t0 = time.time()
-    last = {}
-    with open(out / "log.jsonl", "a") as log, tqdm(total=cfg.steps, initial=step, desc="painter",
-                                                    disable=not progress) as bar:
-        while step < cfg.steps:
-            x = next(batches).to(cfg.device)
-            net.train()
-            loss = loss_fn(net(x), x)
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            opt.step()
-            step += 1
-            bar.update(1)
-            bar.set_postfix(loss=f"{float(loss.detach()):.4f}")
-            last = {"step": step, "loss": float(loss.detach()), "time_s": round(time.time() - t0, 1)}
-            if step % cfg.save_every == 0 or step == cfg.steps:
-                log.write(json.dumps(last) + "\n")
-                log.flush()
-                tmp = out / ".last.pt.tmp"
-                torch.save({"step": step, "model": net.state_dict(), "opt": opt.state_dict()}, tmp)
-                tmp.replace(out / "last.pt")
-                save_painter(out / "painter.pt", net, {"config": dataclasses.asdict(cfg), **last})
-    return last
+    return net, opt, step
+
+
+def _train_step(net, opt, loss_fn, x) -> float:
+    net.train()
+    loss = loss_fn(net(x), x)
+    opt.zero_grad(set_to_none=True)
+    loss.backward()
+    opt.step()
+    return float(loss.detach())

@@ -1,4 +1,4 @@
-"""Fused CPU kernel (numba) for :func:`vectorize.paint_guidance`: the same canvas, guidance loss
+"""Fused CPU kernel (numba) for :func:`painting.paint_guidance`: the same canvas, guidance loss
 and gradients as the torch formulation, in one pass over the pixels instead of ~150 tensor
 operations over every (stroke, pixel) pair.
 
@@ -13,7 +13,7 @@ of chosen intermediate canvases that show it. The backward pass walks the same l
 Pixels are split into as many row-interleaved chunks as numba has threads; each chunk has its
 own gradient buffer, summed at the end, so results do not depend on scheduling.
 
-Only imported when numba is installed; :func:`vectorize.paint_guidance` falls back to torch.
+Only imported when numba is installed; :func:`painting.paint_guidance` falls back to torch.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def _cbrt(x):
 
 @njit(cache=True)
 def _closest_t(x0, y0, x1, y1, x2, y2, px, py):
-    """Closest t in [0, 1] (the same candidates as vectorize._raster.closest_t)."""
+    """Closest t in [0, 1] (the same candidates as vectorize.bezier.closest_t_torch)."""
     ax, ay = x1 - x0, y1 - y0
     bx, by = x2 - 2 * x1 + x0, y2 - 2 * y1 + y0
     mx, my = x0 - px, y0 - py

@@ -1,33 +1,20 @@
-"""Public API: photo -> painting of a few hundred coloured brush strokes (Im2Painting)."""
+"""Public API: photo -> painting of a few hundred coloured brush strokes (Im2Painting).
+
+The painting itself lives in :mod:`painting`; this Face adds what needs ``gan`` (a painter
+network's strokes as the start, the VGG16 perceptual loss) and reads photos from files.
+"""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
+from painting import Painting, save_painting
 from sketchcore.io import load_image
 
 __all__ = ["Painting", "paint", "save_painting"]
-
-
-class Painting(NamedTuple):
-    """Result of :func:`paint`: the strokes (pixels of the optimisation canvas, ``meta`` has
-    its width/height) and ``info`` (loss history, final L1, time)."""
-
-    strokes: object
-    info: dict
-
-    def render(self, width: int | None = None, height: int | None = None, **kw):
-        from vectorize import render_painting
-
-        return render_painting(self.strokes, width, height, **kw)
-
-    def svg(self, width: int | None = None) -> str:
-        from vectorize import painting_svg
-
-        return painting_svg(self.strokes, width)
 
 
 def _perceptual(kind: str, vgg_weights=None):
@@ -42,10 +29,35 @@ def _perceptual(kind: str, vgg_weights=None):
                      "(the discriminator features of training need a discriminator)")
 
 
-def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, steps: int = 300,
+def _brush_argument(brush, style) -> str:
+    """``brush``, or the deprecated ``style`` (a DeprecationWarning; an unknown one names it)."""
+    if style is None:
+        return brush
+    from sketchcore.checks import check_in
+    from painting import BRUSHES
+
+    warnings.warn("paint(style=...) is deprecated; use brush=... (sketch(style=...) names a preset, "
+                  "paint's option a brush schedule)", DeprecationWarning, stacklevel=3)
+    return check_in(style, "style", tuple(BRUSHES))
+
+
+def _photo(image) -> np.ndarray:
+    """A path or an array as float32 RGB (H, W, 3) in [0, 1] (gray repeated, alpha dropped)."""
+    from ._api import check_image_arg
+
+    if isinstance(image, (str, Path)):
+        img = load_image(image)
+        if img.ndim == 2:
+            img = np.repeat(img[..., None], 3, axis=2)
+    else:
+        img = check_image_arg(image, rgb=True)
+    return img[..., :3]
+
+
+def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, steps: int = 300,
           lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
           finetune_steps: int = 100, seed: int = 0, progress: bool = False,
-          relocate_every: int = 25, backend: str = "auto") -> Painting:
+          relocate_every: int = 25, backend: str = "auto", style: str | None = None):
     """Paint a photo with ``strokes`` brush strokes.
 
     Every argument is checked before any work (a ValueError names it): ``image`` a path or a
@@ -53,13 +65,13 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
     to RGB, alpha is dropped); ``strokes`` an integer in [1, 10000], ``size`` in [16, 1024],
     ``steps`` and ``finetune_steps`` in [0, 100000], ``relocate_every`` in [0, 100000], ``lr``
     in (0, 10], ``seed`` an integer in [0, 2**63 - 1] or a ``numpy.random.Generator`` (one
-    integer is drawn from it). Render sizes are bounded in :func:`vectorize.render_painting`
-    (each side <= 16384 px, <= 2**24 px in all; see ``vectorize._paint.check_render_size``).
+    integer is drawn from it). Render sizes are bounded in :func:`painting.render_painting`
+    (each side <= 16384 px, <= 2**24 px in all; see :func:`painting.check_render_size`).
 
     Args:
         image: a path or float32 RGB (H, W, 3) in [0, 1].
-        style: ``smooth``, ``medium``, ``coarse``, ``short``, ``thin``, ``short-thin`` or
-            ``noisy`` (see :mod:`vectorize._paint`).
+        brush: the brush schedule: ``smooth``, ``medium``, ``coarse``, ``short``, ``thin``,
+            ``short-thin`` or ``noisy`` (:data:`painting.BRUSHES`).
         size: longer side of the optimisation canvas (the paper: 128); the result renders at
             any size and keeps the photo's aspect ratio.
         steps: direct-optimisation steps from the grid initialisation (ignored with
@@ -68,9 +80,13 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
             torchvision state dict the user gives; nothing is downloaded).
         painter: a painter-network checkpoint of ``sketchify train-painter`` (optional).
         relocate_every: re-seed strokes that barely show every this many steps (0: never;
-            see :class:`vectorize.PaintParams`).
+            see :class:`painting.PaintParams`).
         backend: ``"auto"`` (the fused numba kernel on CPU when numba is installed), ``"numba"``
-            or ``"torch"`` (see :func:`vectorize.paint_guidance`).
+            or ``"torch"`` (see :func:`painting.paint_guidance`).
+        style: deprecated name of ``brush`` (a DeprecationWarning).
+
+    Returns:
+        :class:`painting.Painting` (strokes and info: loss history, final L1, seconds).
 
     Example:
         >>> import sketchify
@@ -82,11 +98,10 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
     import os
     import time
 
+    import painting
     from sketchcore.checks import check_bool, check_in, check_int, check_seed
-    from vectorize import PaintParams, paint_optimize
 
-    from ._api import check_image_arg
-
+    brush = _brush_argument(brush, style)
     seed = check_seed(seed, "seed")
     if isinstance(seed, np.random.Generator):
         seed = int(seed.integers(0, 2**63 - 1))
@@ -97,60 +112,19 @@ def paint(image, *, strokes: int = 300, style: str = "medium", size: int = 128, 
     if painter is not None and not isinstance(painter, (str, os.PathLike)):
         raise ValueError(f"painter must be None or a checkpoint path, got {painter!r}")
     # every optimisation setting, before the photo is read
-    PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed,
-                relocate_every=relocate_every)
-    if isinstance(image, (str, Path)):
-        img = load_image(image)
-        if img.ndim == 2:
-            img = np.repeat(img[..., None], 3, axis=2)
-    else:
-        img = check_image_arg(image, rgb=True)
-    img = img[..., :3]
+    params = painting.PaintParams(strokes=strokes, brush=brush, size=size, steps=steps, lr=lr, seed=seed,
+                                  relocate_every=relocate_every)
+    img = _photo(image)
     init = None
     t0 = time.perf_counter()
     if painter is not None:
         from gan import load_painter
 
         net, _ = load_painter(painter)
-        strokes = net.strokes  # the network decides the stroke count
         init = net.paint(img)
-        steps = finetune_steps
-    params = PaintParams(strokes=strokes, style=style, size=size, steps=steps, lr=lr, seed=seed,
-                         relocate_every=relocate_every)
-    s, info = paint_optimize(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
-                             progress=progress, backend=backend)
-    info["seconds"] = time.perf_counter() - t0
-    info.pop("params", None)
-    return Painting(s, info)
-
-
-def save_painting(path, painting: Painting, *, width: int | None = None, protect=(),
-                  animation=None, frames_every: int = 10) -> Path:
-    """Write a painting as PNG/JPEG (rendered at ``width``) or SVG (by extension), atomically;
-    ``animation`` (a .gif path) also writes the painting process, a frame every
-    ``frames_every`` strokes. ``width``: None (512) or an integer in [1, 16384], at most
-    2**24 px with the painting's aspect (checked before anything is rendered)."""
-    from vectorize._paint import check_render_size
-
-    from sketchcore.io import atomic_write_bytes, save_image
-
-    check_render_size(width)
-    p = Path(path)
-    w = width or 512
-    # one render gives both the image and the animation's frames
-    img, frames = painting.render(w, frames_every=frames_every) if animation is not None else (None, None)
-    if p.suffix.lower() == ".svg":
-        atomic_write_bytes(p, painting.svg(w).encode(), protect=protect)
-    else:
-        save_image(p, painting.render(w) if img is None else img, protect=protect)
-    if animation is not None:
-        import io
-
-        from PIL import Image
-
-        ims = [Image.fromarray((np.clip(f, 0, 1) * 255 + 0.5).astype(np.uint8)) for f in frames]
-        ims += [ims[-1]] * 5  # hold the finished painting
-        buf = io.BytesIO()
-        ims[0].save(buf, format="GIF", save_all=True, append_images=ims[1:], duration=80, loop=0)
-        atomic_write_bytes(animation, buf.getvalue(), protect=protect)
-    return p
+        # the network decides the stroke count
+        params = params.replace(strokes=net.strokes, steps=finetune_steps)
+    result = painting.paint(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
+                            progress=progress, backend=backend)
+    result.info["seconds"] = time.perf_counter() - t0
+    return result

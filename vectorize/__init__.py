@@ -1,10 +1,13 @@
 """Stage C of Sketchify: line drawings into open quadratic-Bézier strokes and clean SVG.
 
 Tracing, fitting and SVG need only NumPy/SciPy/scikit-image/nlopt; the rasterizer and the
-refinement need torch (imported lazily).
+refinement need torch (imported lazily). :mod:`vectorize.bezier` holds the curve geometry
+(evaluation, derivative, closest point, length, curvature) that fitting, refinement, the
+rasterizer and ``painting`` share.
 """
 
-from ._api import DETAIL_LEVELS, detail_params, vectorize_ink
+from . import bezier
+from ._api import DETAIL_LEVELS, DetailLevel, detail_params, vectorize_ink
 from ._fit import FitParams, fit_path, fit_paths
 from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
@@ -13,14 +16,17 @@ from ._trace import TracedPath, binarize, trace_paths
 
 __all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
            "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg", "SVGReadError",
-           "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS", "detail_params",
-           "rasterize", "rasterize_dense", "Rasterizer", "closest_t", "paint_guidance",
-           "PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
-           "params_to_strokes", "guidance_every"]
+           "order_chains", "pen_travel", "PAPER_SIZES_MM", "vectorize_ink", "DETAIL_LEVELS", "DetailLevel",
+           "detail_params", "bezier", "rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points",
+           "coverage", "near_pairs", "background_canvas", "check_strokes"]
 
-_RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points", "paint_guidance"}
-_PAINT = {"PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg", "grid_init",
-          "params_to_strokes", "guidance_every", "check_render_size"}
+_RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points", "coverage", "near_pairs",
+           "background_canvas", "check_strokes"}
+# Compatibility only (not in __all__): painting moved to the `painting` package. These names
+# forward there until sketchify/cli.py and benchmarks/make_paint_gallery.py import them from
+# `painting`; then this set and its branch below go (vectorize must not import painting).
+_MOVED_TO_PAINTING = {"PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg",
+                      "grid_init", "params_to_strokes", "guidance_every", "check_render_size", "paint_guidance"}
 
 
 def __getattr__(name):
@@ -28,8 +34,8 @@ def __getattr__(name):
         from . import _raster
 
         return getattr(_raster, name)
-    if name in _PAINT:
-        from . import _paint
+    if name in _MOVED_TO_PAINTING:
+        import painting  # the one upward import, temporary (see above)
 
-        return getattr(_paint, name)
+        return getattr(painting, name)
     raise AttributeError(f"module 'vectorize' has no attribute {name!r}")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ._fit import FitParams, fit_paths
@@ -9,18 +11,36 @@ from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
 from ._trace import trace_paths
 
-__all__ = ["vectorize_ink", "DETAIL_LEVELS", "detail_params"]
+__all__ = ["vectorize_ink", "DETAIL_LEVELS", "DetailLevel", "detail_params"]
 
-#: detail level -> (fit tolerance px, lam_count, min stroke length px)
-DETAIL_LEVELS = {"low": (2.0, 20.0, 16.0), "medium": (1.2, 6.0, 8.0), "high": (0.7, 2.0, 4.0)}
+
+@dataclass(frozen=True)
+class DetailLevel:
+    """How much of a drawing a vectorization keeps.
+
+    Attributes:
+        tolerance: fit tolerance (px), :attr:`FitParams.tolerance`.
+        lam_count: cost of one more segment, :attr:`FitParams.lam_count`.
+        min_length: traced paths shorter than this (px) are dropped.
+    """
+
+    tolerance: float
+    lam_count: float
+    min_length: float
+
+
+#: detail level name -> :class:`DetailLevel`
+DETAIL_LEVELS = {"low": DetailLevel(tolerance=2.0, lam_count=20.0, min_length=16.0),
+                 "medium": DetailLevel(tolerance=1.2, lam_count=6.0, min_length=8.0),
+                 "high": DetailLevel(tolerance=0.7, lam_count=2.0, min_length=4.0)}
 
 
 def detail_params(detail: str = "medium", **overrides) -> FitParams:
     """The :class:`FitParams` of a detail level, with any non-None field in ``overrides``."""
     if detail not in DETAIL_LEVELS:
         raise ValueError(f"detail must be one of {', '.join(map(repr, DETAIL_LEVELS))}, got {detail!r}")
-    tol, lam_count, _ = DETAIL_LEVELS[detail]
-    fields = {"tolerance": tol, "lam_count": lam_count}
+    level = DETAIL_LEVELS[detail]
+    fields = {"tolerance": level.tolerance, "lam_count": level.lam_count}
     fields.update({k: v for k, v in overrides.items() if v is not None})
     return FitParams(**fields)
 
@@ -52,7 +72,7 @@ def vectorize_ink(ink: np.ndarray, *, detail: str = "medium", min_length: float 
     if not np.issubdtype(a.dtype, np.floating) or not np.all(np.isfinite(a)):
         raise ValueError("ink must be a finite float array in [0, 1]")
     fit = fit or default_fit
-    min_length = DETAIL_LEVELS[detail][2] if min_length is None else min_length
+    min_length = DETAIL_LEVELS[detail].min_length if min_length is None else min_length
     paths = trace_paths(a.astype(np.float32), threshold=threshold, min_length=min_length)
     strokes = fit_paths(paths, fit)
     if refine_steps and len(strokes):

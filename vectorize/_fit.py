@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import bezier
 from ._strokes import StrokeSet
 from ._trace import TracedPath
 
@@ -46,50 +47,11 @@ class FitParams:
             raise ValueError(f"corner_angle must be in (0, 180], got {self.corner_angle!r}")
 
 
-_TS = np.linspace(0.0, 1.0, 9)
-
-
-def _bez(ctrl, t):
-    t = t[:, None]
-    return (1 - t) ** 2 * ctrl[0] + 2 * (1 - t) * t * ctrl[1] + t**2 * ctrl[2]
-
-
-_GRID = np.linspace(0, 1, 11)
-_W = np.full(len(_TS), 1.0 / (len(_TS) - 1))
-_W[[0, -1]] *= 0.5  # trapezoid weights on _TS
-
-
-def _closest_t(ctrl, pts, t0=None, steps: int = 3):
-    """Closest t per point: coarse seeding (or a warm start) + Newton steps (numpy)."""
-    if t0 is None:
-        b = _bez(ctrl, _GRID)
-        t = _GRID[np.argmin(((pts[:, None] - b[None]) ** 2).sum(-1), axis=1)]
-    else:
-        t = t0.copy()
-    a = ctrl[1] - ctrl[0]
-    bb = ctrl[2] - 2 * ctrl[1] + ctrl[0]
-    for _ in range(steps):
-        q = _bez(ctrl, t) - pts
-        d1 = 2 * (a + t[:, None] * bb)
-        d2 = 2 * bb
-        f = (q * d1).sum(1)
-        fp = (d1 * d1).sum(1) + (q * d2).sum(1)
-        t = np.clip(t - f / np.where(np.abs(fp) > 1e-12, fp, 1e-12), 0, 1)
-    return t
-
-
 def bezier_energy(ctrl, pts, params: FitParams, t0=None, return_t: bool = False):
-    """(fit, length, curvature) of one quadratic segment against its points."""
-    t = _closest_t(ctrl, pts, t0, steps=3 if t0 is None else 2)
-    fit = float(((_bez(ctrl, t) - pts) ** 2).sum())
-    a = ctrl[1] - ctrl[0]
-    bb = ctrl[2] - 2 * ctrl[1] + ctrl[0]
-    d1 = 2 * (a[None] + _TS[:, None] * bb[None])  # B'(t)
-    sp = np.linalg.norm(d1, axis=1) + 1e-9
-    cross = np.abs(d1[:, 0] * 2 * bb[1] - d1[:, 1] * 2 * bb[0])
-    kappa = cross / sp**3
-    length = float(_W @ sp)
-    curv = float(_W @ (kappa**2 * sp))
+    """(fit, length, curvature) of one quadratic segment (3, 2) against its points (K, 2)."""
+    t = bezier.closest_t_np(ctrl, pts, t0, steps=3 if t0 is None else 2, basis="bernstein")
+    fit = float(((bezier.evaluate(ctrl, t) - pts) ** 2).sum())
+    length, curv = (float(v[0]) for v in bezier.length_curvature_np(ctrl[None]))
     if return_t:
         return fit, length, curv, t
     return fit, length, curv
@@ -129,27 +91,15 @@ def _polish_energy(P0, P1, P2, pts, seg, t, params: FitParams):
     closest parameters ``t`` (the envelope theorem makes this the exact gradient at the
     optimum of t). Analytic, in numpy."""
     S = len(P1)
-    A = P1 - P0
-    Bv = P2 - 2 * P1 + P0
+    _, A, Bv = bezier.power_coefficients(np.stack([P0, P1, P2], 1))
     tt = t[:, None]
     q = P0[seg] + 2 * tt * A[seg] + tt**2 * Bv[seg] - pts
     fit = float((q * q).sum())
     w = 4 * t * (1 - t)  # d|q|^2/dq . dq/dP1 = 2 q * 2 t (1 - t)
     g = np.stack([np.bincount(seg, w * q[:, i], S) for i in range(2)], 1)
-    ts = _TS[None, :, None]
-    d1 = 2 * (A[:, None] + ts * Bv[:, None])  # (S, T, 2)
-    raw = np.sqrt((d1 * d1).sum(-1) + 1e-6)
-    live = raw > 1e-2
-    sp = np.maximum(raw, 1e-2)
-    c = 2 * (1 - 2 * _TS)[None, :, None]  # d d1 / d P1 (times identity)
-    dsp = np.where(live[..., None], d1 / raw[..., None], 0.0) * c  # (S, T, 2)
-    cross = 2 * (d1[..., 0] * Bv[:, None, 1] - d1[..., 1] * Bv[:, None, 0])
-    dcross = np.stack([2 * (c[..., 0] * Bv[:, None, 1] + 2 * d1[..., 1]),
-                       -2 * (2 * d1[..., 0] + c[..., 0] * Bv[:, None, 0])], -1)
-    curv_t = cross**2 / sp**5
-    dcurv = (2 * cross / sp**5)[..., None] * dcross - (5 * cross**2 / sp**6)[..., None] * dsp
-    e = fit + params.lam_len * float((sp @ _W).sum()) + params.lam_curv * float((curv_t @ _W).sum())
-    g += params.lam_len * np.einsum("stk,t->sk", dsp, _W) + params.lam_curv * np.einsum("stk,t->sk", dcurv, _W)
+    length, curv, dlength, dcurv = bezier.length_curvature_grad_np(P0, P1, P2)
+    e = fit + params.lam_len * float(length.sum()) + params.lam_curv * float(curv.sum())
+    g += params.lam_len * dlength + params.lam_curv * dcurv
     return e, g
 
 
@@ -177,8 +127,8 @@ def _polish_batch(segs, plists, params: FitParams, maxeval: int = 25):
 
     def energy(x, grad):
         P1 = x.reshape(S, 2)
-        t = _closest_t_flat(P0[seg_of], P1[seg_of], P2[seg_of], pts, state["t"],
-                            steps=3 if state["t"] is None else 2)
+        t = bezier.closest_t_np(np.stack([P0, P1, P2], 1)[seg_of], pts, state["t"],
+                                steps=3 if state["t"] is None else 2)
         state["t"] = t
         e, g = _polish_energy(P0, P1, P2, pts, seg_of, t, params)
         if grad.size > 0:
@@ -279,24 +229,6 @@ def _gather(starts, ends):
     return idx, seg, offs
 
 
-def _closest_t_flat(c0, c1, c2, pts, t=None, steps: int = 3):
-    """:func:`_closest_t` with one control triple per point ((N, 2) each)."""
-    a = c1 - c0
-    bb = c2 - 2 * c1 + c0
-    if t is None:
-        g = _GRID[None, :, None]
-        b = c0[:, None] + 2 * g * a[:, None] + g**2 * bb[:, None]
-        t = _GRID[np.argmin(((pts[:, None] - b) ** 2).sum(-1), axis=1)]
-    for _ in range(steps):
-        tt = t[:, None]
-        q = c0 + 2 * tt * a + tt**2 * bb - pts
-        d1 = 2 * (a + tt * bb)
-        f = (q * d1).sum(1)
-        fp = (d1 * d1).sum(1) + 2 * (q * bb).sum(1)
-        t = np.clip(t - f / np.where(np.abs(fp) > 1e-12, fp, 1e-12), 0, 1)
-    return t
-
-
 def _seed_flat(P, starts, ends):
     """Closed-form least-squares segments (see :func:`_seed`) of many ranges of ``P``.
 
@@ -323,7 +255,7 @@ def _seed_flat(P, starts, ends):
         den = np.bincount(seg, w * w, S)
         num = np.stack([np.bincount(seg, w * r[:, i], S) for i in range(2)], 1)
         p1 = np.where((den > 1e-12)[:, None], num / np.maximum(den, 1e-12)[:, None], (p0 + p2) / 2)
-        t = _closest_t_flat(p0[seg], p1[seg], p2[seg], pts, t, steps=3)
+        t = bezier.closest_t_np(np.stack([p0, p1, p2], 1)[seg], pts, t, steps=3)
     straight = n <= 3
     p1[straight] = (p0[straight] + p2[straight]) / 2
     if straight.any():
@@ -334,11 +266,10 @@ def _seed_flat(P, starts, ends):
 def _errors_flat(ctrl, pts, seg, offs, t=None):
     """Per range: max distance, its local index, and the summed squared distance (closest
     parameters ``t`` are computed when not given)."""
-    if t is None:
-        t = _closest_t_flat(ctrl[seg, 0], ctrl[seg, 1], ctrl[seg, 2], pts)
     c = ctrl[seg]
-    bz = ((1 - t) ** 2)[:, None] * c[:, 0] + (2 * (1 - t) * t)[:, None] * c[:, 1] + (t**2)[:, None] * c[:, 2]
-    d2 = ((bz - pts) ** 2).sum(1)
+    if t is None:
+        t = bezier.closest_t_np(c, pts)
+    d2 = ((bezier.evaluate(c, t) - pts) ** 2).sum(1)
     emax2 = np.maximum.reduceat(d2, offs)
     hit = np.flatnonzero(d2 >= emax2[seg])
     _, first = np.unique(seg[hit], return_index=True)
@@ -346,21 +277,10 @@ def _errors_flat(ctrl, pts, seg, offs, t=None):
     return np.sqrt(emax2), arg, np.bincount(seg, d2, len(offs))
 
 
-def _curve_terms(ctrl):
-    """Length (px) and integrated squared curvature of many quadratic segments (S, 3, 2)."""
-    a = ctrl[:, 1] - ctrl[:, 0]
-    bb = ctrl[:, 2] - 2 * ctrl[:, 1] + ctrl[:, 0]
-    d1 = 2 * (a[:, None] + _TS[None, :, None] * bb[:, None])  # (S, T, 2)
-    sp = np.linalg.norm(d1, axis=2) + 1e-9
-    cross = np.abs(d1[..., 0] * 2 * bb[:, None, 1] - d1[..., 1] * 2 * bb[:, None, 0])
-    kappa = cross / sp**3
-    return sp @ _W, (kappa**2 * sp) @ _W
-
-
 def _energy_flat(P, starts, ends, params: FitParams):
     ctrl, idx, seg, offs, t = _seed_flat(P, starts, ends)
     emax, arg, fit = _errors_flat(ctrl, P[idx], seg, offs, t)
-    ln, cv = _curve_terms(ctrl)
+    ln, cv = bezier.length_curvature_np(ctrl)
     return ctrl, emax, arg, fit + params.lam_len * ln + params.lam_curv * cv
 
 

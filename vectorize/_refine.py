@@ -8,7 +8,7 @@ import numpy as np
 
 from ._strokes import StrokeSet
 
-__all__ = ["RefineParams", "refine", "stroke_length_curvature"]
+__all__ = ["RefineParams", "refine"]
 
 
 @dataclass(frozen=True)
@@ -42,22 +42,6 @@ class RefineParams:
                 raise ValueError(f"{k} must be > 0, got {getattr(self, k)!r}")
 
 
-def stroke_length_curvature(control, samples: int = 9):
-    """(length (N,), integrated squared curvature (N,)) of quadratic Béziers, differentiable."""
-    import torch
-
-    t = torch.linspace(0, 1, samples, device=control.device, dtype=control.dtype)[:, None, None]
-    p0, p1, p2 = control[:, 0], control[:, 1], control[:, 2]
-    d1 = 2 * ((p1 - p0)[None] + t * (p2 - 2 * p1 + p0)[None])  # (S, N, 2)
-    d2 = 2 * (p2 - 2 * p1 + p0)[None]
-    sp = torch.sqrt((d1 * d1).sum(-1) + 1e-8)
-    cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
-    kappa2 = cross**2 / sp**6
-    length = torch.trapezoid(sp, dx=1.0 / (samples - 1), dim=0)
-    curv = torch.trapezoid(kappa2 * sp, dx=1.0 / (samples - 1), dim=0)
-    return length, curv
-
-
 def refine(strokes: StrokeSet, target: np.ndarray, params: RefineParams = RefineParams(), *,
            device=None, return_history: bool = False):
     """Optimise control points (and radii) so the rasterized strokes match ``target``.
@@ -76,6 +60,7 @@ def refine(strokes: StrokeSet, target: np.ndarray, params: RefineParams = Refine
     import torch
 
     from ._raster import rasterize
+    from .bezier import length_curvature_torch
 
     tgt = np.asarray(target, np.float32)
     if tgt.ndim != 2:
@@ -98,7 +83,7 @@ def refine(strokes: StrokeSet, target: np.ndarray, params: RefineParams = Refine
         opt.zero_grad()
         r = torch.nn.functional.softplus(rad_param)
         img = rasterize(ctrl, r, op, h, w, softness=params.softness)
-        ln, cv = stroke_length_curvature(ctrl)
+        ln, cv = length_curvature_torch(ctrl)
         loss = (img - T).abs().mean() + params.lam_len * ln.mean() + params.lam_curv * cv.mean()
         loss.backward()
         opt.step()
@@ -107,7 +92,7 @@ def refine(strokes: StrokeSet, target: np.ndarray, params: RefineParams = Refine
         r = torch.nn.functional.softplus(rad_param)
         keep = np.ones(len(strokes), bool)
         if params.prune_below > 0:
-            from ._raster import _coverage, _pixel_grid
+            from ._raster import _pixel_grid, coverage
 
             pix = _pixel_grid(h, w, dev, ctrl.dtype).reshape(-1, 2)
             for s in range(len(strokes)):
@@ -119,7 +104,7 @@ def refine(strokes: StrokeSet, target: np.ndarray, params: RefineParams = Refine
                     keep[s] = False
                     continue
                 sub = pix.reshape(h, w, 2)[y0:y1, x0:x1].reshape(-1, 2)
-                c = _coverage(ctrl[s][None], r[s][None], op[s][None], sub, params.softness)
+                c = coverage(ctrl[s][None], r[s][None], op[s][None], sub, params.softness)
                 tsub = T[0, 0, y0:y1, x0:x1].reshape(-1)
                 mass = float(c.sum())
                 keep[s] = mass > 0 and float((c * tsub).sum()) / mass >= params.prune_below

@@ -118,17 +118,13 @@ class StrokeSet:
         return cls(np_(control), np_(radius), np_(opacity), np_(color), group)
 
     # npz round trip ------------------------------------------------------------------
-    def save_npz(self, path) -> Path:
-        import os
-        import tempfile
+    def save_npz(self, path, *, protect=()) -> Path:
+        """Write the arrays to ``path`` (``.npz``, no extension added) atomically."""
+        from sketchcore import atomic_write
 
-        p = Path(path)
-        fd, tmp = tempfile.mkstemp(suffix=".npz", dir=p.parent if str(p.parent) else ".")
-        os.close(fd)
-        np.savez(tmp, control=self.control, radius=self.radius, opacity=self.opacity,
-                 color=self.color, group=self.group)
-        os.replace(tmp, p)
-        return p
+        return atomic_write(path, lambda f: np.savez(f, control=self.control, radius=self.radius,
+                                                     opacity=self.opacity, color=self.color,
+                                                     group=self.group), protect=protect)
 
     @classmethod
     def load_npz(cls, path) -> "StrokeSet":
@@ -137,7 +133,9 @@ class StrokeSet:
 
     # geometry ------------------------------------------------------------------------
     def lengths(self, samples: int = 16) -> np.ndarray:
-        t = np.linspace(0, 1, samples, dtype=np.float32)[:, None, None]
-        p0, p1, p2 = self.control[:, 0], self.control[:, 1], self.control[:, 2]
-        pts = (1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t**2 * p2  # (S, N, 2)
+        """Polyline length (N,) of each curve through ``samples`` points, px."""
+        from .bezier import evaluate
+
+        t = np.linspace(0, 1, samples, dtype=np.float32)[:, None]
+        pts = evaluate(self.control[None], t)  # (S, N, 2)
         return np.linalg.norm(np.diff(pts, axis=0), axis=-1).sum(0)

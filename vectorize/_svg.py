@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
 from pathlib import Path
 from xml.sax.saxutils import escape as xml_escape
 
@@ -251,23 +250,13 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
     return "\n".join(out) + "\n", report
 
 
-def write_svg(path, strokes: StrokeSet, width: int, height: int, **kw) -> dict:
-    """Write :func:`to_svg` output atomically; returns its report plus ``bytes``."""
+def write_svg(path, strokes: StrokeSet, width: int, height: int, *, protect=(), **kw) -> dict:
+    """Write :func:`to_svg` output atomically (:func:`sketchcore.atomic_write_text`; never over
+    a path in ``protect``); returns its report plus ``bytes``."""
+    from sketchcore import atomic_write_text
+
     text, rep = to_svg(strokes, width, height, **kw)
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".sk-", suffix=".part", dir=p.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        old = os.umask(0)
-        os.umask(old)
-        os.chmod(tmp, 0o666 & ~old)
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write_text(path, text, protect=protect)
     rep["bytes"] = len(text.encode("utf-8"))
     return rep
 

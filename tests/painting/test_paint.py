@@ -7,9 +7,9 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from vectorize import (PaintParams, paint_guidance, paint_optimize, painting_svg, rasterize,  # noqa: E402
-                       rasterize_dense, render_painting)
-from vectorize._paint import grid_init  # noqa: E402
+from painting import (PaintParams, grid_init, paint_guidance, paint_optimize, painting_svg,  # noqa: E402
+                      render_painting)
+from vectorize import StrokeSet, rasterize, rasterize_dense  # noqa: E402
 
 
 def _strokes(n=30, h=33, w=29, seed=0):
@@ -149,15 +149,15 @@ def test_direct_optimisation_lowers_l1_and_keeps_aspect(photo_small):
     assert big.shape == (150, 200, 3)
 
 
-@pytest.mark.parametrize("style", ["coarse", "short-thin", "noisy"])
-def test_styles_run(photo_small, style):
-    strokes, info = paint_optimize(photo_small, PaintParams(strokes=16, size=32, steps=5, style=style))
+@pytest.mark.parametrize("brush", ["coarse", "short-thin", "noisy"])
+def test_brushes_run(photo_small, brush):
+    strokes, info = paint_optimize(photo_small, PaintParams(strokes=16, size=32, steps=5, brush=brush))
     assert len(strokes) == 16
 
 
 def test_shape_penalties_make_short_thin_strokes(photo_small):
-    base = PaintParams(strokes=16, size=32, steps=60, lr=0.1, style="medium", init_std=0.3)
-    st = PaintParams(strokes=16, size=32, steps=60, lr=0.1, style="short-thin", init_std=0.3, lam_shape=5.0)
+    base = PaintParams(strokes=16, size=32, steps=60, lr=0.1, brush="medium", init_std=0.3)
+    st = PaintParams(strokes=16, size=32, steps=60, lr=0.1, brush="short-thin", init_std=0.3, lam_shape=5.0)
     _, a = paint_optimize(photo_small, base)
     _, b = paint_optimize(photo_small, st)
     arc = lambda p: (np.linalg.norm(p[:, 0:2] - p[:, 2:4], axis=1) + np.linalg.norm(p[:, 2:4] - p[:, 4:6], axis=1))  # noqa: E731
@@ -187,14 +187,14 @@ def test_animation_frames(photo_small):
 
 
 def test_bad_params():
-    with pytest.raises(ValueError, match="style"):
-        PaintParams(style="cubist")
+    with pytest.raises(ValueError, match="brush"):
+        PaintParams(brush="cubist")
     with pytest.raises(ValueError, match="strokes"):
         PaintParams(strokes=0)
 
 
 def test_thirteen_parameter_mapping():
-    from vectorize import params_to_strokes
+    from painting import params_to_strokes
 
     p = torch.tensor([[0.0, 0.0, 0.5, 0.5, 1.0, 1.0, 0.1, 0.2, 0.3, 0.9, 1.0, 0.5, 0.0]])
     ctrl, rad, op, col = params_to_strokes(p, 200, 100)
@@ -204,7 +204,7 @@ def test_thirteen_parameter_mapping():
 
 
 def test_shape_penalty_values_on_hand_made_strokes():
-    from vectorize._paint import _shape_penalty
+    from painting import shape_penalty as _shape_penalty
 
     p = torch.zeros(2, 13)
     p[0, :6] = torch.tensor([0.0, 0.0, 0.3, 0.4, 0.3, 0.8])  # polygon 0.5 + 0.4 = 0.9 -> 0.6 over
@@ -218,7 +218,8 @@ def test_shape_penalty_values_on_hand_made_strokes():
 
 
 def test_relocation_moves_hidden_strokes_to_the_error():
-    from vectorize._paint import _logit, _relocate
+    from painting import relocate as _relocate
+    from painting._params import logit as _logit
 
     tgt = torch.ones(1, 3, 32, 32)
     tgt[0, 1:, 14:30, 2:18] = 0.0  # a red patch on white, which the painting lacks
@@ -269,7 +270,7 @@ def test_guidance_with_every_stroke_off_canvas_has_zero_gradients(backend):
     (dict(lam_guide=-1), "lam_guide"), (dict(lam_perc=float("inf")), "lam_perc"),
     (dict(lam_shape=1e9), "lam_shape"), (dict(length_limit=-0.1), "length_limit"),
     (dict(radius_limit=float("nan")), "radius_limit"), (dict(init_std=2.0), "init_std"),
-    (dict(relocate_min=-1.0), "relocate_min"), (dict(style=None), "style"),
+    (dict(relocate_min=-1.0), "relocate_min"), (dict(brush=None), "brush"),
 ])
 def test_paint_params_bounds(kw, name):
     with pytest.raises(ValueError, match=name):
@@ -282,8 +283,6 @@ def test_paint_params_extremes_accepted():
 
 
 def _tiny_painting():
-    from vectorize._strokes import StrokeSet
-
     ctrl = torch.tensor([[[2.0, 2.0], [8.0, 6.0], [14.0, 10.0]]])
     s = StrokeSet.from_torch(ctrl, torch.tensor([[1.5, 1.0]]), torch.tensor([[0.9, 0.9]]),
                              torch.tensor([[0.2, 0.4, 0.6]]))
@@ -304,8 +303,7 @@ def test_render_size_is_bounded_before_any_work(kw, name):
 
 
 def test_animation_frames_are_budgeted():
-    from vectorize._paint import check_render_size
-    from vectorize._strokes import StrokeSet
+    from painting import check_render_size
 
     assert check_render_size(4096, 4096) == (4096, 4096)
     img, frames = render_painting(_tiny_painting(), 64, frames_every=1)

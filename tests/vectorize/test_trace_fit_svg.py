@@ -150,3 +150,15 @@ def test_polish_gradient_matches_finite_differences():
             num[s, i] = (_polish_energy(P0, P1 + d, P2, pts, seg, t, prm)[0]
                          - _polish_energy(P0, P1 - d, P2, pts, seg, t, prm)[0]) / (2 * h)
     np.testing.assert_allclose(g, num, rtol=1e-5, atol=1e-5)
+
+
+def test_detail_levels_are_named_records():
+    import dataclasses
+
+    from vectorize import DETAIL_LEVELS, DetailLevel, detail_params
+
+    assert list(DETAIL_LEVELS) == ["low", "medium", "high"]
+    assert DETAIL_LEVELS["low"] == DetailLevel(tolerance=2.0, lam_count=20.0, min_length=16.0)
+    assert detail_params("high").tolerance == DETAIL_LEVELS["high"].tolerance
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        DETAIL_LEVELS["low"].tolerance = 1.0
