@@ -23,7 +23,7 @@ from . import __version__
 from sketchcore.errors import SketchifyError
 from sketchcore.io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
-SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "train", "train-painter")
+SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "train", "train-painter", "serve")
 #: file-name endings that make ``-o`` a single output file (anything else is a folder)
 SKETCH_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".bmp", ".svg")
 TRACE_SUFFIXES = (".svg",)
@@ -649,7 +649,9 @@ def build_parser() -> argparse.ArgumentParser:
                                              "(the evaluation package; --help lists the options)"),
                            ("train", cmd_train, "train the Stage B translator (needs torch; --help lists the options)"),
                            ("train-painter", cmd_train_painter,
-                            "train the feed-forward painter network (needs torch; --help lists the options)")):
+                            "train the feed-forward painter network (needs torch; --help lists the options)"),
+                           ("serve", None, "a local web page to sketch, trace and paint (needs the web extra; "
+                                           "--help lists the options)")):
         p = sub.add_parser(name, help=text, add_help=False)
         p.add_argument("args", nargs=argparse.REMAINDER)
         p.set_defaults(func=fn, raw=True)
@@ -681,6 +683,12 @@ def _run(argv) -> int:
         argv = ["sketch"] + argv
     if argv[0] in ("train", "train-painter"):
         return (cmd_train if argv[0] == "train" else cmd_train_painter)(argv[1:])
+    if argv[0] == "serve":
+        try:
+            from .web import main as serve_main
+        except ImportError as exc:
+            return _fail("sketchify serve", f"needs the web extra ({exc}): pip install 'sketchify[web]'")
+        return serve_main(argv[1:])
     if argv[0] in PLUGIN_COMMANDS:
         return _run_plugin(argv[0], argv[1:])
     a = ap.parse_args(argv)
