@@ -194,8 +194,6 @@ def trace_paths(
     Returns:
         list of :class:`TracedPath` with (x, y) points at pixel centres.
     """
-    from skimage.morphology import skeletonize
-
     for name, v in (("min_length", min_length), ("spur_length", spur_length), ("gap", gap)):
         if not np.isfinite(v) or v < 0:
             raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -204,124 +202,158 @@ def trace_paths(
     mask = binarize(ink, threshold=threshold)
     if not mask.any():
         return []
+    paths = _prune_spurs(_edge_paths(mask), spur_length)
+    links = _Links(paths, join_angle)
+    links.through_junctions()
+    if gap > 0 and len(paths) > 1:
+        links.across_gaps(gap)
+    out = []
+    for e in _assemble_chains(paths, links.link):
+        tp = TracedPath(e["p"].astype(np.float32), np.maximum(e["w"], 1.0).astype(np.float32),
+                        closed=bool(len(e["p"]) > 2 and _same(e["p"][0], e["p"][-1])))
+        if tp.length >= min_length:
+            out.append(tp)
+    out.sort(key=lambda t: -t.length)
+    return out
+
+
+def _edge_paths(mask) -> list[dict]:
+    """The stroke graph's edges of a mask as dicts: points ``p`` (K, 2) at pixel centres,
+    widths ``w`` (K,) (2 d - 1 from the distance transform), and the junction labels ``a``,
+    ``b`` of their ends (0: a free end, -1: a loop)."""
+    from skimage.morphology import skeletonize
+
     dist = ndi.distance_transform_edt(mask)
-    skel = skeletonize(mask)
-    edges = _walk_graph(skel)
     paths = []
-    for pix, a, b in edges:
+    for pix, a, b in _walk_graph(skeletonize(mask)):
         rc = np.asarray(pix, dtype=np.int64).reshape(-1, 2)
-        p = rc[:, ::-1] + 0.5
         wd = 2.0 * dist[rc[:, 0], rc[:, 1]].astype(np.float64) - 1.0
-        paths.append({"p": p, "w": wd, "a": int(a), "b": int(b)})
-    # degree of junction labels
-    deg: dict[int, int] = {}
+        paths.append({"p": rc[:, ::-1] + 0.5, "w": wd, "a": int(a), "b": int(b)})
+    return paths
+
+
+def _seg_len(e) -> float:
+    return float(np.linalg.norm(np.diff(e["p"], axis=0), axis=1).sum()) if len(e["p"]) > 1 else 0.0
+
+
+def _prune_spurs(paths, spur_length) -> list[dict]:
+    """Drop spurs: edges shorter than ``spur_length`` with one free end (an end point or a
+    degree-1 node) and the other at a junction (degree >= 3)."""
+    deg: dict[int, int] = {}  # degree of junction labels
     for e in paths:
         for k in (e["a"], e["b"]):
             if k > 0:
                 deg[k] = deg.get(k, 0) + 1
-
-    def seg_len(e):
-        return float(np.linalg.norm(np.diff(e["p"], axis=0), axis=1).sum()) if len(e["p"]) > 1 else 0.0
-
-    # spur pruning: an edge with one free end (end point, degree 1 node) attached to a junction
     pruned = []
     for e in paths:
         ends = [e["a"], e["b"]]
         free = [k == 0 or deg.get(k, 0) == 1 for k in ends]
         at_junction = [k > 0 and deg.get(k, 0) >= 3 for k in ends]
-        if any(free) and any(at_junction) and seg_len(e) < spur_length:
+        if any(free) and any(at_junction) and _seg_len(e) < spur_length:
             for k in ends:
                 if k > 0:
                     deg[k] -= 1
             continue
         pruned.append(e)
-    paths = pruned
+    return pruned
 
-    # Links between path ends: (path, side) -> (path, side); side 0 = start, 1 = end.
-    # 1) continuation through junctions: at each node, pair the incident edges whose
-    #    tangents line up best (a crossing of two lines gives two pairs);
-    # 2) gap bridging: free ends closer than `gap` whose directions agree.
-    # Each end is used once and a union-find keeps chains acyclic; chains are then assembled.
-    cos_lim = np.cos(np.deg2rad(join_angle))
-    n = len(paths)
-    parent = list(range(n))
 
-    def find(x):
+class _Links:
+    """Links between path ends: ``link[(path, side)] = (path, side)``, side 0 = start, 1 = end.
+
+    1) continuation through junctions: at each node, pair the incident edges whose tangents
+    line up best (a crossing of two lines gives two pairs); 2) gap bridging: free ends closer
+    than ``gap`` whose directions agree. Each end is used once and a union-find keeps chains
+    acyclic.
+    """
+
+    def __init__(self, paths, join_angle):
+        self.paths = paths
+        self.cos_lim = np.cos(np.deg2rad(join_angle))
+        self.parent = list(range(len(paths)))
+        self.link: dict[tuple[int, int], tuple[int, int]] = {}
+
+    def _find(self, x):
+        parent = self.parent
         while parent[x] != x:
             parent[x] = parent[parent[x]]
             x = parent[x]
         return x
 
-    link: dict[tuple[int, int], tuple[int, int]] = {}
-
-    def end_dir(i, side):
+    def end_dir(self, i, side):
         """Unit direction pointing out of path i at that end."""
-        return -_tangent(paths[i]["p"], side == 0)
+        return -_tangent(self.paths[i]["p"], side == 0)
 
-    def try_link(i, si, j, sj, cos_val):
-        if (i, si) in link or (j, sj) in link or i == j:
+    def _try(self, i, si, j, sj, cos_val):
+        if (i, si) in self.link or (j, sj) in self.link or i == j:
             return False
-        if cos_val < cos_lim:
+        if cos_val < self.cos_lim:
             return False
-        ri, rj = find(i), find(j)
+        ri, rj = self._find(i), self._find(j)
         if ri == rj:
             return False
-        parent[ri] = rj
-        link[(i, si)] = (j, sj)
-        link[(j, sj)] = (i, si)
+        self.parent[ri] = rj
+        self.link[(i, si)] = (j, sj)
+        self.link[(j, sj)] = (i, si)
         return True
 
-    incident: dict[int, list[tuple[int, int]]] = {}
-    for i, e in enumerate(paths):
-        if len(e["p"]) < 2:
-            continue
-        if e["a"] > 0:
-            incident.setdefault(e["a"], []).append((i, 0))
-        if e["b"] > 0:
-            incident.setdefault(e["b"], []).append((i, 1))
-    for inc in incident.values():
-        if len(inc) < 2:
-            continue
-        cands = []
-        for x in range(len(inc)):
-            for y in range(x + 1, len(inc)):
-                (i, si), (j, sj) = inc[x], inc[y]
-                # leaving i through the node and entering j: out_i and -out_j agree
-                c = float(end_dir(i, si) @ -end_dir(j, sj))
-                cands.append((-c, i, si, j, sj))
-        for negc, i, si, j, sj in sorted(cands):
-            try_link(i, si, j, sj, -negc)
-    if gap > 0 and n > 1:
+    def through_junctions(self):
+        incident: dict[int, list[tuple[int, int]]] = {}
+        for i, e in enumerate(self.paths):
+            if len(e["p"]) < 2:
+                continue
+            if e["a"] > 0:
+                incident.setdefault(e["a"], []).append((i, 0))
+            if e["b"] > 0:
+                incident.setdefault(e["b"], []).append((i, 1))
+        for inc in incident.values():
+            if len(inc) < 2:
+                continue
+            cands = []
+            for x in range(len(inc)):
+                for y in range(x + 1, len(inc)):
+                    (i, si), (j, sj) = inc[x], inc[y]
+                    # leaving i through the node and entering j: out_i and -out_j agree
+                    c = float(self.end_dir(i, si) @ -self.end_dir(j, sj))
+                    cands.append((-c, i, si, j, sj))
+            for negc, i, si, j, sj in sorted(cands):
+                self._try(i, si, j, sj, -negc)
+
+    def across_gaps(self, gap):
         from scipy.spatial import cKDTree
 
         ends, keys = [], []
-        for i, e in enumerate(paths):
+        for i, e in enumerate(self.paths):
             if len(e["p"]) < 2:
                 continue
             for side in (0, 1):
-                if (i, side) not in link:
+                if (i, side) not in self.link:
                     ends.append(e["p"][0] if side == 0 else e["p"][-1])
                     keys.append((i, side))
-        if len(ends) > 1:
-            pts_e = np.asarray(ends)
-            cands = []
-            for x, y in cKDTree(pts_e).query_pairs(gap):
-                (i, si), (j, sj) = keys[x], keys[y]
-                if i == j:
-                    continue
-                dvec = pts_e[y] - pts_e[x]
-                dd = float(np.linalg.norm(dvec))
-                oi, oj = end_dir(i, si), end_dir(j, sj)
-                c = float(oi @ -oj)
-                if dd > 0:  # the bridge itself must also go roughly the same way
-                    c = min(c, float(oi @ (dvec / dd)) if dd > 1.0 else c)
-                cands.append((dd, -c, i, si, j, sj))
-            for dd, negc, i, si, j, sj in sorted(cands):
-                try_link(i, si, j, sj, -negc)
+        if len(ends) <= 1:
+            return
+        pts_e = np.asarray(ends)
+        cands = []
+        for x, y in cKDTree(pts_e).query_pairs(gap):
+            (i, si), (j, sj) = keys[x], keys[y]
+            if i == j:
+                continue
+            dvec = pts_e[y] - pts_e[x]
+            dd = float(np.linalg.norm(dvec))
+            oi, oj = self.end_dir(i, si), self.end_dir(j, sj)
+            c = float(oi @ -oj)
+            if dd > 0:  # the bridge itself must also go roughly the same way
+                c = min(c, float(oi @ (dvec / dd)) if dd > 1.0 else c)
+            cands.append((dd, -c, i, si, j, sj))
+        for dd, negc, i, si, j, sj in sorted(cands):
+            self._try(i, si, j, sj, -negc)
 
-    # assemble chains by following links
+
+def _assemble_chains(paths, link) -> list[dict]:
+    """Chains of paths following the links: from every unlinked start, then every unlinked
+    end, then what is left (loops of links); empty chains dropped."""
+    n = len(paths)
     used = [False] * n
-    chains = []
 
     def walk(i, first_side):
         pts, wds = [], []
@@ -334,11 +366,11 @@ def trace_paths(
                 pp, ww = pp[1:], ww[1:]
             pts.append(pp)
             wds.append(ww)
-            out_side = 1 - side_in
-            nxt = link.get((cur, out_side))
+            nxt = link.get((cur, 1 - side_in))
             cur, side_in = (nxt if nxt is not None else (None, 0))
         return {"p": np.concatenate(pts), "w": np.concatenate(wds)}
 
+    chains = []
     for i in range(n):
         if not used[i] and (i, 0) not in link:
             chains.append(walk(i, 0))
@@ -348,13 +380,4 @@ def trace_paths(
     for i in range(n):
         if not used[i]:
             chains.append(walk(i, 0))
-    paths = [c for c in chains if len(c["p"])]
-
-    out = []
-    for e in paths:
-        tp = TracedPath(e["p"].astype(np.float32), np.maximum(e["w"], 1.0).astype(np.float32),
-                        closed=bool(len(e["p"]) > 2 and _same(e["p"][0], e["p"][-1])))
-        if tp.length >= min_length:
-            out.append(tp)
-    out.sort(key=lambda t: -t.length)
-    return out
+    return [c for c in chains if len(c["p"])]
