@@ -58,7 +58,7 @@ def main() -> None:
         for ph in photos:
             for be in ts:
                 t0 = time.perf_counter()
-                p = paint(ph, strokes=a.strokes, style=a.style[0], size=128, steps=a.steps[0], backend=be,
+                p = paint(ph, strokes=a.strokes, brush=a.style[0], size=128, steps=a.steps[0], backend=be,
                           relocate_every=a.relocate_every, lr=a.lr)
                 ts[be].append(time.perf_counter() - t0)
                 print(be, f"{ts[be][-1]:.2f} s, L1 {p.info['l1']:.4f}", flush=True)
@@ -67,10 +67,10 @@ def main() -> None:
               f"torch threads {a.threads}: torch {tt / len(photos) / a.steps[0] * 1e3:.0f} ms/step, "
               f"numba {tn / len(photos) / a.steps[0] * 1e3:.0f} ms/step, ratio torch/numba {tt / tn:.1f}x")
         return
-    runs = [(f"{st}, direct, {s} steps", dict(steps=s, style=st)) for st in a.style for s in a.steps]
+    runs = [(f"{st}, direct, {s} steps", dict(steps=s, brush=st)) for st in a.style for s in a.steps]
     if a.painter:
-        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, style=a.style[0])),
-                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100, style=a.style[0]))]
+        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, brush=a.style[0])),
+                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100, brush=a.style[0]))]
     for name, kw in runs:
         l1s, ts = [], []
         for ph in photos:

@@ -24,7 +24,7 @@ def main() -> None:
     from sketchcore import contact_sheet, stack_rows
     from sketchify import paint, save_image
     from sketchify.demo import sample_photo
-    from vectorize import PAINT_STYLES
+    from painting import BRUSHES
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--photo", default="chelsea")
@@ -37,10 +37,10 @@ def main() -> None:
     photo = sample_photo(a.photo)
     rows = [contact_sheet([photo], [f"photo ({a.photo})"], height=180)]
     table = []
-    for style in PAINT_STYLES:
+    for style in BRUSHES:
         tiles, labels = [], []
         for n in (100, 300):
-            p = paint(photo, strokes=n, style=style, steps=a.steps)
+            p = paint(photo, strokes=n, brush=style, steps=a.steps)
             ras = p.render(a.width)
             png = cairosvg.svg2png(bytestring=p.svg(a.width).encode(), output_width=ras.shape[1],
                                    output_height=ras.shape[0])

@@ -16,7 +16,7 @@ _NAMES = {
     "stage_a_maps": "_inputs", "make_input": "_inputs", "input_channels": "_inputs", "STAGE_A_MAPS": "_inputs",
     "CheckpointError": "_model", "save_translator": "_model", "load_translator": "_model",
     "Translator": "_model", "cached_translator": "_model", "DEFAULT_MODEL": "_model",
-    "PainterNet": "_painter", "PainterConfig": "_painter", "train_painter": "_painter",
+    "PainterNet": "_painter", "PainterConfig": "_painter", "train_painter": "_painter", "default_loss": "_painter",
     "save_painter": "_painter", "load_painter": "_painter",
     "PiDiNet": "_edgenet", "PDCConv": "_edgenet", "pdc_kernel": "_edgenet", "save_edges": "_edgenet",
     "load_edges": "_edgenet", "EdgeTrainConfig": "_edgetrain", "train_edges": "_edgetrain",

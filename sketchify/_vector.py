@@ -88,15 +88,8 @@ def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: 
 
 
 def save_svg(path, strokes, width: int, height: int, *, protect=(), **kw) -> dict:
-    """Write strokes as SVG (atomically); refuses to overwrite a protected input."""
+    """Write strokes as SVG (atomically, through :func:`sketchcore.atomic_write`); refuses to
+    overwrite a protected input; a failed write raises :class:`sketchcore.ImageWriteError`."""
     from vectorize import write_svg
 
-    from sketchcore.errors import ImageWriteError
-    from sketchcore.io import refuse_protected
-
-    p = Path(path)
-    refuse_protected(p, protect)
-    try:
-        return write_svg(p, strokes, int(width), int(height), **kw)
-    except OSError as exc:
-        raise ImageWriteError(p, exc.strerror or str(exc)) from exc
+    return write_svg(Path(path), strokes, int(width), int(height), protect=protect, **kw)

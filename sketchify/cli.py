@@ -483,7 +483,7 @@ def cmd_paint(a) -> int:
     from ._paint import paint, save_painting
 
     try:
-        from vectorize import PaintParams, check_render_size
+        from painting import PaintParams, check_render_size
 
         check_number("--strokes", a.strokes, lo=1, hi=10000, integer=True)
         check_number("--size", a.size, lo=8, hi=1024, integer=True)
@@ -494,7 +494,7 @@ def cmd_paint(a) -> int:
         check_number("--relocate-every", a.relocate_every, lo=0, integer=True)
         check_number("--seed", a.seed, lo=0, hi=2**63 - 1, integer=True)
         _check_common(a)
-        PaintParams(strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, relocate_every=a.relocate_every)
+        PaintParams(strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, relocate_every=a.relocate_every)
         if a.perceptual == "vgg16":
             from gan import load_vgg16
 
@@ -517,7 +517,7 @@ def cmd_paint(a) -> int:
         try:
             img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
             check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
-            p = paint(img, strokes=a.strokes, style=a.style, size=a.size, steps=a.steps, perceptual=a.perceptual,
+            p = paint(img, strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, perceptual=a.perceptual,
                       vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
                       progress=not a.quiet and len(files) == 1)
             anim = None
@@ -540,28 +540,16 @@ def cmd_train_painter(argv) -> int:
     if missing:
         return _fail(prog, missing)
     from gan import PainterConfig, train_painter
-    from vectorize import PAINT_STYLES, guidance_every, paint_guidance, params_to_strokes
 
     ap = argparse.ArgumentParser(prog=prog, description=cmd_train_painter.__doc__)
     add_dataclass_flags(ap, PainterConfig)
     a = ap.parse_args(argv)
     try:
         cfg = PainterConfig(**vars(a))
-        if cfg.style not in PAINT_STYLES:
-            raise ValueError(f"style must be one of {list(PAINT_STYLES)}")
     except ValueError as exc:
         return _fail(prog, exc)
-    every = guidance_every(cfg.style, cfg.strokes)
-
-    def loss_fn(params, photos):
-        total = 0.0
-        for p, x in zip(params, photos):
-            ctrl, rad, op, col = params_to_strokes(p, cfg.size, cfg.size)
-            total = total + paint_guidance(ctrl, rad, op, col, x[None], every=every)[1]
-        return total / len(params)
-
     try:
-        res = train_painter(cfg, loss_fn)
+        res = train_painter(cfg)
     except (FileNotFoundError, ValueError, OSError) as exc:
         return _fail(prog, exc)
     print(json.dumps(res))
@@ -623,9 +611,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("inputs", nargs="+", metavar="PHOTO", help="photos (files or folders)")
     p.add_argument("-o", "--output", required=True, help="painting.png|.jpg|.svg (one input), or a folder")
     p.add_argument("--strokes", type=int, default=300, help="number of strokes (1..10000)")
-    p.add_argument("--style", default="medium",
+    p.add_argument("--brush", "--style", dest="brush", default="medium",
                    choices=["smooth", "medium", "coarse", "short", "thin", "short-thin", "noisy"],
-                   help="abstraction style (default medium)")
+                   help="brush schedule (abstraction; default medium); --style is its old name")
     p.add_argument("--size", type=int, default=128, help="optimisation canvas, longer side (px, 8..1024)")
     p.add_argument("--steps", type=int, default=300, help="optimisation steps (0..100000)")
     p.add_argument("--width", type=int, default=512,

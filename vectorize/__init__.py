@@ -22,20 +22,10 @@ __all__ = ["StrokeSet", "trace_paths", "binarize", "TracedPath", "fit_path", "fi
 
 _RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points", "coverage", "near_pairs",
            "background_canvas", "check_strokes"}
-# Compatibility only (not in __all__): painting moved to the `painting` package. These names
-# forward there until sketchify/cli.py and benchmarks/make_paint_gallery.py import them from
-# `painting`; then this set and its branch below go (vectorize must not import painting).
-_MOVED_TO_PAINTING = {"PAINT_STYLES", "PaintParams", "paint_optimize", "render_painting", "painting_svg",
-                      "grid_init", "params_to_strokes", "guidance_every", "check_render_size", "paint_guidance"}
-
 
 def __getattr__(name):
     if name in _RASTER:
         from . import _raster
 
         return getattr(_raster, name)
-    if name in _MOVED_TO_PAINTING:
-        import painting  # the one upward import, temporary (see above)
-
-        return getattr(painting, name)
     raise AttributeError(f"module 'vectorize' has no attribute {name!r}")

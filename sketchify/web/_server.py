@@ -294,20 +294,11 @@ def svg_work(job: Job, photo: Photo, st, over: dict, detail: str) -> dict:
 
 
 def _optimizer():
-    """(PaintParams, paint_optimize) of the public package that paints (``painting``, formerly
-    ``vectorize``) where its optimiser reports every step (``callback=``); else None."""
-    import importlib
-    import inspect
+    """(PaintParams, paint_optimize) of :mod:`painting`, whose optimiser reports every step
+    (``callback=``)."""
+    from painting import PaintParams, paint_optimize
 
-    for modname in ("painting", "vectorize"):
-        try:
-            mod = importlib.import_module(modname)
-            params, optimize = mod.PaintParams, mod.paint_optimize
-        except (ImportError, AttributeError):
-            continue
-        if "callback" in inspect.signature(optimize).parameters:
-            return params, optimize
-    return None
+    return PaintParams, paint_optimize
 
 
 def _paint_with_progress(job: Job, img: np.ndarray, *, strokes, style, steps, size, seed):
