@@ -259,18 +259,16 @@ def save_edges(path, net: PiDiNet, *, extra: dict | None = None) -> "Path":
     """Write an inference checkpoint of the outline network (atomically): weights (unfolded,
     so training can go on from it), architecture and ``extra`` (command, data, val numbers)."""
     import json
-    import os
     from pathlib import Path
+
+    from sketchcore import atomic_write
 
     p = Path(path)
     blob = {"format": _FORMAT, "version": 1,
             "arch": {"width": net.width, "dil": net.dil, "layout": net.layout, "conv": net.conv},
             "model": {k: v.cpu() for k, v in net.state_dict().items()},
             "extra": json.loads(json.dumps(extra or {}, default=str))}
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_name(f".sk-{os.getpid()}.part")
-    torch.save(blob, tmp)
-    os.replace(tmp, p)
+    atomic_write(p, lambda f: torch.save(blob, f))
     return p
 
 
@@ -280,17 +278,10 @@ def load_edges(path, *, fold: bool = True) -> tuple[PiDiNet, dict]:
     Raises :class:`gan.CheckpointError` naming the file and the reason."""
     from pathlib import Path
 
-    from ._model import CheckpointError
+    from ._model import CheckpointError, read_checkpoint
 
     p = Path(path)
-    if not p.is_file():
-        raise CheckpointError(f"outline model file not found: {p}")
-    try:
-        blob = torch.load(p, map_location="cpu", weights_only=True)
-    except Exception as e:  # noqa: BLE001 - any unpickling error means a bad file
-        raise CheckpointError(f"{p}: not a readable checkpoint ({type(e).__name__}: {e})") from e
-    if not isinstance(blob, dict) or blob.get("format") not in (_FORMAT, "sketchify-edges-train"):
-        raise CheckpointError(f"{p}: not a sketchify outline-network checkpoint")
+    blob = read_checkpoint(p, (_FORMAT, "sketchify-edges-train"), "outline-network")
     try:
         if blob["format"] == _FORMAT:
             arch = blob["arch"]

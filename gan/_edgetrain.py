@@ -29,7 +29,6 @@ import argparse
 import dataclasses
 import json
 import math
-import os
 import sys
 import time
 from dataclasses import dataclass
@@ -219,9 +218,9 @@ def _lr_at(cfg: EdgeTrainConfig, step: int) -> float:
 
 
 def _save(path: Path, blob: dict) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(blob, tmp)
-    os.replace(tmp, path)
+    from sketchcore import atomic_write
+
+    atomic_write(path, lambda f: torch.save(blob, f))
 
 
 def write_val_maps(net: PiDiNet, root, split: str, names, out_dir, *, scales=(1.0,)) -> float:

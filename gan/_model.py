@@ -13,7 +13,7 @@ from sketchcore import atomic_write
 from ._inputs import make_input
 from ._nets import UNetTranslator
 
-__all__ = ["CheckpointError", "save_translator", "load_translator", "Translator", "cached_translator",
+__all__ = ["CheckpointError", "read_checkpoint", "save_translator", "load_translator", "Translator", "cached_translator",
            "DEFAULT_MODEL"]
 
 #: the model shipped with the package (see gan/weights/MODEL_CARD.md)
@@ -37,19 +37,26 @@ def save_translator(path, net: UNetTranslator, *, use_stage_a: bool, extra: dict
     return atomic_write(path, lambda f: torch.save(blob, f))
 
 
-def _read(path) -> dict:
+def read_checkpoint(path, formats, what: str, *, hint: str = "") -> dict:
+    """The dict inside a checkpoint file of one of ``formats``, or :class:`CheckpointError`
+    naming the file and the reason (missing, unreadable, foreign). ``what`` names the model
+    in the messages ("translator", "painter", "outline-network")."""
     p = Path(path)
     if not p.is_file():
-        hint = (" (the shipped model is missing from this install; reinstall sketchify or pass "
-                "--model PATH)") if p == DEFAULT_MODEL else ""
-        raise CheckpointError(f"model file not found: {p}{hint}")
+        raise CheckpointError(f"{what} model file not found: {p}{hint}")
     try:
         blob = torch.load(p, map_location="cpu", weights_only=True)
     except Exception as e:  # noqa: BLE001 - any unpickling error means a bad file
         raise CheckpointError(f"{p}: not a readable checkpoint ({type(e).__name__}: {e})") from e
-    if not isinstance(blob, dict) or blob.get("format") not in (_FORMAT, "sketchify-train"):
-        raise CheckpointError(f"{p}: not a sketchify translator checkpoint")
+    if not isinstance(blob, dict) or blob.get("format") not in tuple(formats):
+        raise CheckpointError(f"{p}: not a sketchify {what} checkpoint")
     return blob
+
+
+def _read(path) -> dict:
+    hint = (" (the shipped model is missing from this install; reinstall sketchify or pass "
+            "--model PATH)") if Path(path) == DEFAULT_MODEL else ""
+    return read_checkpoint(path, (_FORMAT, "sketchify-train"), "translator", hint=hint)
 
 
 def load_translator(path=None, device="cpu") -> tuple[UNetTranslator, dict]:

@@ -155,20 +155,29 @@ def save_painter(path, net: PainterNet, extra: dict | None = None) -> Path:
 
 
 def load_painter(path) -> tuple[PainterNet, dict]:
-    from ._model import CheckpointError
+    """(painter network in eval mode, metadata) of a ``sketchify train-painter`` checkpoint;
+    :class:`gan.CheckpointError` names the file and the reason."""
+    from ._model import CheckpointError, read_checkpoint
 
-    p = Path(path)
-    if not p.is_file():
-        raise CheckpointError(f"painter model not found: {p}")
+    blob = read_checkpoint(path, ("sketchify-painter",), "painter")
     try:
-        blob = torch.load(p, map_location="cpu", weights_only=True)
-    except Exception as e:  # noqa: BLE001
-        raise CheckpointError(f"{p}: not a readable checkpoint ({type(e).__name__}: {e})") from e
-    if not isinstance(blob, dict) or blob.get("format") != "sketchify-painter":
-        raise CheckpointError(f"{p}: not a sketchify painter checkpoint")
-    net = PainterNet(**blob["arch"])
-    net.load_state_dict(blob["model"])
+        net = PainterNet(**blob["arch"])
+        net.load_state_dict(blob["model"])
+    except (KeyError, RuntimeError, TypeError, ValueError) as e:
+        raise CheckpointError(f"{path}: checkpoint does not match the painter network ({e})") from e
     return net.eval(), blob.get("extra", {})
+
+
+_PAINTER_CACHE: dict = {}
+
+
+def cached_painter(path) -> tuple[PainterNet, dict]:
+    """:func:`load_painter` once per checkpoint path per process (the CLI checks the file
+    before any work, then paints every photo with the same network)."""
+    key = str(Path(path).resolve())
+    if key not in _PAINTER_CACHE:
+        _PAINTER_CACHE[key] = load_painter(path)
+    return _PAINTER_CACHE[key]
 
 
 def _photo_batches(folder, size, batch, seed):

@@ -118,9 +118,9 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
     init = None
     t0 = time.perf_counter()
     if painter is not None:
-        from gan import load_painter
+        from gan import cached_painter
 
-        net, _ = load_painter(painter)
+        net, _ = cached_painter(painter)
         init = net.paint(img)
         # the network decides the stroke count
         params = params.replace(strokes=net.strokes, steps=finetune_steps)

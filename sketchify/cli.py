@@ -500,9 +500,9 @@ def cmd_paint(a) -> int:
 
             load_vgg16(a.vgg_weights)
         if a.painter:
-            from gan import load_painter
+            from gan import cached_painter
 
-            load_painter(a.painter)
+            cached_painter(a.painter)  # loaded once: every photo reuses it
         if a.animation is not None and Path(a.animation).suffix.lower() != ".gif":
             raise UsageError(f"--animation must name a .gif file, got {a.animation!r}")
         plan = OutputPlan(a.inputs, a.output, fmt=a.format, suffixes=PAINT_SUFFIXES, kind="painting")
