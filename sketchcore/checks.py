@@ -37,21 +37,20 @@ SEED_MAX = 2**63 - 1
 def check_image(image, *, name: str = "image", channels=(1, 3)) -> np.ndarray:
     """Validate an image array against the project contract and return it as float32.
 
-    Accepts shape (H, W) or (H, W, 3), values in [0, 1]. Integer arrays are rejected
-    (convert with :func:`sketchify.load_image` or divide by the dtype's maximum first).
+    Accepts shape (H, W) (if 1 is in ``channels``) or (H, W, C) for C in ``channels`` (an
+    (H, W, 1) array counts as (H, W)), finite values in [0, 1]. Integer arrays are rejected
+    (convert with :func:`sketchcore.load_image` or divide by the dtype's maximum first).
     """
     if not isinstance(image, np.ndarray):
         raise TypeError(f"{name} must be a numpy.ndarray, got {type(image).__name__}")
     if image.ndim == 3 and image.shape[2] == 1:
         image = image[..., 0]
-    if image.ndim == 2:
-        if 1 not in channels:
-            raise ValueError(f"{name} must have shape (H, W, 3), got {image.shape}")
-    elif image.ndim == 3:
-        if image.shape[2] not in channels or image.shape[2] == 1:
-            raise ValueError(f"{name} must have shape (H, W) or (H, W, 3), got {image.shape}")
-    else:
-        raise ValueError(f"{name} must have shape (H, W) or (H, W, 3), got {image.shape}")
+    forms = (["(H, W)"] if 1 in channels else []) + [f"(H, W, {c})" for c in channels if c != 1]
+    shapes = forms[0] if len(forms) == 1 else ", ".join(forms[:-1]) + " or " + forms[-1]
+    ok = (image.ndim == 2 and 1 in channels) or (image.ndim == 3 and image.shape[2] in channels
+                                                 and image.shape[2] != 1)
+    if not ok:
+        raise ValueError(f"{name} must have shape {shapes}, got {image.shape}")
     if image.shape[0] < 1 or image.shape[1] < 1:
         raise ValueError(f"{name} must not be empty, got shape {image.shape}")
     if not np.issubdtype(image.dtype, np.floating):

@@ -7,6 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sketchcore.checks import check_image
 from sketchcore.io import load_image, resize_max_side
 from ._styles import get_style
 
@@ -26,19 +27,7 @@ def check_image_arg(image, *, name: str = "image", rgb: bool = False) -> np.ndar
     if not np.issubdtype(image.dtype, np.floating):
         raise TypeError(f"{name} array must be float in [0, 1], got dtype {image.dtype}; "
                         "use sketchify.load_image() for files")
-    if image.ndim == 3 and image.shape[2] == 1:
-        image = image[..., 0]
-    if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (3, 4)):
-        raise ValueError(f"{name} must have shape (H, W), (H, W, 3) or (H, W, 4), got {image.shape}")
-    if image.shape[0] < 1 or image.shape[1] < 1:
-        raise ValueError(f"{name} must not be empty, got shape {image.shape}")
-    image = image.astype(np.float32, copy=False)
-    if not np.all(np.isfinite(image)):
-        raise ValueError(f"{name} contains NaN or infinite values")
-    lo, hi = float(image.min()), float(image.max())
-    if lo < -1e-4 or hi > 1 + 1e-4:
-        raise ValueError(f"{name} values must lie in [0, 1], got range [{lo:.4g}, {hi:.4g}]")
-    image = np.clip(image, 0.0, 1.0)
+    image = check_image(image, name=name, channels=(1, 3, 4))
     if rgb and image.ndim == 2:
         image = np.repeat(image[..., None], 3, axis=2)
     return image

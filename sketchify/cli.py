@@ -309,10 +309,31 @@ def _load_noting(load, f, notes, **kw):
     return img
 
 
-def cmd_sketch(a) -> int:
-    """Sketch photos (raster, or SVG by the output's extension / --format svg)."""
+def _run_batch(prog: str, plan: "OutputPlan", work, *, desc: str, quiet: bool, noun: str = "") -> int:
+    """Run ``work(file, target, notes) -> message`` for every input: a failing file is
+    reported and the batch goes on; the exit status is 1 if any failed. ``noun`` (e.g.
+    "sketch(es)") adds a closing "wrote N ... to FOLDER/" line for folder outputs."""
     from tqdm import tqdm
 
+    failures: list[tuple[Path, str]] = []
+    notes: list[str] = []
+    pairs = list(zip(plan.files, plan.targets))
+    for f, target in tqdm(pairs, desc=desc, unit="img", disable=quiet or len(pairs) < 2, file=sys.stderr):
+        try:
+            msg = work(f, target, notes)
+        except _BATCH_ERRORS as exc:
+            failures.append((f, str(exc) or type(exc).__name__))
+            continue
+        if msg and not quiet:
+            print(msg)
+    _frames_note(notes)
+    if noun and not plan.single and not quiet:
+        print(f"wrote {len(pairs) - len(failures)} {noun} to {plan.out}/")
+    return _report_failures(prog, failures, len(pairs))
+
+
+def cmd_sketch(a) -> int:
+    """Sketch photos (raster, or SVG by the output's extension / --format svg)."""
     from ._api import sketch
     from sketchcore.io import load_image, save_image
     from ._styles import get_style
@@ -332,39 +353,24 @@ def cmd_sketch(a) -> int:
         plan.prepare()
     except (ValueError, TypeError, SketchifyError) as exc:
         return _fail(prog, exc)
-    files = plan.files
-    protect = [f for f in files if f.exists()]
-    failures: list[tuple[Path, str]] = []
-    notes: list[str] = []
-    bar = tqdm(list(zip(files, plan.targets)), desc=f"sketch [{a.style}]", unit="img",
-               disable=a.quiet or len(files) < 2, file=sys.stderr)
-    for f, target in bar:
-        try:
-            img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels)
-            if target.suffix.lower() == ".svg":
-                from ._vector import save_svg, vectorize
+    protect = [f for f in plan.files if f.exists()]
 
-                strokes, ink = vectorize(img, style=a.style, max_side=a.max_side,
-                                         **_vector_kwargs(a), **overrides)
-                save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
-                if a.save_ink:
-                    save_image(target.with_name(f"{target.stem}_ink.png"), ink, protect=protect)
-            else:
-                res = sketch(img, style=a.style, max_side=a.max_side, **overrides)
-                save_image(target, res.rendered, protect=protect)
-                if a.save_ink:
-                    save_image(target.with_name(f"{target.stem}_ink.png"), res.ink, protect=protect)
-        except _BATCH_ERRORS as exc:
-            failures.append((f, str(exc) or type(exc).__name__))
-            continue
-        if plan.single and not a.quiet:
-            print(f"wrote {target}")
-    bar.close()
-    _frames_note(notes)
-    n_ok = len(files) - len(failures)
-    if not plan.single and not a.quiet:
-        print(f"wrote {n_ok} sketch(es) to {plan.out}/")
-    return _report_failures(prog, failures, len(files))
+    def work(f, target, notes):
+        img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels)
+        if target.suffix.lower() == ".svg":
+            from ._vector import save_svg, vectorize
+
+            strokes, ink = vectorize(img, style=a.style, max_side=a.max_side, **_vector_kwargs(a), **overrides)
+            save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
+        else:
+            res = sketch(img, style=a.style, max_side=a.max_side, **overrides)
+            save_image(target, res.rendered, protect=protect)
+            ink = res.ink
+        if a.save_ink:
+            save_image(target.with_name(f"{target.stem}_ink.png"), ink, protect=protect)
+        return f"wrote {target}" if plan.single else None
+
+    return _run_batch(prog, plan, work, desc=f"sketch [{a.style}]", quiet=a.quiet, noun="sketch(es)")
 
 
 def cmd_styles(a) -> int:
@@ -412,8 +418,6 @@ def cmd_demo(a) -> int:
 
 def cmd_trace(a) -> int:
     """Vectorize existing line art (dark lines on light paper) into SVG strokes."""
-    from tqdm import tqdm
-
     from sketchcore.io import load_image
     from ._vector import save_svg, trace
 
@@ -434,23 +438,16 @@ def cmd_trace(a) -> int:
         plan.prepare()
     except (ValueError, SketchifyError) as exc:
         return _fail(prog, exc)
-    files = plan.files
-    protect = [f for f in files if f.exists()]
-    failures, notes = [], []
-    for f, target in tqdm(list(zip(files, plan.targets)), desc="trace", unit="img",
-                          disable=a.quiet or len(files) < 2, file=sys.stderr):
-        try:
-            img = _load_noting(load_image, f, notes, mode="gray", max_pixels=a.max_pixels, max_side=a.max_side)
-            strokes, ink = trace(img, threshold=thr, **{**_vector_kwargs(a), "refine_steps": a.refine_steps or 0})
-            rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
-            if not a.quiet:
-                print(f"wrote {target}: {rep['paths']} paths, {rep['segments']} segments, "
-                      f"{rep['bytes']} bytes, pen-up travel {rep['travel_before']:.0f} -> "
-                      f"{rep['travel_after']:.0f} px")
-        except _BATCH_ERRORS as exc:
-            failures.append((f, str(exc) or type(exc).__name__))
-    _frames_note(notes)
-    return _report_failures(prog, failures, len(files))
+    protect = [f for f in plan.files if f.exists()]
+
+    def work(f, target, notes):
+        img = _load_noting(load_image, f, notes, mode="gray", max_pixels=a.max_pixels, max_side=a.max_side)
+        strokes, ink = trace(img, threshold=thr, **{**_vector_kwargs(a), "refine_steps": a.refine_steps or 0})
+        rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
+        return (f"wrote {target}: {rep['paths']} paths, {rep['segments']} segments, {rep['bytes']} bytes, "
+                f"pen-up travel {rep['travel_before']:.0f} -> {rep['travel_after']:.0f} px")
+
+    return _run_batch(prog, plan, work, desc="trace", quiet=a.quiet)
 
 
 def cmd_train(argv) -> int:
@@ -477,8 +474,6 @@ def cmd_paint(a) -> int:
     missing = _torch_missing()
     if missing:
         return _fail(prog, f"painting {missing}")
-    from tqdm import tqdm
-
     from sketchcore.io import load_image
     from ._paint import paint, save_painting
 
@@ -509,28 +504,23 @@ def cmd_paint(a) -> int:
         plan.prepare()
     except (ValueError, FileNotFoundError, ImportError, SketchifyError) as exc:
         return _fail(prog, exc)
-    files = plan.files
-    protect = [f for f in files if f.exists()]
-    failures, notes = [], []
-    for f, target in tqdm(list(zip(files, plan.targets)), desc="paint", unit="img",
-                          disable=a.quiet or len(files) < 2, file=sys.stderr):
-        try:
-            img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
-            check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
-            p = paint(img, strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, perceptual=a.perceptual,
-                      vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
-                      progress=not a.quiet and len(files) == 1)
-            anim = None
-            if a.animation:
-                anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
-            save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=a.frames_every)
-            if not a.quiet:
-                print(f"wrote {target}: {len(p.strokes)} strokes, L1 {p.info['l1']:.4f} at "
-                      f"{p.info['width']}x{p.info['height']}, {p.info['seconds']:.1f} s")
-        except _BATCH_ERRORS as exc:
-            failures.append((f, str(exc) or type(exc).__name__))
-    _frames_note(notes)
-    return _report_failures(prog, failures, len(files))
+    protect = [f for f in plan.files if f.exists()]
+    quiet_bar = a.quiet or len(plan.files) != 1
+
+    def work(f, target, notes):
+        img = _load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
+        check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
+        p = paint(img, strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, perceptual=a.perceptual,
+                  vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
+                  progress=not quiet_bar)
+        anim = None
+        if a.animation:
+            anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
+        save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=a.frames_every)
+        return (f"wrote {target}: {len(p.strokes)} strokes, L1 {p.info['l1']:.4f} at "
+                f"{p.info['width']}x{p.info['height']}, {p.info['seconds']:.1f} s")
+
+    return _run_batch(prog, plan, work, desc="paint", quiet=a.quiet)
 
 
 def cmd_train_painter(argv) -> int:
