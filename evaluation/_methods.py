@@ -112,9 +112,18 @@ def _sobel_edges(img, **kw):
     return filters.sobel(img, **params)[0]
 
 
-def _learned_edges(img, *, model=None, **kw):
-    """The outline head of the Stage B translator (``model``: checkpoint path, default the
-    shipped model). Soft outline probability, as the benchmark expects."""
+def _learned_edges(img, *, edges=None, multiscale="off", **kw):
+    """The Stage B v2 outline network's fused boundary probability (``edges``: checkpoint path,
+    default the shipped ``gan/weights/edges.pt``), as the benchmark expects a soft map."""
+    from gan import cached_edge_detector
+
+    scales = (0.5, 1.0, 1.5) if multiscale == "on" else (1.0,)
+    return np.clip(cached_edge_detector(edges)(img, scales=scales), 0, 1).astype(np.float32)
+
+
+def _learned_v1_edges(img, *, model=None, **kw):
+    """The outline head of the v1 translator (``model``: checkpoint path, default the shipped
+    ``gan/weights/learned.pt``). Soft outline probability."""
     from gan import cached_translator
 
     return np.clip(cached_translator(model)(img)["outline"], 0, 1).astype(np.float32)
@@ -167,10 +176,13 @@ def _needs_model():
     try:
         import torch  # noqa: F401
 
-        from gan import DEFAULT_MODEL
+        from gan import DEFAULT_EDGES, DEFAULT_MODEL
     except ImportError:
         return "torch is not installed (pip install 'sketchify[torch]')"
-    return None if DEFAULT_MODEL.exists() else f"the shipped model {DEFAULT_MODEL} is missing"
+    for p in (DEFAULT_MODEL, DEFAULT_EDGES):
+        if not p.exists():
+            return f"the shipped model {p} is missing"
+    return None
 
 
 def _cv2_pencil(photo):
@@ -242,7 +254,8 @@ def _tracer(name, kind, trace, description):
 
 
 def _registry() -> dict[str, Method]:
-    pencil, xdog, ink = (_style_drawing(s) for s in ("pencil", "xdog", "ink"))
+    pencil, xdog, ink, learned, learned_pencil = (
+        _style_drawing(s) for s in ("pencil", "xdog", "ink", "learned", "learned-pencil"))
     m = [
         Method("photo (gray)", "raster", "the plain grayscale photo (a strong SSIM baseline)",
                lambda p: Output(_gray(p), None), drawing=_gray, sketch_name="gray"),
@@ -257,8 +270,13 @@ def _registry() -> dict[str, Method]:
                drawing=ink, sketch_name="ink"),
         Method("pencil", "raster", "the pencil style (Lu et al. 2012)", _style("pencil"),
                drawing=pencil, sketch_name="pencil"),
-        Method("learned", "raster", "the Stage B translator's outline, thinned (shipped model)",
-               _style("learned", _learned_edges), _needs_model, edges=_learned_edges),
+        Method("learned", "raster", "Stage B v2: the outline network's boundary map (shipped model), "
+               "drawn as whole strokes", _style("learned", _learned_edges), _needs_model, edges=_learned_edges,
+               drawing=learned, sketch_name="learned-lines"),
+        Method("learned-pencil", "raster", "the v2 outlines over the translator's learned pencil tone",
+               _style("learned-pencil"), _needs_model, drawing=learned_pencil, sketch_name="learned-pencil"),
+        Method("learned v1", "raster", "the v1 translator's outline head (U-Net), for comparison",
+               _edge_only(_learned_v1_edges), _needs_model, edges=_learned_v1_edges),
         Method("learned (tone)", "raster", "the Stage B translator's tone head (pencil shading)",
                _drawing_only(learned_tone), _needs_model, drawing=learned_tone, sketch_name="learned"),
         Method("ink (vector)", "vector", "ink style -> Sketchify strokes -> SVG, re-rendered",

@@ -9,6 +9,8 @@ from typing import Callable
 import numpy as np
 
 import filters
+
+from ._learned import learned_render, prepare_learned
 from sketchcore.checks import (SIGMA_MAX, check_in, check_int, check_range, check_seed,
                              check_weights)
 
@@ -95,26 +97,14 @@ _XDOG = dict(sigma=_sigma(), k=_real(1, 10, "(k * sigma <= 256 px)", lo_open=Tru
              threshold=Param("option", options=("soft", "hard")))
 _TONE = dict(tone_levels=Param("int", 0, 256, unit="(0 = no quantisation, else >= 2)"),
              tone_weight=_real(0, 1), tone_gamma=_real(0, 100, lo_open=True))
-_LEARNED = dict(model=Param("model"), line_low=_real(0, 1), line_high=_real(0, 1),
-                line_width=Param("int", 0, 8, unit="px"), line_blur=_sigma(True), tone_weight=_real(0, 1))
+_LEARNED = dict(model=Param("model"), edges=Param("model"), line_low=_real(0, 1), line_high=_real(0, 1),
+                gap=_real(0, 64, "px"), min_length=_real(0, 10000, "px"), line_width=_real(0, 8, "px"),
+                multiscale=Param("option", options=("off", "on")), tone_weight=_real(0, 1))
 
 
 def _check_tone(p):
     if p.get("tone_levels") == 1:
         raise ValueError("tone_levels must be 0 (no quantisation) or in [2, 256], got 1")
-
-
-def _prepare_learned(p):
-    """Load the translator once (cached per checkpoint): no torch or a bad model file fails here."""
-    try:
-        from gan import CheckpointError, cached_translator
-    except ImportError as e:
-        raise ValueError("the 'learned' styles need PyTorch, which is not installed: "
-                         "pip install 'sketchify[torch]'") from e
-    try:
-        cached_translator(p.get("model"))
-    except CheckpointError as e:
-        raise ValueError(str(e)) from e
 
 
 def _check_learned(p):
@@ -205,38 +195,6 @@ def _shaded(img, *, tone_levels, tone_weight, tone_gamma, **p):
     return 1.0 - (1.0 - lines) * (1.0 - tone_weight * tone)
 
 
-def _learned(img, *, model, line_low, line_high, line_width, line_blur, tone_weight):
-    """Outline (and tone) of the Stage B translator, drawn as crisp lines: non-maximum
-    suppression across the outline, hysteresis between ``line_low`` and ``line_high`` (weak
-    pixels kept only where connected to strong ones, as in Canny), ``line_width`` dilations."""
-    import cv2
-    from skimage.filters import apply_hysteresis_threshold
-
-    try:
-        from gan import CheckpointError, cached_translator
-    except ImportError as e:  # pragma: no cover - depends on the install
-        raise ValueError("the 'learned' style needs torch: pip install 'sketchify[torch]'") from e
-
-    if not 0 <= line_low < line_high <= 1:
-        raise ValueError(f"need 0 <= line_low < line_high <= 1, got {line_low!r}, {line_high!r}")
-    if not 0 <= tone_weight <= 1:
-        raise ValueError(f"tone_weight must be in [0, 1], got {tone_weight!r}")
-    if int(line_width) != line_width or not 0 <= line_width <= 8:
-        raise ValueError(f"line_width must be an integer in 0..8, got {line_width!r}")
-    try:
-        out = cached_translator(model)(img)
-    except CheckpointError as e:
-        raise ValueError(str(e)) from e
-    nms = filters.thin_edges(out["outline"])
-    keep = apply_hysteresis_threshold(nms, line_low, line_high)
-    lines = (np.clip((nms - line_low) / (line_high - line_low), 0, 1) * keep).astype(np.float32)
-    if line_width > 0:
-        lines = cv2.dilate(lines, np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8), iterations=int(line_width))
-    if line_blur > 0:
-        lines = np.clip(cv2.GaussianBlur(lines, (0, 0), line_blur) * 1.5, 0, 1)
-    return 1.0 - (1.0 - lines) * (1.0 - tone_weight * out["tone"])
-
-
 STYLES: dict[str, Style] = {
     s.name: s
     for s in [
@@ -288,30 +246,33 @@ STYLES: dict[str, Style] = {
         ),
         Style(
             "learned",
-            "the Stage B translator (U-Net trained on human boundaries, artist sketches and 3D "
-            "renders): the outlines a person would draw, thinned, plus optional learned tone",
-            dict(model=None, line_low=0.35, line_high=0.6, line_width=1, line_blur=0.7, tone_weight=0.0),
-            _learned,
-            "object outlines without texture clutter; photos of scenes and things; vector output",
+            "Stage B v2: a pixel-difference edge network (PiDiNet-style, trained on BSDS500 human "
+            "boundaries) drawn as whole strokes: gaps linked along the line, crumbs dropped, "
+            "weight from the network's confidence",
+            dict(model=None, edges=None, line_low=0.3, line_high=0.6, gap=6.0, min_length=10.0,
+                 line_width=1.0, multiscale="off", tone_weight=0.0),
+            learned_render,
+            "object outlines without texture clutter; photos of scenes, things and faces; vector output",
             _LEARNED,
             _check_learned,
-            _prepare_learned,
+            prepare_learned,
         ),
         Style(
             "learned-pencil",
-            "the translator's outlines over its learned pencil tone (trained on artist sketches)",
-            dict(model=None, line_low=0.35, line_high=0.6, line_width=0, line_blur=0.6, tone_weight=0.9),
-            _learned,
+            "the v2 outlines over the translator's learned pencil tone (trained on artist sketches)",
+            dict(model=None, edges=None, line_low=0.3, line_high=0.6, gap=6.0, min_length=10.0,
+                 line_width=0.5, multiscale="off", tone_weight=0.9),
+            learned_render,
             "portraits and faces: the closest to an artist's pencil sketch on CUFS (SSIM)",
             _LEARNED,
             _check_learned,
-            _prepare_learned,
+            prepare_learned,
         ),
     ]
 }
 
 #: gradient refinement steps that vector output uses by default, per style (0 = none)
-DEFAULT_REFINE_STEPS = {"learned": 30, "learned-pencil": 30}
+DEFAULT_REFINE_STEPS = {"learned": 0, "learned-pencil": 0}
 
 
 def get_style(name: str) -> Style:

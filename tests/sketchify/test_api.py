@@ -85,7 +85,7 @@ def test_every_style_parameter_has_a_documented_range(name):
     ("pencil", "directions", 8, "unknown parameter(s) 'directions' for style 'pencil'"),
     ("shaded", "tone_levels", 1, "tone_levels must be 0"),
     ("shaded", "tone_weight", 2.0, "tone_weight must be in [0, 1], got 2.0"),
-    ("learned", "line_blur", 1e6, "line_blur must be in [0, 64], got 1000000.0"),
+    ("learned", "gap", 1e6, "gap must be in [0, 64], got 1000000.0"),
     ("learned", "line_width", 100, "line_width must be in [0, 8], got 100"),
     ("learned", "model", 5, "model must be None"),
     ("learned", "line_low", 0.9, "line_low < line_high"),

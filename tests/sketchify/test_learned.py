@@ -7,7 +7,7 @@ from PIL import Image
 torch = pytest.importorskip("torch")
 
 import sketchify  # noqa: E402
-from gan import UNetTranslator, init_weights, input_channels, save_translator  # noqa: E402
+from gan import PiDiNet, UNetTranslator, init_weights, input_channels, save_edges, save_translator  # noqa: E402
 from test_cli import run  # noqa: E402
 
 import vectorize  # noqa: E402
@@ -22,42 +22,77 @@ def tiny_model(tmp_path):
     return save_translator(tmp_path / "tiny.pt", net, use_stage_a=True)
 
 
-def test_learned_style_draws_with_a_given_model(photo, tiny_model):
-    ink, rendered, name, params = sketchify.sketch(photo, style="learned", model=str(tiny_model))
+@pytest.fixture
+def tiny_edges(tmp_path):
+    torch.manual_seed(0)
+    return save_edges(tmp_path / "tiny_edges.pt", PiDiNet(width=4, dil=4))
+
+
+def test_learned_style_draws_with_given_models(photo, tiny_model, tiny_edges):
+    ink, rendered, name, params = sketchify.sketch(photo, style="learned", edges=str(tiny_edges))
     assert name == "learned" and ink.shape == photo.shape[:2]
     assert ink.dtype == np.float32 and 0 <= ink.min() and ink.max() <= 1
     np.testing.assert_allclose(rendered, 1 - ink)
+    ink2 = sketchify.sketch(photo, style="learned-pencil", edges=str(tiny_edges), model=str(tiny_model)).ink
+    assert ink2.shape == photo.shape[:2] and ink2.mean() > ink.mean()  # the tone adds graphite
 
 
 def test_learned_style_errors_are_clear(photo, tmp_path):
-    with pytest.raises(ValueError, match="model file not found"):
-        sketchify.sketch(photo, style="learned", model=str(tmp_path / "none.pt"))
+    with pytest.raises(ValueError, match="outline-network model file not found"):
+        sketchify.sketch(photo, style="learned", edges=str(tmp_path / "none.pt"))
+    with pytest.raises(ValueError, match="translator model file not found"):
+        sketchify.sketch(photo, style="learned-pencil", model=str(tmp_path / "none.pt"))
     with pytest.raises(ValueError, match="line_low"):
-        sketchify.sketch(photo, style="learned", model=str(tmp_path / "none.pt"), line_low=0.9, line_high=0.1)
+        sketchify.sketch(photo, style="learned", line_low=0.9, line_high=0.1)
+    with pytest.raises(ValueError, match="multiscale"):
+        sketchify.sketch(photo, style="learned", multiscale="maybe")
+    (tmp_path / "junk.pt").write_bytes(b"junk")
+    with pytest.raises(ValueError, match="junk.pt"):
+        sketchify.sketch(photo, style="learned", edges=str(tmp_path / "junk.pt"))
 
 
-def test_learned_vector_output_is_refined_by_default(tmp_path, photo):
-    pytest.importorskip("gan").DEFAULT_MODEL.exists() or pytest.skip("no shipped model")
+needs_shipped = pytest.mark.skipif(not __import__("gan").DEFAULT_EDGES.exists(), reason="no shipped outline model")
+
+
+@needs_shipped
+def test_a_dark_disc_is_one_closed_stroke():
+    """The shipped outline network on a synthetic photo of a dark disc draws one closed stroke."""
+    y, x = np.mgrid[0:160, 0:200].astype(np.float32)
+    photo = np.full((160, 200, 3), 0.85, np.float32)
+    photo[np.hypot(y - 80, x - 100) < 45] = 0.15
+    strokes, ink = sketchify.vectorize(photo, style="learned")
+    chains = strokes.chains()
+    assert len(chains) == 1, [len(c) for c in chains]
+    ctrl = strokes.control[chains[0]]
+    start, end = ctrl[0, 0], ctrl[-1, 2]
+    assert np.hypot(*(start - end)) < 4.5  # closed, to within about two line widths
+    t = np.linspace(0, 1, 9)[None, :, None]
+    pts = ((1 - t) ** 2 * ctrl[:, None, 0] + 2 * (1 - t) * t * ctrl[:, None, 1] + t**2 * ctrl[:, None, 2]).reshape(-1, 2)
+    r = np.hypot(pts[:, 0] - 100, pts[:, 1] - 80)
+    assert np.all(np.abs(r - 45) < 6)  # on the disc's rim
+
+
+@needs_shipped
+def test_learned_svg_is_not_refined_by_default_and_refines_on_request(tmp_path, photo):
     src = tmp_path / "p.png"
     Image.fromarray((photo * 255).astype(np.uint8)).save(src)
     out = tmp_path / "o.svg"
-    r = run(str(src), "-o", str(out), "--style", "learned")  # the shipped model
+    r = run(str(src), "-o", str(out), "--style", "learned")  # the shipped models
     assert r.returncode == 0, r.stderr
-    out0 = tmp_path / "o0.svg"
-    r = run(str(src), "-o", str(out0), "--style", "learned", "--refine-steps", "0")
+    out3 = tmp_path / "o3.svg"
+    r = run(str(src), "-o", str(out3), "--style", "learned", "--refine-steps", "3")
     assert r.returncode == 0, r.stderr
-    strokes, strokes0 = vectorize.read_svg(out)[0], vectorize.read_svg(out0)[0]
-    assert len(strokes0) > 0
-    # the default (refined against the network's outline) moves the fitted strokes
-    assert out.read_text() != out0.read_text()
-    assert sketchify.DEFAULT_REFINE_STEPS["learned"] > 0
+    assert len(vectorize.read_svg(out)[0]) > 0
+    assert out.read_text() != out3.read_text()  # refinement moves the fitted strokes
+    assert sketchify.DEFAULT_REFINE_STEPS["learned"] == 0  # measured: it does not earn its time
 
 
 def test_cli_missing_model_fails_before_work(tmp_path, photo):
     src = tmp_path / "p.png"
     Image.fromarray((photo * 255).astype(np.uint8)).save(src)
-    r = run(str(src), "-o", str(tmp_path / "o.png"), "--style", "learned", "--set", "model=/nope.pt")
-    assert r.returncode == 2 and "model file not found" in r.stderr
+    r = run(str(src), "-o", str(tmp_path / "o.png"), "--style", "learned", "--set", "edges=/nope.pt")
+    assert r.returncode == 2 and "model file not found" in r.stderr and "/nope.pt" in r.stderr
+    assert not (tmp_path / "o.png").exists()
 
 
 def test_cli_train_writes_a_usable_model(tmp_path, photo):
@@ -72,7 +107,7 @@ def test_cli_train_writes_a_usable_model(tmp_path, photo):
             "--batch", "2", "--steps", "3", "--w-gan", "0", "--perceptual", "none", "--threads", "1",
             "--out", str(tmp_path / "run"))
     assert r.returncode == 0, r.stderr
-    ink = sketchify.sketch(photo, style="learned", model=str(tmp_path / "run" / "model.pt")).ink
+    ink = sketchify.sketch(photo, style="learned-pencil", model=str(tmp_path / "run" / "model.pt")).ink
     assert ink.shape == photo.shape[:2]
     r = run("train", "--steps", "0", "--pairs", str(d), "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "steps" in r.stderr
