@@ -284,19 +284,15 @@ def get_style(name: str) -> Style:
 
 
 def default_style() -> str:
-    """The style ``sketchify photo.jpg`` uses when none is given.
+    """The style ``sketchify photo.jpg`` and :func:`sketchify.sketch` use when none is given:
+    ``ink``, with or without torch.
 
-    ``learned``: on BSDS500 val its outlines score ODS 0.642 against 0.598 for the best
-    classical filter (docs/results.md), so it is the default wherever torch and the shipped
-    model are installed; without them (the NumPy/OpenCV core install) it is ``ink``.
+    The measurement behind it (docs/results.md, "Stage B v2"): the ``learned`` style's
+    drawing beats ``ink`` on BSDS500 val boundaries but not on the edge F against the artists'
+    lines of the held-apart CUFS faces (0.44 against 0.70), and the default follows the numbers
+    only where ``learned`` wins both.
     """
-    try:
-        import torch  # noqa: F401
-
-        from gan import DEFAULT_MODEL
-    except ImportError:
-        return "ink"
-    return "learned" if DEFAULT_MODEL.exists() else "ink"
+    return "ink"
 
 
 

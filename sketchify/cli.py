@@ -205,7 +205,7 @@ def _sketch_parser(ap: argparse.ArgumentParser) -> argparse.ArgumentParser:
     ap.add_argument("-o", "--output", required=True,
                     help="output file (one input; .png .jpg .tif .webp .bmp or .svg) or folder")
     ap.add_argument("-s", "--style", default=None,
-                    help="style preset (see 'sketchify styles'); default: see 'sketchify styles'")
+                    help="style preset (see 'sketchify styles'); default: ink")
     ap.add_argument("--max-side", type=int, default=None,
                     help=f"downscale so the longer side is at most N pixels (1..{MAX_SIDE_LIMIT})")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",

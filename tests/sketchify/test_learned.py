@@ -113,10 +113,10 @@ def test_cli_train_writes_a_usable_model(tmp_path, photo):
     assert r.returncode == 2 and "steps" in r.stderr
 
 
-def test_default_style_follows_the_measurement(monkeypatch):
-    import gan
+def test_default_style_follows_the_measurement():
+    """learned wins BSDS val but loses the CUFS edge F to ink (docs/results.md): ink is the
+    default of both the CLI and sketchify.sketch()."""
+    import inspect
 
-    assert sketchify.default_style() == ("learned" if gan.DEFAULT_MODEL.exists() else "ink")
-    monkeypatch.setattr(gan._model, "DEFAULT_MODEL", gan.DEFAULT_MODEL.with_name("absent.pt"))
-    monkeypatch.setattr(gan, "DEFAULT_MODEL", gan.DEFAULT_MODEL.with_name("absent.pt"), raising=False)
     assert sketchify.default_style() == "ink"
+    assert inspect.signature(sketchify.sketch).parameters["style"].default == sketchify.default_style()
