@@ -14,6 +14,16 @@ from gan._edgenet import PDC_TYPES, pdc_explicit  # noqa: E402
 from gan._edgetrain import EdgeAugmenter, EdgeTrainConfig, edge_loss  # noqa: E402
 
 
+@pytest.fixture(autouse=True)
+def one_thread():
+    """One torch thread: depthwise backward passes slow down badly when the threads share a
+    busy core; the result does not depend on it."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
+
+
 @pytest.mark.parametrize("kind", PDC_TYPES)
 @pytest.mark.parametrize("groups", [1, 4])
 def test_folded_kernel_equals_the_pixel_differences(kind, groups):
@@ -105,17 +115,7 @@ def test_augmenter_crops_and_ignores_outside():
     assert set(np.unique(v.numpy())) <= {0.0, 1.0}
 
 
-@pytest.fixture
-def one_thread():
-    """One torch thread: depthwise backward passes slow down badly when the threads share a
-    busy core; the result does not depend on it."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
-
-
-def test_a_few_steps_lower_the_loss_by_a_wide_margin(one_thread):
+def test_a_few_steps_lower_the_loss_by_a_wide_margin():
     """Overfit one fixed batch: the loss must fall to well under half (not a near thing)."""
     torch.manual_seed(0)
     net = PiDiNet(width=8, dil=4)
