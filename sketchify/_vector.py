@@ -9,7 +9,104 @@ import numpy as np
 from ._api import sketch
 from sketchcore.io import load_image, resize_max_side
 
-__all__ = ["vectorize", "trace", "save_svg"]
+__all__ = ["vectorize", "trace", "save_svg", "HATCH_STYLES", "HATCHING_MODES"]
+
+#: styles whose vector form draws their tone (or fills) as hatching by default
+HATCH_STYLES = ("pencil", "shaded", "learned-pencil", "xdog")
+HATCHING_MODES = ("auto", "on", "off")
+HATCH_DIRECTIONS = ("fixed", "flow")
+#: filled areas wider than this (px) become hatching in the fill split (xdog, trace)
+FILL_RADIUS = 2
+
+
+def _check_hatch(hatching, hatch_spacing, hatch_direction):
+    if hatching not in HATCHING_MODES:
+        raise ValueError(f"hatching must be 'auto', 'on' or 'off', got {hatching!r}")
+    if hatch_direction not in HATCH_DIRECTIONS:
+        raise ValueError(f"hatch_direction must be 'fixed' or 'flow', got {hatch_direction!r}")
+    if hatch_spacing is not None and not (isinstance(hatch_spacing, (int, float)) and not isinstance(hatch_spacing, bool)
+                                          and 0.5 <= hatch_spacing <= 1000):
+        raise ValueError(f"hatch_spacing must be a number of px in [0.5, 1000], got {hatch_spacing!r}")
+
+
+def _fill_split(ink: np.ndarray, radius: int = FILL_RADIUS):
+    """(lines, fill): the filled areas (wider than ``2 radius + 1`` px) of an ink map apart from
+    its lines, so that fills become hatching and lines stay strokes."""
+    import cv2
+
+    solid = (ink > 0.5).astype(np.uint8)
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+    fill = cv2.morphologyEx(solid, cv2.MORPH_OPEN, k).astype(bool)
+    lines = np.where(fill, 0.0, ink).astype(np.float32)
+    tone = np.where(fill, ink, 0.0).astype(np.float32)
+    return lines, tone
+
+
+def _prepare(image, style, max_side, overrides):
+    """The photo as sketch() sees it (RGB float32, resized) and the style's checked params."""
+    from sketchcore.checks import check_int
+
+    from ._api import check_image_arg
+    from ._styles import get_style
+
+    st = get_style(style)
+    params = st.check(overrides)
+    if max_side is not None:
+        max_side = check_int(max_side, "max_side", 1, 65536)
+    image = load_image(image) if isinstance(image, (str, Path)) else check_image_arg(image)
+    if image.ndim == 3 and image.shape[2] == 4:
+        image = image[..., :3] * image[..., 3:] + (1.0 - image[..., 3:])
+    image = image.astype(np.float32, copy=False)
+    if max_side is not None:
+        image = resize_max_side(image, max_side)
+    return image, params
+
+
+def _style_parts(image, style, params):
+    """(ink, lines, tone) of a tone style: the style's own ink map (as :func:`sketch` gives
+    it), the line part to trace and the tone part to hatch (ink in [0, 1])."""
+    import filters
+
+    if style == "pencil":
+        ink, lines, tone = filters.pencil(image, **params, return_parts=True)
+        import cv2
+
+        tone = cv2.GaussianBlur(np.asarray(tone, np.float32), (0, 0), 1.5)  # the paper grain off
+    elif style == "shaded":
+        p = dict(params)
+        levels, weight, gamma = p.pop("tone_levels"), p.pop("tone_weight"), p.pop("tone_gamma")
+        lines = filters.fdog(image, **p)
+        tone = weight * filters.tone_map(image, levels=levels, gamma=gamma)
+        ink = 1.0 - (1.0 - lines) * (1.0 - tone)
+    elif style == "learned-pencil":
+        from ._learned import _gan, learned_render
+
+        weight = params["tone_weight"]
+        lines = learned_render(image, **{**params, "tone_weight": 0.0})
+        tone = weight * _gan().cached_translator(params["model"])(image)["tone"] if weight > 0 \
+            else np.zeros_like(lines)
+        ink = 1.0 - (1.0 - lines) * (1.0 - tone)
+    else:  # xdog and any other: the fills are the tone
+        from ._styles import get_style
+
+        ink = get_style(style).render(image, **params)
+        ink = np.clip(ink, 0, 1)
+        lines, tone = _fill_split(ink)
+    c = lambda a: np.clip(np.asarray(a, np.float32), 0, 1)  # noqa: E731
+    return c(ink), c(lines), c(tone)
+
+
+def _hatch(tone, image, *, spacing, direction):
+    from vectorize import hatch
+
+    if spacing is None:
+        spacing = max(2.0, round(max(tone.shape) / 200, 1))
+    flow = None
+    if direction == "flow":
+        from filters import edge_tangent_flow
+
+        flow = edge_tangent_flow(image if image is not None else 1.0 - tone)[0]
+    return hatch(tone, spacing=float(spacing), flow=flow)
 
 
 def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):
@@ -22,13 +119,17 @@ def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):
 def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
           threshold="otsu", tolerance: float | None = None, lam_len: float | None = None,
           lam_curv: float | None = None, lam_count: float | None = None,
-          refine_steps: int = 0, max_side: int | None = None):
+          refine_steps: int = 0, max_side: int | None = None, hatching: str = "auto",
+          hatch_spacing: float | None = None, hatch_direction: str = "fixed"):
     """Vectorize an existing line drawing (dark lines on light paper: a scan, a sketch).
 
     Args:
         drawing: a path or a float array (H, W) / (H, W, 3) in [0, 1] (paper = 1).
         detail, min_length, threshold, refine_steps: see :func:`vectorize.vectorize_ink`.
         tolerance, lam_len, lam_curv, lam_count: fitting weights (:class:`vectorize.FitParams`).
+        hatching: ``"on"`` hatches the drawing's filled areas (wider than 5 px) instead of
+            tracing them as wide strokes; ``"auto"`` and ``"off"`` trace everything.
+        hatch_spacing, hatch_direction: see :func:`vectorize` (this module).
 
     Returns:
         (strokes, ink): the :class:`vectorize.StrokeSet` and the ink map it came from.
@@ -47,22 +148,45 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
             img = as_gray(img[..., :3]) if img.shape[2] >= 3 else img[..., 0]
     if max_side is not None:
         img = resize_max_side(img, max_side)
+    _check_hatch(hatching, hatch_spacing, hatch_direction)
     ink = np.clip(1.0 - img, 0, 1).astype(np.float32)
     fit = _fit_params(tolerance, lam_len, lam_curv, lam_count, detail)
-    strokes = vectorize_ink(ink, detail=detail, min_length=min_length, threshold=threshold, fit=fit,
+    lines, tone = _fill_split(ink) if hatching == "on" else (ink, None)
+    strokes = vectorize_ink(lines, detail=detail, min_length=min_length, threshold=threshold, fit=fit,
                             refine_steps=refine_steps)
+    if tone is not None:
+        strokes = _with_hatching(strokes, _hatch(tone, None, spacing=hatch_spacing, direction=hatch_direction))
     return strokes, ink
+
+
+def _with_hatching(strokes, hatching):
+    from vectorize import StrokeSet
+
+    meta = dict(strokes.meta)
+    out = StrokeSet.concat([strokes, hatching])
+    out.meta.update(meta, hatching_strokes=len(hatching))
+    return out
 
 
 def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: float | None = None,
               tolerance: float | None = None, lam_len: float | None = None,
               lam_curv: float | None = None, lam_count: float | None = None,
-              refine_steps: int | None = None, max_side: int | None = None, **overrides):
+              refine_steps: int | None = None, max_side: int | None = None, hatching: str = "auto",
+              hatch_spacing: float | None = None, hatch_direction: str = "fixed", **overrides):
     """Photo -> line drawing (``style``) -> strokes.
 
     ``refine_steps=None`` takes the style's default (:data:`sketchify.DEFAULT_REFINE_STEPS`:
     the ``learned`` style refines its strokes against the network's outline through the soft
     rasterizer; the classical styles do not).
+
+    Tone as hatching (``hatching="auto"``: on for :data:`HATCH_STYLES`, ``pencil``, ``shaded``,
+    ``learned-pencil`` and ``xdog``): the style's line part is traced into strokes and its tone
+    part (the pencil tone, the tone map, the learned tone head, or xdog's filled areas) becomes
+    parallel hatching strokes (:func:`vectorize.hatch`, ``layer`` 3): line spacing from the
+    darkness, cross-hatching at darker tones, every ``hatch_spacing`` px at the densest
+    (default: the longer side / 200, at least 2 px), at fixed angles or, with
+    ``hatch_direction="flow"``, along the edge tangent flow. ``"off"`` traces the whole ink map
+    as before; ``"on"`` also splits the fills of a line style.
 
     Returns:
         (strokes, ink): the :class:`vectorize.StrokeSet` in pixels and the ink map.
@@ -78,13 +202,21 @@ def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: 
 
     from ._styles import DEFAULT_REFINE_STEPS
 
-    res = sketch(image, style=style, max_side=max_side, **overrides)
+    _check_hatch(hatching, hatch_spacing, hatch_direction)
     if refine_steps is None:
         refine_steps = DEFAULT_REFINE_STEPS.get(style, 0)
     fit = _fit_params(tolerance, lam_len, lam_curv, lam_count, detail)
-    strokes = vectorize_ink(res.ink, detail=detail, min_length=min_length, fit=fit,
-                            refine_steps=refine_steps)
-    return strokes, res.ink
+    if hatching == "on" or (hatching == "auto" and style in HATCH_STYLES):
+        img, params = _prepare(image, style, max_side, overrides)
+        ink, lines, tone = _style_parts(img, style, params)
+        strokes = vectorize_ink(lines, detail=detail, min_length=min_length, fit=fit, refine_steps=refine_steps)
+        strokes = _with_hatching(strokes, _hatch(tone, img, spacing=hatch_spacing, direction=hatch_direction))
+    else:
+        res = sketch(image, style=style, max_side=max_side, **overrides)
+        ink = res.ink
+        strokes = vectorize_ink(ink, detail=detail, min_length=min_length, fit=fit, refine_steps=refine_steps)
+    strokes.meta["style"] = style
+    return strokes, ink
 
 
 def save_svg(path, strokes, width: int, height: int, *, protect=(), **kw) -> dict:

@@ -238,16 +238,36 @@ def _vector_options(ap, title: str) -> None:
     g.add_argument("--paper", default=None, help="physical size: a3, a4, a5, a6, letter, legal")
     g.add_argument("--margin-mm", type=float, default=10.0, help="paper margin (mm, 0..100; default 10)")
     g.add_argument("--stroke-width", type=float, default=None,
-                   help="one stroke width for all paths, in source pixels (> 0, <= 1000)")
+                   help="one stroke width for all paths, in source pixels (> 0, <= 1000; --width-mode variable)")
+    g.add_argument("--pen-width", type=float, default=None, metavar="MM",
+                   help="the pen's width in mm for every path (> 0, <= 20; default 0.3 with --paper)")
+    g.add_argument("--width-mode", default=None, choices=["pen", "variable"],
+                   help="pen: one pen width per layer (default with --paper); variable: each stroke's "
+                        "own width, for screen art (default without --paper)")
+    g.add_argument("--hatching", default="auto", choices=["auto", "on", "off"],
+                   help="tone as hatching strokes: auto = for pencil, shaded, learned-pencil and xdog (their "
+                        "tone or fills); on = also split a drawing's filled areas; off = trace the whole ink map")
+    g.add_argument("--hatch-spacing", type=float, default=None, metavar="PX",
+                   help="densest hatching line spacing, source px (0.5..1000; default longer side / 200, >= 2)")
+    g.add_argument("--hatch-direction", default="fixed", choices=["fixed", "flow"],
+                   help="hatching at fixed angles, or along the edge tangent flow")
+    g.add_argument("--layers", default=None, metavar="NAMES",
+                   help="Inkscape/vpype layers to write: 'all', 'one', or names among outlines, detail, "
+                        "hatching, comma-separated (default: all with --paper, else one)")
 
 
 def _vector_kwargs(a) -> dict:
     return dict(detail=a.detail, min_length=a.min_length, tolerance=a.tolerance, lam_len=a.lam_len,
-                lam_curv=a.lam_curv, lam_count=a.lam_count, refine_steps=a.refine_steps)
+                lam_curv=a.lam_curv, lam_count=a.lam_count, refine_steps=a.refine_steps, hatching=a.hatching,
+                hatch_spacing=a.hatch_spacing, hatch_direction=a.hatch_direction)
 
 
 def _svg_kwargs(a) -> dict:
-    return dict(paper=a.paper, margin_mm=a.margin_mm, stroke_width=a.stroke_width)
+    width_mode = a.width_mode
+    if width_mode is None and a.pen_width is not None:
+        width_mode = "pen"
+    return dict(paper=a.paper, margin_mm=a.margin_mm, stroke_width=a.stroke_width, pen_width_mm=a.pen_width,
+                width_mode=width_mode, layers=a.layers)
 
 
 def _check_vector_args(a) -> None:
@@ -262,6 +282,21 @@ def _check_vector_args(a) -> None:
     check_number("--refine-steps", a.refine_steps, lo=0, hi=1000, integer=True)
     check_number("--margin-mm", a.margin_mm, lo=0, hi=100)
     check_number("--stroke-width", a.stroke_width, lo=0, hi=1000, lo_open=True)
+    check_number("--pen-width", a.pen_width, lo=0, hi=20, lo_open=True)
+    check_number("--hatch-spacing", a.hatch_spacing, lo=0.5, hi=1000)
+    if a.pen_width is not None and a.stroke_width is not None:
+        raise UsageError("give --pen-width (mm, one pen) or --stroke-width (px), not both")
+    if a.width_mode == "variable" and a.pen_width is not None:
+        raise UsageError("--pen-width needs --width-mode pen")
+    if a.width_mode == "pen" and a.stroke_width is not None:
+        raise UsageError("--stroke-width needs --width-mode variable (use --pen-width MM for a pen)")
+    if a.layers is not None:
+        from vectorize import parse_layers
+
+        try:
+            parse_layers(a.layers)
+        except ValueError as e:
+            raise UsageError(f"--layers: {e}") from None
 
 
 def _fail(prog: str, exc) -> int:

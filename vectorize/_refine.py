@@ -109,5 +109,5 @@ def refine(strokes: StrokeSet, target: np.ndarray, params: RefineParams = Refine
                 mass = float(c.sum())
                 keep[s] = mass > 0 and float((c * tsub).sum()) / mass >= params.prune_below
     out = StrokeSet(ctrl.detach().cpu().numpy(), r.cpu().numpy(), strokes.opacity, strokes.color,
-                    strokes.group).subset(np.flatnonzero(keep))
+                    strokes.group, dict(strokes.meta), strokes.layer).subset(np.flatnonzero(keep))
     return (out, hist) if return_history else out

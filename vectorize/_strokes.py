@@ -34,6 +34,9 @@ class StrokeSet:
         group: (N,) int64 chain id: consecutive strokes with the same id form one SVG path
             (a pen-down chain of segments). Not in the 13 painting parameters; an addition
             so that line art keeps its chains.
+        layer: (N,) int64 plotter layer of each stroke (:data:`vectorize.LAYER_NAMES`: 1
+            outlines, 2 fine detail, 3 hatching; 0 = not assigned, the SVG writer sorts
+            unassigned chains into outlines or detail by length). One pen per layer.
     """
 
     control: np.ndarray
@@ -42,6 +45,7 @@ class StrokeSet:
     color: np.ndarray = None
     group: np.ndarray = None
     meta: dict = field(default_factory=dict)
+    layer: np.ndarray = None
 
     def __post_init__(self):
         self.control = _arr(self.control, (3, 2), "control") if np.size(self.control) else \
@@ -56,6 +60,12 @@ class StrokeSet:
             self.group = np.asarray(self.group, dtype=np.int64)
             if self.group.shape != (n,):
                 raise ValueError(f"group must have shape ({n},), got {self.group.shape}")
+        if self.layer is None:
+            self.layer = np.zeros(n, np.int64)
+        else:
+            self.layer = np.asarray(self.layer, dtype=np.int64)
+            if self.layer.shape != (n,):
+                raise ValueError(f"layer must have shape ({n},), got {self.layer.shape}")
         if np.any(self.radius < 0):
             raise ValueError("radius must be >= 0")
 
@@ -82,7 +92,7 @@ class StrokeSet:
     def subset(self, idx) -> "StrokeSet":
         idx = np.asarray(idx)
         return StrokeSet(self.control[idx], self.radius[idx], self.opacity[idx], self.color[idx],
-                         self.group[idx], dict(self.meta))
+                         self.group[idx], dict(self.meta), self.layer[idx])
 
     @staticmethod
     def concat(sets) -> "StrokeSet":
@@ -96,7 +106,8 @@ class StrokeSet:
         return StrokeSet(np.concatenate([s.control for s in sets]),
                          np.concatenate([s.radius for s in sets]),
                          np.concatenate([s.opacity for s in sets]),
-                         np.concatenate([s.color for s in sets]), np.concatenate(groups))
+                         np.concatenate([s.color for s in sets]), np.concatenate(groups),
+                         layer=np.concatenate([s.layer for s in sets]))
 
     # torch views ---------------------------------------------------------------------
     def to_torch(self, device=None, dtype=None, requires_grad: bool = False) -> dict:
@@ -124,12 +135,13 @@ class StrokeSet:
 
         return atomic_write(path, lambda f: np.savez(f, control=self.control, radius=self.radius,
                                                      opacity=self.opacity, color=self.color,
-                                                     group=self.group), protect=protect)
+                                                     group=self.group, layer=self.layer), protect=protect)
 
     @classmethod
     def load_npz(cls, path) -> "StrokeSet":
         with np.load(path) as z:
-            return cls(z["control"], z["radius"], z["opacity"], z["color"], z["group"])
+            layer = z["layer"] if "layer" in z.files else None
+            return cls(z["control"], z["radius"], z["opacity"], z["color"], z["group"], layer=layer)
 
     # geometry ------------------------------------------------------------------------
     def lengths(self, samples: int = 16) -> np.ndarray:

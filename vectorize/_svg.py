@@ -12,7 +12,8 @@ import numpy as np
 
 from ._strokes import StrokeSet
 
-__all__ = ["to_svg", "write_svg", "read_svg", "SVGReadError", "order_chains", "pen_travel", "PAPER_SIZES_MM"]
+__all__ = ["to_svg", "write_svg", "read_svg", "SVGReadError", "order_chains", "pen_travel", "PAPER_SIZES_MM",
+           "LAYER_NAMES", "LAYER_COLORS", "DEFAULT_PEN_WIDTH_MM", "WIDTH_MODES", "assign_layers", "parse_layers"]
 
 PAPER_SIZES_MM = {"a3": (297.0, 420.0), "a4": (210.0, 297.0), "a5": (148.0, 210.0),
                   "a6": (105.0, 148.0), "letter": (215.9, 279.4), "legal": (215.9, 355.6)}
@@ -76,7 +77,8 @@ def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True) 
     ctrl[flip] = ctrl[flip][:, ::-1]
     rad, opa = strokes.radius[perm].copy(), strokes.opacity[perm].copy()
     rad[flip], opa[flip] = rad[flip][:, ::-1], opa[flip][:, ::-1]
-    out = StrokeSet(ctrl, rad, opa, strokes.color[perm], np.concatenate(grp), dict(strokes.meta))
+    out = StrokeSet(ctrl, rad, opa, strokes.color[perm], np.concatenate(grp), dict(strokes.meta),
+                    strokes.layer[perm])
     return out, {"travel_before": before, "travel_after": pen_travel(out, start=start)}
 
 
@@ -167,39 +169,113 @@ def _width(w: float) -> str:
     return s if s != "0" else f"{w:.3g}"
 
 
+#: plotter layer id -> name (vpype reads each as a layer; Inkscape shows them as layers)
+LAYER_NAMES = {1: "outlines", 2: "detail", 3: "hatching"}
+#: preview colour of each plotter layer in ``width_mode="pen"``
+LAYER_COLORS = {1: "#000000", 2: "#1f5fbf", 3: "#b03a2e"}
+#: pen width (mm) of SVG written with a paper size, unless another is given
+DEFAULT_PEN_WIDTH_MM = 0.3
+WIDTH_MODES = ("pen", "variable")
+_WARNED: set = set()
+#: fraction of the longer image side below which an outline chain counts as fine detail
+DETAIL_FRACTION = 0.08
+
+
+def parse_layers(layers):
+    """``layers`` as given to :func:`to_svg`: None, ``"one"``, ``"all"``, names (a sequence or a
+    comma-separated string of ``outlines``, ``detail``, ``hatching``) or a per-stroke int array.
+
+    Returns ``None`` (automatic), ``"one"``, a sorted tuple of layer ids, or the int array.
+    """
+    if layers is None or (isinstance(layers, str) and layers.strip().lower() in ("one", "single")):
+        return None if layers is None else "one"
+    if isinstance(layers, str):
+        if layers.strip().lower() == "all":
+            return tuple(sorted(LAYER_NAMES))
+        layers = [x for x in layers.replace(" ", "").split(",") if x]
+    if isinstance(layers, np.ndarray) and np.issubdtype(layers.dtype, np.integer):
+        return layers
+    names = list(layers)
+    if names and all(isinstance(x, str) for x in names):
+        ids = {v: k for k, v in LAYER_NAMES.items()}
+        bad = [x for x in names if x.lower() not in ids]
+        if bad:
+            raise ValueError(f"layers must be 'one', 'all' or names among {', '.join(LAYER_NAMES.values())}, "
+                             f"got {', '.join(map(repr, bad))}")
+        return tuple(sorted({ids[x.lower()] for x in names}))
+    return np.asarray(layers)
+
+
+def assign_layers(strokes: StrokeSet, *, detail_length: float) -> np.ndarray:
+    """Per-stroke plotter layer: strokes with a layer (1, 2, 3) keep it; unassigned chains
+    (layer 0) become outlines (1), or fine detail (2) when shorter than ``detail_length`` px."""
+    lay = strokes.layer.copy()
+    if not len(strokes):
+        return lay
+    seg_len = strokes.lengths(samples=8)
+    for c in strokes.chains():
+        if lay[c[0]] == 0:
+            lay[c] = 2 if float(seg_len[c].sum()) < detail_length else 1
+    return lay
+
+
 def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = None,
            paper_size_mm=None, margin_mm: float = 10.0, precision: int = 2,
-           layers=None, stroke_width: float | None = None, order: bool = True,
+           layers=None, stroke_width: float | None = None, pen_width_mm: float | None = None,
+           width_mode: str | None = None, detail_length: float | None = None, order: bool = True,
            title: str = "sketchify") -> tuple[str, dict]:
     """SVG text for a stroke set (and a report with the pen travel before/after ordering).
 
-    One ``<path>`` per chain with ``M x y Q x1 y1 x2 y2 ...`` commands; the stroke width is
-    twice the chain's mean radius (or ``stroke_width`` px for all); round caps and joins.
+    One ``<path>`` per chain with ``M x y Q x1 y1 x2 y2 ...`` commands; round caps and joins.
     The ``viewBox`` is in source pixels; ``paper`` (``a4``, ``a3``, ``letter``, ...) or
     ``paper_size_mm=(w, h)`` sets a physical size in millimetres and fits the drawing inside
     the margins, centred and aspect-preserving (portrait or landscape, whichever fits better).
     Numbers have fixed ``precision``; no timestamps: the same input gives the same bytes.
 
+    Widths (``width_mode``): ``"pen"`` (the default with a paper size) draws every path with
+    one pen of ``pen_width_mm`` (default 0.3 mm; without a paper size 1 px = 1/96 inch) and
+    colours each layer with its preview colour (:data:`LAYER_COLORS`); the ``<desc>`` and the
+    layers' ``data-pen-width-mm`` state the width in mm. ``"variable"`` (the default without a
+    paper size) gives each path twice its chain's mean radius (or ``stroke_width`` px for all)
+    and the strokes' own colours. In pen mode, paths much wider than the pen (blobs: over 4 px
+    and over 3 pens wide) are counted (``report["wide_paths"]``) and a warning says so once.
+
     Args:
-        layers: optional (N,) int layer of each stroke; each layer becomes an Inkscape layer
-            (``<g inkscape:groupmode="layer">``). Default: one layer.
+        layers: ``None`` (automatic: with a paper size the plotter layers, else one layer),
+            ``"one"``, ``"all"``, layer names to keep (``"outlines,hatching"`` or a list among
+            :data:`LAYER_NAMES`: outlines, fine ``detail`` = chains shorter than
+            ``detail_length`` px (default 8% of the longer side), ``hatching`` = strokes whose
+            ``layer`` is 3), or an (N,) int array of per-stroke layers. Each layer becomes an
+            Inkscape layer (``<g inkscape:groupmode="layer" inkscape:label=...>``), ordered
+            for the pen separately.
+        pen_width_mm: the pen, mm (> 0); only with ``width_mode="pen"``.
+        width_mode: ``"pen"`` or ``"variable"`` (see above).
     """
     if not isinstance(width, (int, np.integer)) or not isinstance(height, (int, np.integer)) or width < 1 or height < 1:
         raise ValueError(f"width and height must be positive integers, got {width!r}, {height!r}")
     if not isinstance(precision, int) or not 0 <= precision <= 6:
         raise ValueError(f"precision must be an integer in [0, 6], got {precision!r}")
     _check_writable(strokes, stroke_width, paper_size_mm)
-    report = {"travel_before": 0.0, "travel_after": 0.0}
-    if order and len(strokes):
-        strokes, report = order_chains(strokes)
-    if layers is None:
-        layers = np.zeros(len(strokes), np.int64)
-    layers = np.asarray(layers)
-    if layers.shape != (len(strokes),):
-        raise ValueError(f"layers must have shape ({len(strokes)},), got {layers.shape}")
+    physical = paper is not None or paper_size_mm is not None
+    if width_mode is None:
+        width_mode = "pen" if physical and stroke_width is None else "variable"
+    if width_mode not in WIDTH_MODES:
+        raise ValueError(f"width_mode must be 'pen' or 'variable', got {width_mode!r}")
+    if pen_width_mm is not None:
+        _positive(pen_width_mm, "pen_width_mm")
+        if width_mode != "pen":
+            raise ValueError("pen_width_mm needs width_mode='pen'")
+    if width_mode == "pen" and stroke_width is not None:
+        raise ValueError("give stroke_width (px, width_mode='variable') or pen_width_mm (width_mode='pen'), not both")
+    if detail_length is not None:
+        _positive(detail_length, "detail_length")
+    sel = parse_layers(layers)
+    if sel is None:
+        sel = tuple(sorted(LAYER_NAMES)) if physical else "one"
     size_attr = f'width="{width}" height="{height}"'
     transform = ""
-    if paper is not None or paper_size_mm is not None:
+    mm_per_unit = 25.4 / 96  # CSS px
+    if physical:
         if paper is not None:
             key = str(paper).lower()
             if key not in PAPER_SIZES_MM:
@@ -217,36 +293,104 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
         size_attr = f'width="{_fmt(pw, 3)}mm" height="{_fmt(ph, 3)}mm"'
         view = f"0 0 {_fmt(pw, 3)} {_fmt(ph, 3)}"
         transform = f' transform="translate({_fmt(ox, 4)} {_fmt(oy, 4)}) scale({_fmt(s, 6)})"'
+        mm_per_unit = float(_fmt(s, 6))
     else:
         view = f"0 0 {width} {height}"
+    pen_mm = (DEFAULT_PEN_WIDTH_MM if pen_width_mm is None else float(pen_width_mm)) if width_mode == "pen" else None
+    # layers: per-stroke ids, which to write, their labels
+    if isinstance(sel, str):  # one layer, as before: "layer 0"
+        lay = np.zeros(len(strokes), np.int64)
+        labels = {0: "layer 0"}
+    elif isinstance(sel, tuple):
+        dl = DETAIL_FRACTION * max(width, height) if detail_length is None else float(detail_length)
+        lay = assign_layers(strokes, detail_length=dl)
+        keep = np.isin(lay, sel)
+        strokes, lay = strokes.subset(np.flatnonzero(keep)), lay[keep]
+        labels = {k: LAYER_NAMES[k] for k in sel}
+    else:
+        lay = np.asarray(sel)
+        if lay.shape != (len(strokes),):
+            raise ValueError(f"layers must have shape ({len(strokes)},), got {lay.shape}")
+        labels = {int(k): f"layer {int(k)}" for k in np.unique(lay)}
+    report = {"travel_before": 0.0, "travel_after": 0.0}
+    by_layer: dict[int, StrokeSet] = {}
+    if len(strokes):
+        chains = strokes.chains()
+        firsts = lay[[c[0] for c in chains]]
+        for k in sorted(set(int(x) for x in firsts)):
+            sub = strokes.subset(np.concatenate([c for c, f in zip(chains, firsts) if f == k]))
+            if order:
+                sub, rep = order_chains(sub)
+                report["travel_before"] += rep["travel_before"]
+                report["travel_after"] += rep["travel_after"]
+            by_layer[k] = sub
     f = lambda v: _fmt(v, precision)  # noqa: E731
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<svg xmlns="http://www.w3.org/2000/svg" '
            f'xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" '
            f'{size_attr} viewBox="{view}">',
-           f"<title>{xml_escape(str(title))}</title>",
-           f'<g id="drawing" data-source-size="{width} {height}" fill="none" '
-           f'stroke-linecap="round" stroke-linejoin="round"{transform}>']
-    chains = strokes.chains()
-    by_layer: dict[int, list] = {}
-    for c in chains:
-        by_layer.setdefault(int(layers[c[0]]), []).append(c)
-    for lay in sorted(by_layer):
-        out.append(f'<g inkscape:groupmode="layer" inkscape:label="layer {lay}" id="layer{lay}">')
-        for c in by_layer[lay]:
-            ctrl = strokes.control[c]
+           f"<title>{xml_escape(str(title))}</title>"]
+    pen_px = None
+    if pen_mm is not None:
+        pen_px = pen_mm / mm_per_unit
+        where = "source pixels scaled to mm by the drawing group's transform" if physical else "CSS px (1/96 in)"
+        out.append(f"<desc>units: mm; pen width {_fmt(pen_mm, 4)} mm on every path (coordinates in {where})</desc>")
+    drawing_open = (f'<g id="drawing{{}}" data-source-size="{width} {height}" fill="none" '
+                    f'stroke-linecap="round" stroke-linejoin="round"{transform}>')
+    nested = isinstance(sel, str) or not isinstance(sel, tuple)  # "one" / int array: as before
+    if nested:  # the layer groups inside the drawing group
+        out.append(drawing_open.format(""))
+    n_paths, wide, widest = 0, 0, 0.0
+    for k in sorted(by_layer):
+        sub = by_layer[k]
+        pen_attr = f' data-pen-width-mm="{_fmt(pen_mm, 4)}"' if pen_mm is not None else ""
+        # plotter layers are top-level groups (vpype reads only those as layers; Inkscape too),
+        # each holding its own drawing group with the transform
+        out.append(f'<g inkscape:groupmode="layer" inkscape:label="{labels.get(k, f"layer {k}")}" '
+                   f'id="layer{k}"{pen_attr}>')
+        if not nested:
+            out.append(drawing_open.format(f"-{k}"))
+        for c in sub.chains():
+            ctrl = sub.control[c]
             d = [f"M{f(ctrl[0, 0, 0])} {f(ctrl[0, 0, 1])}"]
             for seg in ctrl:
                 d.append(f"Q{f(seg[1, 0])} {f(seg[1, 1])} {f(seg[2, 0])} {f(seg[2, 1])}")
-            sw = stroke_width if stroke_width is not None else 2.0 * float(strokes.radius[c].mean())
-            col = _hex(strokes.color[c[0]])
-            op = float(strokes.opacity[c].mean())
-            extra = f' stroke-opacity="{_fmt(op, 3)}"' if op < 0.999 else ""
-            out.append(f'<path d="{" ".join(d)}" stroke="{col}" stroke-width="{_width(sw)}"{extra}/>')
+            own = 2.0 * float(sub.radius[c].mean())
+            if pen_px is not None:
+                sw = pen_px
+                col = LAYER_COLORS.get(k, _hex(sub.color[c[0]]))
+                extra = ""
+                if k != 3 and own > 4.0 and own * mm_per_unit > 3 * pen_mm:
+                    wide += 1
+                    widest = max(widest, own * mm_per_unit)
+            else:
+                sw = stroke_width if stroke_width is not None else own
+                col = _hex(sub.color[c[0]])
+                op = float(sub.opacity[c].mean())
+                extra = f' stroke-opacity="{_fmt(op, 3)}"' if op < 0.999 else ""
+            sw_text = _fmt(sw, 5) if pen_px is not None else _width(sw)
+            out.append(f'<path d="{" ".join(d)}" stroke="{col}" stroke-width="{sw_text}"{extra}/>')
+            n_paths += 1
+        if not nested:
+            out.append("</g>")
         out.append("</g>")
-    out.append("</g>")
+    if nested:
+        out.append("</g>")
+    elif not by_layer:  # nothing drawn: still say the source size
+        out.append(drawing_open.format("") + "</g>")
     out.append("</svg>")
-    report.update(paths=len(chains), segments=len(strokes))
+    who = strokes.meta.get("style")
+    who = f"style {who!r}" if who else "this drawing"
+    if wide and who not in _WARNED:  # once per style and process (a batch says it once)
+        import warnings
+
+        _WARNED.add(who)
+        warnings.warn(f"{who}: some paths are filled areas much wider than the {_fmt(pen_mm, 4)} mm pen; "
+                      f"the pen draws only their centre lines (width_mode='variable' keeps their widths)",
+                      UserWarning, stacklevel=2)
+    report.update(paths=n_paths, segments=sum(len(v) for v in by_layer.values()), wide_paths=wide,
+                  widest_mm=round(widest, 3), layers=[labels.get(k, f"layer {k}") for k in sorted(by_layer)],
+                  pen_width_mm=pen_mm)
     return "\n".join(out) + "\n", report
 
 

@@ -68,7 +68,7 @@ def test_svg_roundtrip_and_byte_stable(line_art, render):
 
 def test_paper_size_and_roundtrip(line_art, render):
     s = vectorize.vectorize_ink(line_art)
-    svg, _ = to_svg(s, 160, 120, paper="a4", margin_mm=15)
+    svg, _ = to_svg(s, 160, 120, paper="a4", margin_mm=15, width_mode="variable")
     assert 'width="297mm" height="210mm"' in svg  # landscape drawing on landscape A4
     page = render(svg, 297, 210)  # 1 px per mm
     assert page[:14].max() < 0.3 and page[:, :14].max() < 0.3  # the margins stay blank
