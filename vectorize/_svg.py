@@ -39,8 +39,16 @@ def pen_travel(strokes: StrokeSet, order=None, reverse=None, start=(0.0, 0.0)) -
     return float(_dist(down, prev).sum())
 
 
-def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True) -> tuple[StrokeSet, dict]:
-    """Reorder (and reverse) chains to shorten pen-up travel: greedy nearest end, then 2-opt.
+def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True,
+                 max_evals: int = 150_000) -> tuple[StrokeSet, dict]:
+    """Reorder (and reverse) chains to shorten pen-up travel: greedy nearest end, then 2-opt
+    with path reversal over the whole drawing.
+
+    The 2-opt reverses a run of chains (and each chain in it) when that shortens the travel:
+    first every run up to 60 positions long (scored at once with numpy), then runs of any
+    length whose new pen-up move joins an end to one of its 8 nearest chain ends (a k-d tree),
+    until no move helps or ``max_evals`` candidate moves have been scored (a work bound, not a
+    clock: the same strokes give the same order on any machine, so the SVG stays byte-stable).
 
     Returns:
         (reordered strokes, {"travel_before": px, "travel_after": px}).
@@ -50,21 +58,11 @@ def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True) 
     if len(chains) < 2:
         return strokes, {"travel_before": before, "travel_after": before}
     n = len(chains)
-    left = np.ones(n, bool)
-    pos = np.asarray(start, np.float64)
-    order, rev = [], []
-    for _ in range(n):
-        ds = np.linalg.norm(starts - pos, axis=1)
-        de = np.linalg.norm(ends - pos, axis=1)
-        ds[~left] = np.inf
-        de[~left] = np.inf
-        i_s, i_e = int(np.argmin(ds)), int(np.argmin(de))
-        if ds[i_s] <= de[i_e]:
-            order.append(i_s); rev.append(False); pos = ends[i_s]; left[i_s] = False
-        else:
-            order.append(i_e); rev.append(True); pos = starts[i_e]; left[i_e] = False
-    if two_opt and n <= 2000:
-        order, rev = _two_opt(order, rev, starts, ends, np.asarray(start, np.float64))
+    order, rev = _greedy(starts, ends, np.asarray(start, np.float64))
+    if two_opt:
+        if n <= 10000:
+            order, rev = _two_opt(order, rev, starts, ends, np.asarray(start, np.float64))
+        order, rev = _two_opt_nn(order, rev, starts, ends, np.asarray(start, np.float64), int(max_evals))
     # one permutation of the strokes: chains in the new order, reversed chains backwards
     perm, flip, grp = [], [], []
     for g, (i, r) in enumerate(zip(order, rev)):
@@ -80,6 +78,38 @@ def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True) 
     out = StrokeSet(ctrl, rad, opa, strokes.color[perm], np.concatenate(grp), dict(strokes.meta),
                     strokes.layer[perm])
     return out, {"travel_before": before, "travel_after": pen_travel(out, start=start)}
+
+
+def _greedy(starts, ends, pos):
+    """Nearest free chain end next (a k-d tree over all ends; ties: the lower chain, starts first)."""
+    from scipy.spatial import cKDTree
+
+    n = len(starts)
+    pts = np.concatenate([starts, ends])
+    tree = cKDTree(pts)
+    left = np.ones(n, bool)
+    order, rev = [], []
+    for _ in range(n):
+        k = 16
+        while True:
+            kk = min(k, 2 * n)
+            d, e = tree.query(pos, kk)
+            d, e = np.atleast_1d(d), np.atleast_1d(e)
+            ok = left[e % n]
+            if ok.any() or kk == 2 * n:
+                break
+            k *= 4
+        d, e = d[ok], e[ok]
+        best = d.min()
+        cand = e[d <= best + 1e-9]
+        # deterministic tie-break: lowest chain, its start before its end
+        c = int(min(cand, key=lambda x: (x % n, x >= n)))
+        i, r = c % n, c >= n
+        order.append(i)
+        rev.append(bool(r))
+        left[i] = False
+        pos = starts[i] if r else ends[i]
+    return order, rev
 
 
 def _dist(a, b):
@@ -116,6 +146,62 @@ def _two_opt(order, rev, starts, ends, start, max_rounds=3, window: int = 60):
                 rev[sl] = ~rev[sl][::-1]
                 A[sl], B[sl] = B[sl][::-1].copy(), A[sl][::-1].copy()
                 improved = True
+        if not improved:
+            break
+    return order.tolist(), rev.tolist()
+
+
+def _two_opt_nn(order, rev, starts, ends, start, max_evals, k: int = 8, max_rounds: int = 20):
+    """2-opt over the whole sequence with neighbour lists: for position i (pen up before it
+    at ``prev``), try reversing i..j where the pen-up end of chain j is among the ``k``
+    nearest chain ends of ``prev``; first improvement is applied."""
+    from scipy.spatial import cKDTree
+
+    order = np.asarray(order)
+    rev = np.asarray(rev, bool)
+    n = len(order)
+    if n < 3:
+        return order.tolist(), rev.tolist()
+    pts = np.concatenate([starts, ends])  # end e: chain e % n, its start (e < n) or end
+    tree = cKDTree(pts)
+    kk = min(k + 1, 2 * n)
+    pos = np.empty(n, np.int64)
+    pos[order] = np.arange(n)
+    A = np.where(rev[:, None], ends[order], starts[order])
+    B = np.where(rev[:, None], starts[order], ends[order])
+    for _ in range(max_rounds):
+        improved = False
+        for i in range(n):
+            max_evals -= 2 * kk
+            if max_evals < 0:
+                return order.tolist(), rev.tolist()
+            prev = start if i == 0 else B[i - 1]
+            d_old_in = _dist(A[i], prev)
+            if d_old_in < 1e-9:
+                continue
+            _, nb = tree.query(prev, kk)
+            _, nb2 = tree.query(A[i], kk)
+            cands = []
+            for e in np.atleast_1d(nb):  # chain c's pen-up end near prev: j = pos[c]
+                j = int(pos[int(e) % n])
+                if j > i and (e >= n) != bool(rev[j]):
+                    cands.append(j)
+            for e in np.atleast_1d(nb2):  # chain c's pen-down end near A[i]: j + 1 = pos[c]
+                j = int(pos[int(e) % n]) - 1
+                if j > i and (e >= n) == bool(rev[j + 1]):
+                    cands.append(j)
+            for j in cands:
+                nxt = A[j + 1] if j + 1 < n else None
+                old = d_old_in + (_dist(nxt, B[j]) if nxt is not None else 0.0)
+                new = _dist(B[j], prev) + (_dist(nxt, A[i]) if nxt is not None else 0.0)
+                if old - new > 1e-9:
+                    sl = slice(i, j + 1)
+                    order[sl] = order[sl][::-1]
+                    rev[sl] = ~rev[sl][::-1]
+                    A[sl], B[sl] = B[sl][::-1].copy(), A[sl][::-1].copy()
+                    pos[order[sl]] = np.arange(i, j + 1)
+                    improved = True
+                    break
         if not improved:
             break
     return order.tolist(), rev.tolist()
