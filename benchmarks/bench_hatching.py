@@ -7,8 +7,10 @@ Table 1 (tone): the style's tone map (what ``sketchify.vectorize`` hatches) agai
 hatching layer alone (cairosvg, source-pixel size), both blurred with a Gaussian of sigma = 3 x
 the hatch spacing: mean absolute error (ink in [0, 1], lower is better) and mean ink of each,
 (a) on screen (``width_mode="variable"``, the 1 px hatch width) and (b) as on A4 paper with a
-0.3 mm pen (rendered at source size with the pen width scaled by the A4 fit); beside it the raster
-``pencil`` style's own ink against the same tone map.
+0.3 mm pen (rendered at source size with the pen width scaled by the A4 fit) with sketchify's
+default spacing (the longer side / 200 px) and (c) with ``vectorize.hatch(tone, pen=...)``:
+spacing from the pen (``vectorize.pen_spacing``) and the tone remapped to the pen's coverage;
+beside it the raster ``pencil`` style's own ink against the same tone map.
 
 Table 2 (per style): paths, segments and pen-up distance of the A4 SVG (``paper="a4"``), time
 of photo -> strokes -> SVG, and fidelity: F of the rendered screen SVG (ink > 0.5) against the
@@ -93,17 +95,21 @@ def main(argv=None) -> int:
             bt = blur(tone)
             scr = render(vectorize.to_svg(hat, w, h)[0], w, h)
             pap = render(vectorize.to_svg(hat, w, h, width_mode="pen", pen_width_mm=pen_css_mm)[0], w, h)
-            row = [photo, style, spacing, float(tone.mean())]
-            for r in (scr, pap):
+            pen = vectorize.pen_px(w, h, paper="a4", pen_width_mm=a.pen_mm)
+            hat_pen = vectorize.hatch(tone, pen=pen)  # spacing and tone from the pen on A4
+            pap2 = render(vectorize.to_svg(hat_pen, w, h, width_mode="pen", pen_width_mm=pen_css_mm)[0], w, h)
+            row = [photo, style, spacing, vectorize.pen_spacing(pen), float(tone.mean())]
+            for r in (scr, pap, pap2):
                 row += [float(np.abs(blur(r) - bt).mean()), float(r.mean())]
             row += [float(np.abs(blur(pencil_ink) - bt).mean()) if style == "pencil" else float("nan")]
             tone_rows.append(row)
     print(f"Tone (sigma = 3 x spacing; A4 pen {a.pen_mm} mm)\n")
-    print("| photo | style | spacing (px) | tone mean | MAE screen | ink screen | MAE A4 pen | ink A4 pen "
-          "| MAE raster pencil |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("| photo | style | spacing (px) | pen spacing (px) | tone mean | MAE screen | ink screen | MAE A4 pen "
+          "| ink A4 pen | MAE A4 pen, pen spacing | ink A4 pen, pen spacing | MAE raster pencil |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in tone_rows:
-        print(f"| {r[0]} | {r[1]} | {r[2]:.1f} | " + " | ".join(f"{v:.3f}" for v in r[3:]) + " |")
+        print(f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[3]:.2f} | "
+              + " | ".join("–" if v != v else f"{v:.3f}" for v in r[4:]) + " |")
     print("\nPer style (A4 SVG)\n")
     print("| photo | style | paths | segments | pen-up (px) | time (s) | F within 2 px |")
     print("|---|---|---:|---:|---:|---:|---:|")

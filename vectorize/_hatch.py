@@ -8,7 +8,7 @@ import numpy as np
 
 from ._strokes import StrokeSet
 
-__all__ = ["hatch", "HATCH_ANGLES", "line_thresholds"]
+__all__ = ["hatch", "HATCH_ANGLES", "line_thresholds", "pen_px", "pen_spacing"]
 
 #: default directions of the hatching families (degrees, counter-clockwise from +x on screen,
 #: i.e. y up): the first family, cross-hatching at darker tones, then the diagonals' cross
@@ -29,6 +29,50 @@ def line_thresholds(n_families: int, *, sublevels: int = 4, min_tone: float = 0.
     b = (1.0 - min_tone) / n_families
     r = np.arange(sublevels)
     return np.array([[min_tone + f * b + b * rr / sublevels for rr in r] for f in range(n_families)])
+
+
+#: ink coverage that the darkest tone gets from all families with a pen (:func:`pen_spacing`)
+PEN_DARKEST = 0.9
+
+
+def pen_px(width: int, height: int, *, paper: str | None = "a4", paper_size_mm=None,
+           margin_mm: float = 10.0, pen_width_mm: float = 0.3) -> float:
+    """The pen's width in source pixels when a ``width`` x ``height`` drawing is fitted on the
+    paper as :func:`vectorize.to_svg` fits it (inside the margins, portrait or landscape)."""
+    from ._svg import PAPER_SIZES_MM
+
+    if not (pen_width_mm > 0 and math.isfinite(pen_width_mm)):
+        raise ValueError(f"pen_width_mm must be a finite number > 0, got {pen_width_mm!r}")
+    if paper_size_mm is not None:
+        pw, ph = map(float, paper_size_mm)
+    else:
+        key = str(paper).lower()
+        if key not in PAPER_SIZES_MM:
+            raise ValueError(f"paper must be one of {', '.join(map(repr, PAPER_SIZES_MM))}, got {paper!r}")
+        pw, ph = PAPER_SIZES_MM[key]
+        if (width > height) != (pw > ph):
+            pw, ph = ph, pw
+    mm_per_px = min((pw - 2 * margin_mm) / width, (ph - 2 * margin_mm) / height)
+    return float(pen_width_mm) / mm_per_px
+
+
+def pen_spacing(pen: float, n_families: int = len(HATCH_ANGLES), darkest: float = PEN_DARKEST) -> float:
+    """Densest line spacing (px) for a pen ``pen`` px wide: all ``n_families`` families at that
+    spacing cover ``darkest`` of the paper (crossing families overlap at random:
+    ``1 - (1 - pen / spacing) ** n_families = darkest``); at least 0.5 px."""
+    return max(0.5, pen / (1.0 - (1.0 - darkest) ** (1.0 / n_families)))
+
+
+def _pen_tone(tone, n_families, min_tone, ratio):
+    """Remap the tone so that the expected pen coverage equals it: family f draws the fraction
+    clip((t - min_tone - f b) / b, 0, 1) of its lines (b the band), each covering ``ratio`` =
+    pen / spacing, crossing families overlapping at random; inverted by a lookup table."""
+    b = (1.0 - min_tone) / n_families
+    g = np.linspace(min_tone, 1.0, 1025)
+    frac = np.clip((g[None] - min_tone - b * np.arange(n_families)[:, None]) / b, 0, 1)
+    cov = 1.0 - np.prod(1.0 - min(ratio, 1.0) * frac, axis=0)
+    out = np.interp(tone, cov, g).astype(np.float32)  # cov rises strictly from 0
+    return np.where(tone > min_tone, out, tone).astype(np.float32)
 
 
 def _check(tone, spacing, angles, sublevels, min_tone, min_length, width):
@@ -95,7 +139,7 @@ def _family(tone, thr, theta_deg, spacing, sublevels, min_length, box, region=No
 
 def hatch(tone: np.ndarray, *, spacing: float = 2.0, angles=HATCH_ANGLES, sublevels: int = 4,
           min_tone: float = 0.05, min_length: float = 3.0, width: float = 1.0, flow=None,
-          flow_cell: int = 24) -> StrokeSet:
+          flow_cell: int = 24, pen: float | None = None) -> StrokeSet:
     """Hatch a tone map: families of parallel straight strokes, denser and crossed where darker.
 
     Family ``f`` (direction ``angles[f]``) has lines every ``spacing`` px; each line is drawn
@@ -118,6 +162,11 @@ def hatch(tone: np.ndarray, *, spacing: float = 2.0, angles=HATCH_ANGLES, sublev
             cell's mean tangent direction and the others at the same offsets as ``angles``
             (straight strokes clipped to the cell: the hatching turns with the flow cell by cell).
 
+        pen: optional pen width in source px (:func:`pen_px` for a paper and a pen in mm): the
+            spacing becomes :func:`pen_spacing` (``spacing`` is ignored) and the tone is remapped
+            so that on paper the pen's mean coverage matches it (the darkest tone covers
+            :data:`PEN_DARKEST`); ``width`` stays as given.
+
     Returns:
         :class:`StrokeSet` of straight quadratics (``layer`` = 3); empty where the tone is below
         ``min_tone`` everywhere (a white photo gives no hatching).
@@ -128,7 +177,13 @@ def hatch(tone: np.ndarray, *, spacing: float = 2.0, angles=HATCH_ANGLES, sublev
         >>> bool(len(s) > 0), int(s.layer[0])
         (True, 3)
     """
+    if pen is not None:
+        if not (isinstance(pen, (int, float, np.floating)) and math.isfinite(pen) and pen > 0):
+            raise ValueError(f"pen must be a finite number > 0 (px), got {pen!r}")
+        spacing = pen_spacing(float(pen), len(np.atleast_1d(angles)))
     tone, angles = _check(tone, spacing, angles, sublevels, min_tone, min_length, width)
+    if pen is not None:
+        tone = _pen_tone(tone, len(angles), min_tone, float(pen) / spacing)
     h, w = tone.shape
     thr = line_thresholds(len(angles), sublevels=sublevels, min_tone=min_tone)
     segs = []
