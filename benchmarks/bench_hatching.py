@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     import sketchcore
     import sketchify
     import vectorize
-    from sketchify._vector import _hatch, _prepare, _style_parts
+    from sketchify import hatch_tone as _hatch, prepare_image as _prepare, style_parts as _style_parts
     from sketchify.demo import sample_photo
 
     tone_rows, style_rows = [], []

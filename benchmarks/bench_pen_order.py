@@ -54,7 +54,7 @@ def measure(strokes, side: int) -> dict:
     import numpy as np
 
     from vectorize import order_chains
-    from vectorize._svg import DETAIL_FRACTION, _chain_ends, assign_layers
+    from vectorize import DETAIL_FRACTION, assign_layers, chain_ends
 
     lay = assign_layers(strokes, detail_length=DETAIL_FRACTION * side)
     chains = strokes.chains()
@@ -63,14 +63,14 @@ def measure(strokes, side: int) -> dict:
                t_greedy=0.0, t_two_opt=0.0)
     for k in sorted(set(int(x) for x in firsts)):
         sub = strokes.subset(np.concatenate([c for c, f in zip(chains, firsts) if f == k]))
-        _, st, en = _chain_ends(sub)
+        _, st, en = chain_ends(sub)
         if len(st) < 2:
             continue
         res["before"] += _lc(st, en).pen_up_length()[0]
         t = time.perf_counter()
         out, _ = order_chains(sub)
         res["t_ours"] += time.perf_counter() - t
-        _, st2, en2 = _chain_ends(out)
+        _, st2, en2 = chain_ends(out)
         res["ours"] += _lc(st2, en2).pen_up_length()[0]
         for key, two in (("greedy", False), ("two_opt", True)):
             d, dt = _vpype_sort(_lc(st, en), two)

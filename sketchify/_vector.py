@@ -9,7 +9,8 @@ import numpy as np
 from ._api import sketch
 from sketchcore.io import load_image, resize_max_side
 
-__all__ = ["vectorize", "trace", "save_svg", "HATCH_STYLES", "HATCHING_MODES"]
+__all__ = ["vectorize", "trace", "save_svg", "HATCH_STYLES", "HATCHING_MODES", "style_parts", "prepare_image",
+           "hatch_tone"]
 
 #: styles whose vector form draws their tone (or fills) as hatching by default
 HATCH_STYLES = ("pencil", "shaded", "learned-pencil", "xdog")
@@ -225,3 +226,11 @@ def save_svg(path, strokes, width: int, height: int, *, protect=(), **kw) -> dic
     from vectorize import write_svg
 
     return write_svg(Path(path), strokes, int(width), int(height), protect=protect, **kw)
+
+
+#: the steps of :func:`vectorize`, public for benchmarks that look inside it
+#: (``benchmarks/bench_hatching.py``): the photo prepared for a style, its line and tone parts,
+#: and the hatching of a tone map.
+prepare_image = _prepare
+style_parts = _style_parts
+hatch_tone = _hatch

@@ -13,14 +13,14 @@ from ._hatch import HATCH_ANGLES, hatch, line_thresholds, pen_px, pen_spacing
 from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
 from ._svg import (DEFAULT_PEN_WIDTH_MM, LAYER_COLORS, LAYER_NAMES, PAPER_SIZES_MM, WIDTH_MODES, SVGReadError,
-                   assign_layers, order_chains, parse_layers, pen_travel, read_svg, to_svg, write_svg)
+                   DETAIL_FRACTION, assign_layers, chain_ends, order_chains, parse_layers, pen_travel, read_svg, to_svg, write_svg)
 from ._vpype import to_line_collection, to_vpype_document
 from ._trace import TracedPath, binarize, trace_paths
 
 __all__ = ["StrokeSet", "to_line_collection", "to_vpype_document", "hatch", "HATCH_ANGLES", "line_thresholds", "pen_px", "pen_spacing", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
            "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg", "SVGReadError",
            "order_chains", "pen_travel", "PAPER_SIZES_MM", "LAYER_NAMES", "LAYER_COLORS",
-           "DEFAULT_PEN_WIDTH_MM", "WIDTH_MODES", "assign_layers", "parse_layers", "vectorize_ink", "DETAIL_LEVELS", "DetailLevel",
+           "DEFAULT_PEN_WIDTH_MM", "WIDTH_MODES", "assign_layers", "parse_layers", "DETAIL_FRACTION", "chain_ends", "vectorize_ink", "DETAIL_LEVELS", "DetailLevel",
            "detail_params", "bezier", "rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points",
            "coverage", "near_pairs", "background_canvas", "check_strokes"]
 

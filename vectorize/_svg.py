@@ -19,7 +19,7 @@ PAPER_SIZES_MM = {"a3": (297.0, 420.0), "a4": (210.0, 297.0), "a5": (148.0, 210.
                   "a6": (105.0, 148.0), "letter": (215.9, 279.4), "legal": (215.9, 355.6)}
 
 
-def _chain_ends(s: StrokeSet):
+def chain_ends(s: StrokeSet):
     chains = s.chains()
     starts = np.array([s.control[c[0], 0] for c in chains]) if chains else np.zeros((0, 2))
     ends = np.array([s.control[c[-1], 2] for c in chains]) if chains else np.zeros((0, 2))
@@ -28,7 +28,7 @@ def _chain_ends(s: StrokeSet):
 
 def pen_travel(strokes: StrokeSet, order=None, reverse=None, start=(0.0, 0.0)) -> float:
     """Total pen-up distance (px) drawing the chains in ``order`` (default: as stored)."""
-    chains, starts, ends = _chain_ends(strokes)
+    chains, starts, ends = chain_ends(strokes)
     if not chains:
         return 0.0
     order = np.arange(len(chains)) if order is None else np.asarray(order)
@@ -61,7 +61,7 @@ def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True,
     Returns:
         (reordered strokes, {"travel_before": px, "travel_after": px}).
     """
-    chains, starts, ends = _chain_ends(strokes)
+    chains, starts, ends = chain_ends(strokes)
     before = pen_travel(strokes, start=start)
     if len(chains) < 2:
         return strokes, {"travel_before": before, "travel_after": before}
