@@ -97,16 +97,22 @@ def _style_parts(image, style, params):
     return c(ink), c(lines), c(tone)
 
 
-def _hatch(tone, image, *, spacing, direction):
+def _hatch(tone, image, *, spacing, direction, pen=None):
+    """Hatching of ``tone``: every ``spacing`` px at the densest, or (``pen``: the pen width in
+    source px, and no ``spacing``) spaced so that the pen's ink covers the paper like the tone."""
     from vectorize import hatch
 
-    if spacing is None:
+    if spacing is None and pen is not None:
+        spacing = None
+    elif spacing is None:
         spacing = max(2.0, round(max(tone.shape) / 200, 1))
     flow = None
     if direction == "flow":
         from filters import edge_tangent_flow
 
         flow = edge_tangent_flow(image if image is not None else 1.0 - tone)[0]
+    if spacing is None:
+        return hatch(tone, pen=float(pen), flow=flow)
     return hatch(tone, spacing=float(spacing), flow=flow)
 
 
@@ -173,8 +179,14 @@ def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: 
               tolerance: float | None = None, lam_len: float | None = None,
               lam_curv: float | None = None, lam_count: float | None = None,
               refine_steps: int | None = None, max_side: int | None = None, hatching: str = "auto",
-              hatch_spacing: float | None = None, hatch_direction: str = "fixed", **overrides):
+              hatch_spacing: float | None = None, hatch_direction: str = "fixed", paper: str | None = None,
+              margin_mm: float = 10.0, pen_width_mm: float | None = None, **overrides):
     """Photo -> line drawing (``style``) -> strokes.
+
+    ``paper`` (with ``margin_mm`` and ``pen_width_mm``, default 0.3 mm): the paper the SVG will
+    be plotted on; without an explicit ``hatch_spacing`` the hatching is then spaced from the
+    pen width on that paper (:func:`vectorize.pen_px`), so that its ink covers the paper like
+    the tone (docs/plotter.md: tone error 0.028 against 0.049 with the pixel spacing).
 
     ``refine_steps=None`` takes the style's default (:data:`sketchify.DEFAULT_REFINE_STEPS`:
     the ``learned`` style refines its strokes against the network's outline through the soft
@@ -211,7 +223,14 @@ def vectorize(image, *, style: str = "ink", detail: str = "medium", min_length: 
         img, params = _prepare(image, style, max_side, overrides)
         ink, lines, tone = _style_parts(img, style, params)
         strokes = vectorize_ink(lines, detail=detail, min_length=min_length, fit=fit, refine_steps=refine_steps)
-        strokes = _with_hatching(strokes, _hatch(tone, img, spacing=hatch_spacing, direction=hatch_direction))
+        pen = None
+        if paper is not None and hatch_spacing is None:
+            from vectorize import DEFAULT_PEN_WIDTH_MM, pen_px
+
+            pen = pen_px(tone.shape[1], tone.shape[0], paper=paper, margin_mm=margin_mm,
+                         pen_width_mm=DEFAULT_PEN_WIDTH_MM if pen_width_mm is None else pen_width_mm)
+        strokes = _with_hatching(strokes, _hatch(tone, img, spacing=hatch_spacing, direction=hatch_direction,
+                                                 pen=pen))
     else:
         res = sketch(image, style=style, max_side=max_side, **overrides)
         ink = res.ink

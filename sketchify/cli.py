@@ -256,6 +256,14 @@ def _vector_options(ap, title: str) -> None:
                         "hatching, comma-separated (default: all with --paper, else one)")
 
 
+def _pen_kwargs(a) -> dict:
+    """The paper and pen that hatching is spaced for (pen mode only; variable widths keep the
+    pixel spacing)."""
+    if a.paper is None or a.width_mode == "variable":
+        return {}
+    return dict(paper=a.paper, margin_mm=a.margin_mm, pen_width_mm=a.pen_width)
+
+
 def _vector_kwargs(a) -> dict:
     return dict(detail=a.detail, min_length=a.min_length, tolerance=a.tolerance, lam_len=a.lam_len,
                 lam_curv=a.lam_curv, lam_count=a.lam_count, refine_steps=a.refine_steps, hatching=a.hatching,
@@ -395,7 +403,8 @@ def cmd_sketch(a) -> int:
         if target.suffix.lower() == ".svg":
             from ._vector import save_svg, vectorize
 
-            strokes, ink = vectorize(img, style=a.style, max_side=a.max_side, **_vector_kwargs(a), **overrides)
+            strokes, ink = vectorize(img, style=a.style, max_side=a.max_side, **_vector_kwargs(a), **_pen_kwargs(a),
+                                     **overrides)
             save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
         else:
             res = sketch(img, style=a.style, max_side=a.max_side, **overrides)
