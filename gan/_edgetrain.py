@@ -282,7 +282,6 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     last = out / "last.pt"
-    gen = torch.Generator().manual_seed(cfg.seed)
     torch.manual_seed(cfg.seed)  # kaiming init of the PDC weights draws from the default generator
     net = PiDiNet(cfg.width, cfg.dil, conv=cfg.conv)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
@@ -295,7 +294,6 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
         step, best = blob["step"], blob.get("best", -1.0)
         rng.bit_generator.state = blob["rng"]
         print(f"resumed from {last} at step {step} (best val ODS {best:.4f})", flush=True)
-    del gen
     (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2))
     data = load_bsds_train(cfg.bsds, cfg.split, cfg.limit)
     aug = EdgeAugmenter(data, crop=cfg.crop, scale_min=cfg.scale_min, scale_max=cfg.scale_max,

@@ -102,9 +102,7 @@ def _hatch(tone, image, *, spacing, direction, pen=None):
     source px, and no ``spacing``) spaced so that the pen's ink covers the paper like the tone."""
     from vectorize import hatch
 
-    if spacing is None and pen is not None:
-        spacing = None
-    elif spacing is None:
+    if spacing is None and pen is None:
         spacing = max(2.0, round(max(tone.shape) / 200, 1))
     flow = None
     if direction == "flow":

@@ -293,39 +293,16 @@ def svg_work(job: Job, photo: Photo, st, over: dict, detail: str) -> dict:
             "paths": int(rep.get("paths", 0)), "seconds": round(time.perf_counter() - t0, 3)}
 
 
-def _optimizer():
-    """(PaintParams, paint_optimize) of :mod:`painting`, whose optimiser reports every step
-    (``callback=``)."""
-    from painting import PaintParams, paint_optimize
-
-    return PaintParams, paint_optimize
-
-
 def _paint_with_progress(job: Job, img: np.ndarray, *, strokes, style, steps, size, seed):
-    """Paint with a progress report per step: through ``sketchify.paint(callback=)`` where it
-    has one, else the painting package's public optimiser with the same settings; without
-    either, sketchify.paint with an indeterminate progress bar."""
-    import dataclasses
-    import inspect
+    """Paint through the painting package's public optimiser, reporting progress every step."""
+    from painting import PaintParams, paint_optimize
 
     def cb(step, *_):
         job.report(0.9 * (step + 1) / max(1, steps), f"step {step + 1} of {steps}")
 
-    sig = inspect.signature(sketchify.paint).parameters
-    brush_kw = "brush" if "brush" in sig else "style"
-    kw = {"strokes": strokes, brush_kw: style, "steps": steps, "size": size, "seed": seed}
-    if "callback" in sig:
-        return sketchify.paint(img, callback=cb, **kw)
-    found = _optimizer()
-    if found is None:
-        job.report(None, f"painting {strokes} strokes, {steps} steps")
-        return sketchify.paint(img, **kw)
-    params_cls, optimize = found
-    names = {f.name for f in dataclasses.fields(params_cls)}
-    pkw = {"strokes": strokes, ("brush" if "brush" in names else "style"): style, "steps": steps,
-           "size": size, "seed": seed}
     t0 = time.perf_counter()
-    s, info = optimize(img, params_cls(**pkw), callback=cb)
+    s, info = paint_optimize(img, PaintParams(strokes=strokes, brush=style, steps=steps, size=size, seed=seed),
+                             callback=cb)
     info["seconds"] = time.perf_counter() - t0
     info.pop("params", None)
     return sketchify.Painting(s, info)
