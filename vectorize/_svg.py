@@ -39,42 +39,32 @@ def pen_travel(strokes: StrokeSet, order=None, reverse=None, start=(0.0, 0.0)) -
     return float(_dist(down, prev).sum())
 
 
-#: pen order: rounds of (neighbour-list 2-opt, Or-opt), Or-opt neighbours, longest run Or-opt moves
-_ROUNDS, _K, _ML = 4, 14, 4
+def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True, or_opt: bool = True,
+                 max_evals: int = 30_000_000) -> tuple[StrokeSet, dict]:
+    """Reorder (and reverse) chains to shorten pen-up travel from ``start`` (where a plotter's
+    pen waits): greedy nearest end, then a local search over the whole drawing to a local
+    optimum (:mod:`vectorize._order`): 2-opt with path reversal (every run scored up to 1 000
+    chains, neighbour lists of the 40 nearest chain ends above) alternating with Or-opt (a run
+    of 1-8 chains moved, reversed or not, next to one of its ends' 40 nearest chain ends).
 
-
-def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True,
-                 max_evals: int = 250_000, or_opt: bool = True, or_evals: int = 2_000_000) -> tuple[StrokeSet, dict]:
-    """Reorder (and reverse) chains to shorten pen-up travel: greedy nearest end, then 2-opt
-    with path reversal over the whole drawing.
-
-    The 2-opt reverses a run of chains (and each chain in it) when that shortens the travel:
-    first every run up to 60 positions long (scored at once with numpy), then runs of any
-    length whose new pen-up move joins an end to one of its nearest chain ends (a k-d tree),
-    until no move helps or ``max_evals`` candidate moves have been scored (a work bound, not a
-    clock: the same strokes give the same order on any machine, so the SVG stays byte-stable).
-    With ``or_opt``, each neighbour-list 2-opt pass (14 nearest ends, ``max_evals`` each) is
-    followed by Or-opt (:func:`_or_opt`: a run of 1-4 chains moves, reversed or not, next to one
-    of its ends' 14 nearest chain ends, up to ``or_evals`` scored moves); four such rounds.
-    Work bounds only, no clock.
+    ``two_opt=False`` keeps the greedy order; ``or_opt=False`` runs 2-opt alone. ``max_evals``
+    bounds the candidate moves scored (a count of work, not a clock: the same strokes give the
+    same order on any machine, with or without numba, so the SVG stays byte-stable).
 
     Returns:
-        (reordered strokes, {"travel_before": px, "travel_after": px}).
+        (reordered strokes, {"travel_before": px, "travel_after": px, "evaluations": n}).
     """
+    from ._order import local_search
+
     chains, starts, ends = chain_ends(strokes)
     before = pen_travel(strokes, start=start)
     if len(chains) < 2:
-        return strokes, {"travel_before": before, "travel_after": before}
-    n = len(chains)
+        return strokes, {"travel_before": before, "travel_after": before, "evaluations": 0}
     order, rev = _greedy(starts, ends, np.asarray(start, np.float64))
+    evals = 0
     if two_opt:
-        if n <= 10000:
-            order, rev = _two_opt(order, rev, starts, ends, np.asarray(start, np.float64))
-        p0 = np.asarray(start, np.float64)
-        for _ in range(_ROUNDS):
-            order, rev = _two_opt_nn(order, rev, starts, ends, p0, int(max_evals), k=_K)
-            if or_opt:
-                order, rev = _or_opt(order, rev, starts, ends, p0, int(or_evals), k=_K, max_len=_ML)
+        order, rev, evals = local_search(order, rev, starts, ends, start, max_evals=int(max_evals),
+                                         max_len=8 if or_opt else 0)
     # one permutation of the strokes: chains in the new order, reversed chains backwards
     perm, flip, grp = [], [], []
     for g, (i, r) in enumerate(zip(order, rev)):
@@ -89,7 +79,7 @@ def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True,
     rad[flip], opa[flip] = rad[flip][:, ::-1], opa[flip][:, ::-1]
     out = StrokeSet(ctrl, rad, opa, strokes.color[perm], np.concatenate(grp), dict(strokes.meta),
                     strokes.layer[perm])
-    return out, {"travel_before": before, "travel_after": pen_travel(out, start=start)}
+    return out, {"travel_before": before, "travel_after": pen_travel(out, start=start), "evaluations": evals}
 
 
 def _greedy(starts, ends, pos):
@@ -127,216 +117,6 @@ def _greedy(starts, ends, pos):
 def _dist(a, b):
     d = np.asarray(a) - np.asarray(b)
     return np.hypot(d[..., 0], d[..., 1])
-
-
-def _two_opt(order, rev, starts, ends, start, max_rounds=3, window: int = 60):
-    """2-opt on the sequence of chains: reverse a run (and each chain in it) if travel drops.
-
-    For each position i, every run i..j with j < i + ``window`` is scored at once (numpy) and
-    the best improving reversal is applied.
-    """
-    order = np.asarray(order)
-    rev = np.asarray(rev, bool)
-    A = np.where(rev[:, None], ends[order], starts[order])  # pen down at position k
-    B = np.where(rev[:, None], starts[order], ends[order])  # pen up at position k
-    n = len(order)
-    for _ in range(max_rounds):
-        improved = False
-        for i in range(n - 1):
-            prev = start if i == 0 else B[i - 1]
-            j = np.arange(i + 1, min(n, i + window))
-            has_next = j + 1 < n
-            nxt = A[np.minimum(j + 1, n - 1)]
-            old = _dist(A[i], prev) + np.where(has_next, _dist(nxt, B[j]), 0)
-            new = _dist(B[j], prev) + np.where(has_next, _dist(nxt, A[i]), 0)
-            gain = old - new
-            k = int(np.argmax(gain))
-            if gain[k] > 1e-9:
-                jj = int(j[k])
-                sl = slice(i, jj + 1)
-                order[sl] = order[sl][::-1]
-                rev[sl] = ~rev[sl][::-1]
-                A[sl], B[sl] = B[sl][::-1].copy(), A[sl][::-1].copy()
-                improved = True
-        if not improved:
-            break
-    return order.tolist(), rev.tolist()
-
-
-def _two_opt_nn(order, rev, starts, ends, start, max_evals, k: int = 8, max_rounds: int = 20):
-    """2-opt over the whole sequence with neighbour lists: for position i (pen up before it
-    at ``prev``), try reversing i..j where the pen-up end of chain j is among the ``k``
-    nearest chain ends of ``prev``; first improvement is applied."""
-    from math import dist
-
-    from scipy.spatial import cKDTree
-
-    order = np.asarray(order, np.int64)
-    n = len(order)
-    if n < 3:
-        return order.tolist(), list(map(bool, rev))
-    rev = list(map(bool, rev))
-    pts = np.concatenate([starts, ends])  # end e: chain e % n, its start (e < n) or end
-    tree = cKDTree(pts)
-    kk = min(k + 1, 2 * n)
-    nb_all = np.atleast_2d(tree.query(pts, kk)[1]).tolist()  # neighbour lists of every chain end, once
-    nb0 = np.atleast_1d(tree.query(start, kk)[1]).tolist()
-    P = [tuple(q) for q in pts.tolist()]
-    start = tuple(float(v) for v in start)
-    pos = np.empty(n, np.int64)
-    pos[order] = np.arange(n)
-    ol = order.tolist()
-    A = [P[c + n] if r else P[c] for c, r in zip(ol, rev)]  # pen down at position k
-    B = [P[c] if r else P[c + n] for c, r in zip(ol, rev)]  # pen up at position k
-    for _ in range(max_rounds):
-        improved = False
-        for i in range(n):
-            max_evals -= 2 * kk
-            if max_evals < 0:
-                return order.tolist(), rev
-            prev = start if i == 0 else B[i - 1]
-            d_old_in = dist(A[i], prev)
-            if d_old_in < 1e-9:
-                continue
-            if i == 0:
-                nb = nb0
-            else:  # prev is the pen-up end of the chain before
-                c0 = int(order[i - 1])
-                nb = nb_all[c0 if rev[i - 1] else c0 + n]
-            c1 = int(order[i])
-            nb2 = nb_all[c1 + n if rev[i] else c1]
-            cands = []
-            for e in nb:  # chain c's pen-up end near prev: j = pos[c]
-                j = int(pos[e % n])
-                if j > i and (e >= n) != rev[j]:
-                    cands.append(j)
-            for e in nb2:  # chain c's pen-down end near A[i]: j + 1 = pos[c]
-                j = int(pos[e % n]) - 1
-                if j > i and (e >= n) == rev[j + 1]:
-                    cands.append(j)
-            for j in cands:
-                if j + 1 < n:
-                    nxt = A[j + 1]
-                    gain = d_old_in + dist(nxt, B[j]) - dist(B[j], prev) - dist(nxt, A[i])
-                else:
-                    gain = d_old_in - dist(B[j], prev)
-                if gain > 1e-9:
-                    sl = slice(i, j + 1)
-                    order[sl] = order[sl][::-1]
-                    rev[sl] = [not r for r in rev[sl][::-1]]
-                    A[sl], B[sl] = B[sl][::-1], A[sl][::-1]
-                    pos[order[sl]] = np.arange(i, j + 1)
-                    improved = True
-                    break
-        if not improved:
-            break
-    return order.tolist(), rev
-
-
-def _or_opt(order, rev, starts, ends, start, max_evals, k: int = 8, max_len: int = 3):
-    """Or-opt with neighbour lists: move a run of 1..``max_len`` chains (kept as is or reversed,
-    run and chains together) to the gap next to one of the ``k`` nearest chain ends of its first
-    or last end, if the pen-up travel drops; the best move for the run is applied. Positions
-    whose neighbourhood changed are looked at again (a queue, "don't look" bits), until none
-    helps or ``max_evals`` candidate moves have been scored."""
-    from collections import deque
-    from math import dist
-
-    from scipy.spatial import cKDTree
-
-    n = len(order)
-    if n < 3:
-        return list(order), list(rev)
-    order, rev = list(map(int, order)), list(map(bool, rev))
-    pts = np.concatenate([starts, ends])  # end e: chain e % n, its start (e < n) or end
-    kk = min(k + 1, 2 * n)
-    _, nb = cKDTree(pts).query(pts, kk)
-    nb = nb.tolist()
-    P = [tuple(p) for p in pts.tolist()]
-    start = tuple(float(v) for v in start)
-
-    def down(c, r):  # pen-down end id of chain c drawn reversed or not
-        return c + n if r else c
-
-    A = [P[down(c, r)] for c, r in zip(order, rev)]
-    B = [P[down(c, not r)] for c, r in zip(order, rev)]
-    pos = [0] * n
-    for q, c in enumerate(order):
-        pos[c] = q
-    queue = deque(order)
-    queued = [True] * n
-    eps = 1e-9
-    while queue:
-        c = queue.popleft()
-        queued[c] = False
-        i0 = pos[c]
-        best = None
-        for L in range(1, max_len + 1):
-            for i in ((i0,) if L == 1 else (i0, i0 - L + 1)):  # the run starting or ending at chain c
-                j = i + L - 1
-                if i < 0 or j >= n:
-                    continue
-                max_evals -= 4 * kk
-                if max_evals < 0:
-                    return order, rev
-                prev = B[i - 1] if i > 0 else start
-                if j + 1 < n:
-                    nxt = A[j + 1]
-                    g_rem = dist(prev, A[i]) + dist(B[j], nxt) - dist(prev, nxt)
-                else:
-                    g_rem = dist(prev, A[i])
-                if g_rem <= eps:
-                    continue
-                ai, bj = A[i], B[j]
-                for src_end, src in ((ai, down(order[i], rev[i])), (bj, down(order[j], not rev[j]))):
-                    for e in nb[src]:
-                        q = pos[e % n]
-                        if i - 1 <= q <= j + 1 and not (q == i - 1 or q == j + 1):
-                            continue
-                        is_up = (e >= n) != rev[q]  # e is chain q's pen-up end
-                        # gap (p, p + 1): after q if e is its pen-up end, else before q
-                        p = q if is_up else q - 1
-                        if i - 1 <= p <= j:
-                            continue
-                        left = B[p] if p >= 0 else start
-                        right = A[p + 1] if p + 1 < n else None
-                        base = dist(left, right) if right is not None else 0.0
-                        # forward: left -> ai .. bj -> right; reversed: left -> bj .. ai -> right
-                        for flip in (False, True):
-                            ent, ext = (bj, ai) if flip else (ai, bj)
-                            add = dist(left, ent) + (dist(ext, right) if right is not None else 0.0) - base
-                            g = g_rem - add
-                            if g > eps and (best is None or g > best[0] + eps):
-                                best = (g, i, j, p, flip)
-            if best is not None:
-                break
-        if best is None:
-            continue
-        _, i, j, p, flip = best
-        so, sr, sA, sB = order[i:j + 1], rev[i:j + 1], A[i:j + 1], B[i:j + 1]
-        if flip:
-            so, sr, sA, sB = so[::-1], [not r for r in sr[::-1]], sB[::-1], sA[::-1]
-        L = j - i + 1
-        if p < i:  # insert after p, before the run's old place
-            lo, hi = p + 1, j + 1
-            order[lo:hi] = so + order[lo:i]
-            rev[lo:hi] = sr + rev[lo:i]
-            A[lo:hi] = sA + A[lo:i]
-            B[lo:hi] = sB + B[lo:i]
-        else:  # p > j: insert after p
-            lo, hi = i, p + 1
-            order[lo:hi] = order[j + 1:p + 1] + so
-            rev[lo:hi] = rev[j + 1:p + 1] + sr
-            A[lo:hi] = A[j + 1:p + 1] + sA
-            B[lo:hi] = B[j + 1:p + 1] + sB
-        for q in range(lo, hi):
-            pos[order[q]] = q
-        # look again at the chains around the old and the new place
-        for q in (i - 1, i, lo - 1, lo, hi - 1, hi, p - L, p - L + 1, p, p + 1):
-            if 0 <= q < n and not queued[order[q]]:
-                queued[order[q]] = True
-                queue.append(order[q])
-    return order, rev
 
 
 def _fmt(v: float, precision: int) -> str:
