@@ -8,6 +8,7 @@
     sketchify compare PHOTOS... [--methods ...] [--bsds ROOT --split val | --gt DIR | --pairs DIR
                       | --cufs ROOT] -o REPORT_DIR
     sketchify paint PHOTO... -o painting.png|.svg [--strokes 300 --style medium --animation a.gif]
+    sketchify batch INPUT... -o OUT/ [--style S] [--svg | --paint] [--workers N | --scheduler ADDR]
     sketchify train-painter --photos DIR --out RUN_DIR [--strokes 300 --decoder fc|lstm ...]
 """
 
@@ -23,7 +24,7 @@ from . import __version__
 from sketchcore.errors import SketchifyError
 from sketchcore.io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
-SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "train", "train-painter", "serve")
+SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "batch", "train", "train-painter", "serve")
 #: file-name endings that make ``-o`` a single output file (anything else is a folder)
 SKETCH_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".bmp", ".svg")
 TRACE_SUFFIXES = (".svg",)
@@ -567,6 +568,58 @@ def cmd_paint(a) -> int:
     return _run_batch(prog, plan, work, desc="paint", quiet=a.quiet)
 
 
+_MEMORY_RE = r"(?i)\s*(auto|\d+(\.\d+)?\s*(b|kb|kib|mb|mib|gb|gib|tb|tib)?)\s*"
+
+
+def cmd_batch(a) -> int:
+    """Sketch a photo library on Dask distributed: resumable (a manifest in OUT), exactly-once
+    output names (a.png -> a_png.png, a.jpg -> a_jpg.png, folders mirrored recursively), a bad
+    photo or a dead worker does not stop the job. Exit status 1 when any input failed."""
+    import re
+
+    from ._batch import batch
+
+    prog = "sketchify batch"
+    try:
+        if a.style is None:
+            from ._styles import default_style
+
+            a.style = default_style()
+        overrides = _parse_overrides(a.overrides)
+        _check_common(a)
+        _check_vector_args(a)
+        check_number("--workers", a.workers, lo=1, hi=4096, integer=True)
+        check_number("--threads-per-worker", a.threads_per_worker, lo=1, hi=1024, integer=True)
+        check_number("--retries", a.retries, lo=0, hi=100, integer=True)
+        check_number("--task-timeout", a.task_timeout, lo=0, lo_open=True, hi=1e7)
+        if a.memory_limit is not None and not re.fullmatch(_MEMORY_RE, a.memory_limit):
+            raise UsageError(f"--memory-limit must be 'auto' or a size such as 2GB or 500MiB, got {a.memory_limit!r}")
+        if a.scheduler is not None and (a.workers is not None or a.memory_limit is not None):
+            raise UsageError("--workers and --memory-limit size a local cluster; with --scheduler the "
+                             "cluster's own workers run the job")
+        kind = "paint" if a.paint else ("svg" if a.svg else "sketch")
+        if kind == "paint":
+            missing = _torch_missing()
+            if missing:
+                raise UsageError(f"--paint {missing}")
+            check_number("--strokes", a.strokes, lo=1, hi=10000, integer=True)
+            check_number("--steps", a.steps, lo=0, hi=100000, integer=True)
+            check_number("--width", a.width, lo=8, hi=MAX_SIDE_LIMIT, integer=True)
+            check_number("--seed", a.seed, lo=0, hi=2**63 - 1, integer=True)
+        report = batch(a.inputs, a.output, style=a.style, kind=kind, fmt=a.format, overrides=overrides,
+                       max_side=a.max_side, max_pixels=a.max_pixels,
+                       vector={**_vector_kwargs(a), **_pen_kwargs(a)}, svg=_svg_kwargs(a),
+                       paint=dict(strokes=a.strokes, steps=a.steps, seed=a.seed, width=a.width),
+                       scheduler=a.scheduler, workers=a.workers, threads_per_worker=a.threads_per_worker,
+                       memory_limit=a.memory_limit or "auto", retries=a.retries, task_timeout=a.task_timeout,
+                       progress=not a.quiet, dashboard=a.dashboard)
+    except (ValueError, TypeError, OSError, SketchifyError) as exc:
+        return _fail(prog, exc)
+    if not a.quiet:
+        print(f"{prog}: {report.summary()}; manifest in {report.out}/.sketchify-batch/")
+    return _report_failures(prog, report.failed, report.total)
+
+
 def cmd_train_painter(argv) -> int:
     """Train the feed-forward painter network (no stroke supervision)."""
     prog = "sketchify train-painter"
@@ -665,6 +718,39 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS, help="refuse larger images (>= 1)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_paint)
+    p = sub.add_parser("batch", help="sketch a photo library on Dask: resumable, parallel, on a cluster "
+                                     "(needs the batch extra)", description=cmd_batch.__doc__)
+    p.add_argument("inputs", nargs="+", metavar="INPUT", help="image files or folders (recursively)")
+    p.add_argument("-o", "--output", required=True, help="output folder (holds the manifest)")
+    p.add_argument("-s", "--style", default=None, help="style preset (see 'sketchify styles'); default: ink")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a style parameter (repeatable)")
+    p.add_argument("--format", default="png", choices=["png", "jpg", "tif", "webp"], help="raster format (default png)")
+    p.add_argument("--svg", action="store_true", help="write SVG line art (the vector options below apply)")
+    p.add_argument("--max-side", type=int, default=None,
+                   help=f"downscale so the longer side is at most N pixels (1..{MAX_SIDE_LIMIT})")
+    p.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS, help="refuse larger images (>= 1)")
+    g = p.add_argument_group("Dask")
+    g.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="an existing Dask scheduler (tcp://HOST:PORT); default: a local cluster")
+    g.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default: one per core)")
+    g.add_argument("--threads-per-worker", type=int, default=1, help="threads per worker (default 1)")
+    g.add_argument("--memory-limit", default=None, metavar="SIZE",
+                   help="local cluster: memory per worker, e.g. 2GB (default auto: the machine's memory / workers)")
+    g.add_argument("--retries", type=int, default=2,
+                   help="retries after an unexpected error, and worker deaths a task may cause (default 2)")
+    g.add_argument("--task-timeout", type=float, default=None, metavar="S",
+                   help="seconds one photo may take; over it the photo fails and its worker restarts")
+    g.add_argument("--dashboard", action="store_true", help="start and print the Dask dashboard link")
+    g = p.add_argument_group("painting (--paint; needs torch)")
+    g.add_argument("--paint", action="store_true", help="paint with brush strokes instead of sketching")
+    g.add_argument("--strokes", type=int, default=300, help="strokes per painting (1..10000)")
+    g.add_argument("--steps", type=int, default=300, help="optimisation steps (0..100000)")
+    g.add_argument("--width", type=int, default=512, help="painting width (px)")
+    g.add_argument("--seed", type=int, default=0, help="random seed")
+    _vector_options(p, "vector output (--svg)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_batch)
     # train and train-painter build their flags from their config dataclasses (which import
     # torch): their own parsers print the full option list for 'sketchify train --help'
     for name, fn, text in (("compare", None, "methods side by side, with ODS/OIS/AP or SSIM, into a report "
