@@ -23,7 +23,9 @@ Where things are:
   painter network's training loss; :mod:`painting._kernel` — its fused numba kernel;
 * :mod:`painting._optimize` — :func:`paint_optimize` (Adam) and stroke relocation;
 * :mod:`painting._render` — :func:`render_painting`, process frames and GIF, :func:`painting_svg`;
-* :mod:`painting._api` — :func:`paint` and :func:`save_painting`.
+* :mod:`painting._api` — :func:`paint` and :func:`save_painting`;
+* :mod:`painting._texture` — oil-paint texture: procedural bitmaps, a texture file, the
+  thin-plate-spline mapping onto each stroke (Im2Painting A.10), the textured render.
 
 Layering: ``painting`` imports ``vectorize`` (the rasterizer, strokes, Bézier geometry) and
 ``sketchcore``; ``gan`` imports ``painting`` (the painter network's loss); ``sketchify``
@@ -45,6 +47,9 @@ _NAMES = {
     "paint_guidance": "_guidance", "painter_loss": "_guidance",
     "paint_optimize": "_optimize", "relocate": "_optimize",
     "render_painting": "_render", "painting_svg": "_render", "animation_gif": "_render",
+    "resolve_texture": "_render",
+    "TEXTURES": "_texture", "make_texture": "_texture", "load_texture": "_texture", "render_textured": "_texture",
+    "stroke_frame": "_texture", "texture_frame": "_texture", "tps": "_texture",
     "Painting": "_api", "paint": "_api", "save_painting": "_api",
 }
 

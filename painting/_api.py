@@ -46,11 +46,12 @@ def paint(image: np.ndarray, params, *, perceptual=None, init=None, progress: bo
 
 
 def save_painting(path, painting: Painting, *, width: int | None = None, protect=(),
-                  animation=None, frames_every: int = 10) -> Path:
+                  animation=None, frames_every: int = 10, texture=None, texture_strength: float = 1.0) -> Path:
     """Write a painting as PNG/JPEG (rendered at ``width``) or SVG (by extension), atomically;
     ``animation`` (a .gif path) also writes the painting process, a frame every
     ``frames_every`` strokes. ``width``: None (512) or an integer in [1, 16384], at most
-    2**24 px with the painting's aspect (checked before anything is rendered)."""
+    2**24 px with the painting's aspect (checked before anything is rendered). ``texture``
+    (raster only; see :func:`painting.render_painting`): SVG keeps flat strokes."""
     from sketchcore.io import atomic_write_bytes, save_image
 
     from ._brushes import check_render_size
@@ -60,11 +61,13 @@ def save_painting(path, painting: Painting, *, width: int | None = None, protect
     p = Path(path)
     w = width or 512
     # one render gives both the image and the animation's frames
-    img, frames = painting.render(w, frames_every=frames_every) if animation is not None else (None, None)
-    if p.suffix.lower() == ".svg":
+    svg = p.suffix.lower() == ".svg"
+    tex = dict(texture=None if svg else texture, texture_strength=texture_strength)
+    img, frames = painting.render(w, frames_every=frames_every, **tex) if animation is not None else (None, None)
+    if svg:
         atomic_write_bytes(p, painting.svg(w).encode(), protect=protect)
     else:
-        save_image(p, painting.render(w) if img is None else img, protect=protect)
+        save_image(p, painting.render(w, **tex) if img is None else img, protect=protect)
     if animation is not None:
         atomic_write_bytes(animation, animation_gif(frames), protect=protect)
     return p

@@ -10,7 +10,7 @@ from vectorize.bezier import derivative, evaluate
 
 from ._brushes import MAX_FRAME_PIXELS, MAX_RENDER_SIDE, MAX_STEPS, _int, check_render_size
 
-__all__ = ["render_painting", "painting_svg", "animation_gif"]
+__all__ = ["render_painting", "painting_svg", "animation_gif", "resolve_texture"]
 
 
 def _canvas_size(strokes, width=None, height=None) -> tuple[int, int]:
@@ -60,8 +60,31 @@ def _frames(ctrl, rad, t, width, height, frames_every, softness) -> list:
     return frames
 
 
+def resolve_texture(texture):
+    """None, a procedural texture's name (``painting.TEXTURES``), a texture file's path (a
+    :class:`pathlib.Path`) or a (shade, alpha) pair -> None or a checked (shade, alpha) pair."""
+    from pathlib import Path
+
+    from ._texture import TEXTURES, check_texture, load_texture, make_texture
+
+    if texture is None or (isinstance(texture, str) and texture == "none"):
+        return None
+    if isinstance(texture, str) and not isinstance(texture, Path):
+        if texture not in TEXTURES:
+            raise ValueError(f"texture must be 'none', one of {', '.join(TEXTURES)}, a texture file's path "
+                             f"or a (shade, alpha) pair, got {texture!r}")
+        return make_texture(texture)
+    if isinstance(texture, Path):
+        return load_texture(texture)
+    try:
+        shade, alpha = texture
+    except (TypeError, ValueError):
+        raise ValueError("texture must be 'none', a name, a Path or a (shade, alpha) pair") from None
+    return check_texture(shade, alpha)
+
+
 def render_painting(strokes: StrokeSet, width: int | None = None, height: int | None = None, *,
-                    frames_every: int = 0, softness: float = 0.5):
+                    frames_every: int = 0, softness: float = 0.5, texture=None, texture_strength: float = 1.0):
     """Render a painting at any size (its strokes are scaled from ``meta`` width/height).
 
     Edges keep ``softness`` output pixels at any size (crisp brush edges, as the SVG draws
@@ -71,7 +94,12 @@ def render_painting(strokes: StrokeSet, width: int | None = None, height: int | 
     Bounds, checked before any work (ValueError naming the parameter): ``width``/``height``
     integers in [1, 16384] with at most 2**24 pixels in all (:func:`check_render_size`),
     ``frames_every`` an integer in [0, 100000] with all frames together at most 2**25 pixels,
-    ``softness`` in (0, 64]."""
+    ``softness`` in (0, 64].
+
+    ``texture`` (:func:`resolve_texture`: ``"oil"``, ``"impasto"``, ``"knife"``, a file's
+    :class:`~pathlib.Path` or a (shade, alpha) pair) maps a paint texture onto every stroke by a
+    thin-plate spline (:mod:`painting._texture`), ``texture_strength`` in [0, 1]; the process
+    frames stay flat."""
     from sketchcore.checks import check_range
 
     check_render_size(width, height)
@@ -79,6 +107,8 @@ def render_painting(strokes: StrokeSet, width: int | None = None, height: int | 
     check_render_size(width, height, aspect=h0 / w0)
     frames_every = _int(frames_every, "frames_every", 0, MAX_STEPS)
     softness = check_range(softness, "softness", 0.0, 64.0, lo_open=True)
+    texture_strength = check_range(texture_strength, "texture_strength", 0.0, 1.0)
+    tex = resolve_texture(texture)
     width, height = _output_size(w0, h0, width, height)
     _check_frames(len(strokes), frames_every, width, height)
     sx, sy = width / w0, height / h0
@@ -86,10 +116,16 @@ def render_painting(strokes: StrokeSet, width: int | None = None, height: int | 
     ctrl = t["control"] * torch.tensor([sx, sy])
     rad = t["radius"] * (sx + sy) / 2
     with torch.no_grad():
-        img = rasterize(ctrl, rad, t["opacity"], height, width, color=t["color"], mode="paint",
-                        softness=softness)
+        if tex is None:
+            img = rasterize(ctrl, rad, t["opacity"], height, width, color=t["color"], mode="paint",
+                            softness=softness)
+            out = img[0].permute(1, 2, 0).numpy().clip(0, 1).astype(np.float32)
+        else:
+            from ._texture import render_textured
+
+            out = render_textured(ctrl.numpy(), rad.numpy(), t["opacity"].numpy(), t["color"].numpy(), height, width,
+                                  texture=tex, softness=softness, strength=texture_strength)
         frames = _frames(ctrl, rad, t, width, height, frames_every, softness) if frames_every > 0 else []
-    out = img[0].permute(1, 2, 0).numpy().clip(0, 1).astype(np.float32)
     return (out, frames) if frames_every > 0 else out
 
 

@@ -545,7 +545,19 @@ def cmd_paint(a) -> int:
             cached_painter(a.painter)  # loaded once: every photo reuses it
         if a.animation is not None and Path(a.animation).suffix.lower() != ".gif":
             raise UsageError(f"--animation must name a .gif file, got {a.animation!r}")
+        check_number("--texture-strength", a.texture_strength, lo=0, hi=1)
+        if a.texture_file is not None and a.texture != "none":
+            raise UsageError("give --texture NAME or --texture-file PATH, not both")
+        from painting import resolve_texture
+
+        texture = Path(a.texture_file) if a.texture_file is not None else a.texture
+        try:
+            resolve_texture(texture)  # a bad texture file fails here, before any painting
+        except (ValueError, SketchifyError) as exc:
+            raise UsageError(f"--texture-file: {exc}") from None
         plan = OutputPlan(a.inputs, a.output, fmt=a.format, suffixes=PAINT_SUFFIXES, kind="painting")
+        if texture != "none" and any(t.suffix.lower() == ".svg" for t in plan.targets):
+            print("note: SVG output keeps flat strokes; the texture applies to raster output", file=sys.stderr)
         plan.prepare()
     except (ValueError, FileNotFoundError, ImportError, SketchifyError) as exc:
         return _fail(prog, exc)
@@ -561,7 +573,8 @@ def cmd_paint(a) -> int:
         anim = None
         if a.animation:
             anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
-        save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=a.frames_every)
+        save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=a.frames_every,
+                      texture=texture, texture_strength=a.texture_strength)
         return (f"wrote {target}: {len(p.strokes)} strokes, L1 {p.info['l1']:.4f} at "
                 f"{p.info['width']}x{p.info['height']}, {p.info['seconds']:.1f} s")
 
@@ -709,6 +722,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--perceptual", default="none", choices=["none", "vgg16"], help="extra perceptual loss")
     p.add_argument("--vgg-weights", default=None, help="torchvision VGG16 state dict for --perceptual vgg16")
     p.add_argument("--painter", default=None, help="painter network of 'sketchify train-painter' (+100-step fine-tune)")
+    p.add_argument("--texture", default="none", choices=["none", "oil", "impasto", "knife"],
+                   help="paint texture mapped onto every stroke by a thin-plate spline (raster output; "
+                        "default none: flat strokes)")
+    p.add_argument("--texture-file", default=None, metavar="IMAGE",
+                   help="your own texture bitmap (8..4096 px a side; columns along the stroke, alpha optional)")
+    p.add_argument("--texture-strength", type=float, default=1.0, help="0 = flat .. 1 = full texture (default 1)")
     p.add_argument("--animation", default=None, help="also write the painting process as this .gif")
     p.add_argument("--frames-every", type=int, default=10, help="animation: a frame every N strokes (>= 1)")
     p.add_argument("--relocate-every", type=int, default=25,
