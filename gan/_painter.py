@@ -95,7 +95,7 @@ class PainterConfig:
     """Training settings of ``sketchify train-painter`` (saved as ``config.json``)."""
 
     FIELD_HELP = {
-        "photos": "folder of training photos", "out": "run folder (checkpoints, config.json, log)",
+        "photos": "folder of training photos (several joined by the path separator, ':' on Linux)", "out": "run folder (checkpoints, config.json, log)",
         "strokes": "strokes the network predicts per photo (>= 1)", "decoder": "'fc' or 'lstm'",
         "width": "encoder width (>= 1)", "size": "training canvas side, px", "style": "abstraction style",
         "batch": "photos per step (>= 1)", "steps": "optimiser steps (>= 1)", "lr": "Adam learning rate (> 0)",
@@ -181,12 +181,15 @@ def cached_painter(path) -> tuple[PainterNet, dict]:
 
 
 def _photo_batches(folder, size, batch, seed):
-    """Endless random batches of ``size`` x ``size`` crops (resized) of the photos in ``folder``."""
+    """Endless random batches of ``size`` x ``size`` crops (resized) of the photos in ``folder``
+    (several folders joined by ``os.pathsep``, e.g. ``bsds/images/train:cufs/train/photos``)."""
+    import os
+
     import cv2
 
     from ._data import _images, _load
 
-    files = _images(folder)
+    files = [f for d in str(folder).split(os.pathsep) if d for f in _images(d)]
     if not files:
         raise FileNotFoundError(f"no photos in {folder}")
     imgs = []

@@ -11,7 +11,7 @@ import dataclasses
 import warnings
 from dataclasses import InitVar, dataclass
 
-__all__ = ["Brush", "BRUSHES", "PAINT_STYLES", "PaintParams", "guidance_every", "check_render_size",
+__all__ = ["Brush", "BRUSHES", "PAINT_STYLES", "PaintParams", "LR_SCHEDULES", "guidance_every", "check_render_size",
            "MAX_RENDER_SIDE", "MAX_RENDER_PIXELS", "MAX_FRAME_PIXELS", "MAX_STEPS"]
 
 #: longest side of a rendered painting, pixels
@@ -69,6 +69,10 @@ def guidance_every(brush: str, strokes: int) -> int:
     return int(strokes) if frac is None else max(1, round(frac * int(strokes)))
 
 
+#: learning-rate schedules of a painting run: constant, or cosine from ``lr`` to 5% of it
+LR_SCHEDULES = ("constant", "cosine")
+
+
 @dataclass(frozen=True)
 class PaintParams:
     """Direct optimisation settings (defaults follow the paper where it says, see
@@ -89,7 +93,8 @@ class PaintParams:
     [1, 10000], ``size`` integer in [16, 1024], ``steps`` integer in [0, 100000],
     ``relocate_every`` integer in [0, 100000], ``seed`` integer in [0, 2**63 - 1], ``lr`` in
     (0, 10], ``lam_perc``, ``lam_guide``, ``lam_shape`` in [0, 1e6], ``length_limit`` in
-    [0, 10], ``radius_limit``, ``init_std`` and ``relocate_min`` in [0, 1]."""
+    [0, 10], ``radius_limit``, ``init_std`` and ``relocate_min`` in [0, 1]; ``lr_schedule``
+    one of :data:`LR_SCHEDULES` (``cosine``: from ``lr`` down to 5% of it at the last step)."""
 
     strokes: int = 300
     brush: str = "medium"
@@ -105,6 +110,7 @@ class PaintParams:
     seed: int = 0
     relocate_every: int = 25
     relocate_min: float = 0.001
+    lr_schedule: str = "constant"
     style: InitVar[str | None] = None
 
     def __post_init__(self, style):
@@ -116,6 +122,7 @@ class PaintParams:
             check_in(style, "style", tuple(BRUSHES))
             object.__setattr__(self, "brush", style)
         check_in(self.brush, "brush", tuple(BRUSHES))
+        check_in(self.lr_schedule, "lr_schedule", LR_SCHEDULES)
         _int(self.strokes, "strokes", 1, 10000)
         _int(self.size, "size", 16, 1024)
         _int(self.steps, "steps", 0, MAX_STEPS)

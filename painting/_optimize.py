@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import torch
 
@@ -130,7 +132,11 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
     hist = []
     moved = 0
     R = int(params.relocate_every)
-    for step in tqdm(range(int(params.steps)), desc="paint", disable=not progress):
+    n_steps = int(params.steps)
+    for step in tqdm(range(n_steps), desc="paint", disable=not progress):
+        if params.lr_schedule == "cosine":
+            for g in opt.param_groups:
+                g["lr"] = params.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * step / max(1, n_steps))))
         if R and step and step % R == 0 and step < 0.8 * int(params.steps):
             moved += relocate(z, opt, tgt, w, h, params, gen, backend)
         p = torch.sigmoid(z)

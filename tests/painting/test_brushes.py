@@ -86,3 +86,20 @@ def test_train_painter_owns_its_loss(tmp_path, photo):
     with pytest.raises(ValueError, match="style must be one of"):
         PainterConfig(photos="x", style="cubist")
     assert torch.is_tensor(net(torch.rand(1, 3, 32, 32)))
+
+
+def test_painter_photos_from_several_folders(tmp_path, photo):
+    import os
+
+    pytest.importorskip("torch")
+    from gan._painter import _photo_batches
+    from sketchcore import save_image
+
+    for d, v in (("a", 0.0), ("b", 1.0)):
+        (tmp_path / d).mkdir()
+        save_image(tmp_path / d / "p.png", np.full((40, 40, 3), v, np.float32))
+    batches = _photo_batches(os.pathsep.join([str(tmp_path / "a"), str(tmp_path / "b")]), 32, 16, 0)
+    means = next(batches).mean(dim=(1, 2, 3)).numpy()
+    assert {round(float(m)) for m in means} == {0, 1}  # photos from both folders
+    with pytest.raises(FileNotFoundError):
+        next(_photo_batches(str(tmp_path / "missing"), 32, 2, 0))
