@@ -94,9 +94,18 @@ class BatchReport:
 # ------------------------------------------------------------------------------------ planning
 
 
-def _images_under(folder: Path) -> list[Path]:
-    return sorted(p for p in folder.rglob("*") if p.suffix.lower() in IMAGE_EXTENSIONS and p.is_file()
-                  and BATCH_DIR not in p.parts)
+def _images_under(folder: Path, skip: Path | None = None) -> list[Path]:
+    """Image files under ``folder`` (recursively), without those under ``skip`` (the output
+    folder, when it lies inside an input folder) or in a manifest folder."""
+    skip_r = os.path.realpath(skip) if skip is not None else None
+    out = []
+    for p in folder.rglob("*"):
+        if p.suffix.lower() not in IMAGE_EXTENSIONS or BATCH_DIR in p.parts or not p.is_file():
+            continue
+        if skip_r is not None and os.path.realpath(p).startswith(skip_r + os.sep):
+            continue
+        out.append(p)
+    return sorted(out)
 
 
 def plan_outputs(inputs, out, *, kind: str = "sketch", fmt: str = "png") -> list[tuple[Path, str]]:
@@ -114,7 +123,7 @@ def plan_outputs(inputs, out, *, kind: str = "sketch", fmt: str = "png") -> list
     pairs: list[tuple[Path, str]] = []
     for p in inputs:
         if p.is_dir():
-            found = _images_under(p)
+            found = _images_under(p, skip=Path(out))
             if not found:
                 raise BatchUsageError(f"no images in folder {str(p)!r} (looked for {', '.join(IMAGE_EXTENSIONS)})")
             base = Path(p.resolve().name) if several else Path()

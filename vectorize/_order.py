@@ -50,20 +50,22 @@ def have_numba() -> bool:
 
 
 _COMPILED = []
+_LOCK = __import__("threading").Lock()
 
 
 def _compiled():
     """This module's kernels compiled by numba (this file imported again under another name)."""
-    if not _COMPILED:
-        import importlib.util
-        import sys
+    with _LOCK:
+        if not _COMPILED:
+            import importlib.util
+            import sys
 
-        name = __name__.rsplit(".", 1)[0] + "._order_jit"
-        spec = importlib.util.spec_from_file_location(name, __file__)
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-        _COMPILED.append(mod)
+            name = __name__.rsplit(".", 1)[0] + "._order_jit"
+            spec = importlib.util.spec_from_file_location(name, __file__)
+            mod = importlib.util.module_from_spec(spec)
+            sys.modules[name] = mod
+            spec.loader.exec_module(mod)
+            _COMPILED.append(mod)
     return _COMPILED[0]
 
 

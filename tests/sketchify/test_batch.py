@@ -89,6 +89,10 @@ def test_names_keep_every_input_and_refuse_collisions(tmp_path):
         plan_outputs([b / "a.png", b / "A.png"], tmp_path / "out")
     with pytest.raises(BatchUsageError, match="one of the inputs"):
         plan_outputs([b / "A.png", b / "A_png.png"], b)  # A.png -> b/A_png.png, which is an input
+    # an output folder inside the input folder is not read as input on a rerun
+    (a / "out").mkdir()
+    (a / "out" / "a_png.png").write_bytes(b"x")
+    assert all("out" not in f.relative_to(a).parts for f, _ in plan_outputs([a], a / "out"))
     (tmp_path / "empty").mkdir()
     with pytest.raises(BatchUsageError, match="no images"):
         plan_outputs([tmp_path / "empty"], tmp_path / "out")
