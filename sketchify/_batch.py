@@ -451,6 +451,10 @@ def batch(inputs, out, *, style: str = "ink", kind: str = "sketch", fmt: str = "
                 else:
                     own_client = None
                 if dashboard:
+                    import importlib.util
+
+                    if importlib.util.find_spec("bokeh") is None:
+                        say("note: the Dask dashboard needs bokeh: pip install 'sketchify[batch]'")
                     say(f"Dask dashboard: {client.dashboard_link}")
                 _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, progress, out)
                 if own_client is not None:
