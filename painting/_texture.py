@@ -187,7 +187,7 @@ def render_textured(control, radius, opacity, color, height: int, width: int, *,
     in output pixels; ``texture`` a (shade, alpha) pair. Returns (H, W, 3) float32."""
     import torch
 
-    from vectorize._raster import coverage
+    from vectorize import coverage
 
     shade, alpha = check_texture(*texture)
     th, tw = shade.shape
