@@ -175,6 +175,8 @@ def _params(kind, style, fmt, overrides, max_side, max_pixels, vector, svg, pain
         p["style_params"] = {k: (str(v) if isinstance(v, Path) else v) for k, v in sorted(resolved.items())}
         files = {}
         for k, v in resolved.items():
+            if v is None and k in _DEFAULT_MODELS:  # the shipped weights: their bytes decide the output
+                v = _default_model(k)
             if isinstance(v, (str, Path)) and len(str(v)) < 4096 and Path(v).is_file():
                 files[k] = _sha256_file(Path(v))
         if files:
@@ -184,6 +186,19 @@ def _params(kind, style, fmt, overrides, max_side, max_pixels, vector, svg, pain
     if kind == "paint":
         p["paint"] = dict(paint)
     return json.loads(json.dumps(p, sort_keys=True, default=str))
+
+
+#: style parameters that name a model file, None meaning the shipped one
+_DEFAULT_MODELS = ("model", "edges")
+
+
+def _default_model(key: str):
+    try:
+        import gan
+
+        return gan.DEFAULT_MODEL if key == "model" else gan.DEFAULT_EDGES
+    except Exception:  # no torch: the style cannot run anyway
+        return None
 
 
 def _params_hash(params: dict) -> str:

@@ -225,3 +225,21 @@ def test_resume_after_an_interrupt(tmp_path):
     # every photo written before the interrupt was recorded and not redone
     assert len({json.loads(x)["key"] for x in lines}) == 24
     assert len(lines) <= 24 + 2  # at most the tasks in flight at the interrupt ran twice
+
+
+def test_the_parameters_include_the_model_files_bytes(tmp_path):
+    pytest.importorskip("torch")
+    from gan import PiDiNet, save_edges
+    from sketchify._batch import _params, _params_hash
+
+    shipped = _params("svg", "learned", "png", {}, None, 10**8, {}, {}, {})
+    assert set(shipped["model_sha256"]) == {"model", "edges"}  # the shipped weights count too
+    f = tmp_path / "edges.pt"
+    save_edges(f, PiDiNet(width=4, dil=4))
+    a = _params_hash(_params("sketch", "learned", "png", {"edges": str(f)}, None, 10**8, {}, {}, {}))
+    import torch
+
+    torch.manual_seed(1)
+    save_edges(f, PiDiNet(width=4, dil=4))  # same path, other weights
+    b = _params_hash(_params("sketch", "learned", "png", {"edges": str(f)}, None, 10**8, {}, {}, {}))
+    assert a != b
