@@ -163,6 +163,22 @@ def tps(src: np.ndarray, dst: np.ndarray):
                            kernel="thin_plate_spline", degree=1, smoothing=0.0)
 
 
+def _segment_distance(p, a, b):
+    ab = b - a
+    t = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.hypot(*(p - (a + t[:, None] * ab)).T)
+
+
+def _triangle_distance(p, tri):
+    """Distance of points p (K, 2) to the filled triangle tri (3, 2) (0 inside)."""
+    a, b, c = tri
+    d = np.minimum(np.minimum(_segment_distance(p, a, b), _segment_distance(p, b, c)), _segment_distance(p, c, a))
+    cross = lambda u, v, w: (v[0] - u[0]) * (w[:, 1] - u[1]) - (v[1] - u[1]) * (w[:, 0] - u[0])  # noqa: E731
+    s1, s2, s3 = cross(a, b, p), cross(b, c, p), cross(c, a, p)
+    inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+    return np.where(inside, 0.0, d)
+
+
 def _sample(img, x, y):
     """Bilinear sample of img (H, W) at float pixel coordinates, clamped at the borders."""
     h, w = img.shape
@@ -209,10 +225,19 @@ def render_textured(control, radius, opacity, color, height: int, width: int, *,
         if x1 <= x0 or y1 <= y0:
             continue
         ys, xs = np.mgrid[y0:y1, x0:x1]
-        pix = torch.as_tensor(np.stack([xs + 0.5, ys + 0.5], -1).reshape(-1, 2), dtype=torch.float32)
+        xy = np.stack([xs + 0.5, ys + 0.5], -1).reshape(-1, 2)
+        # the curve lies in the triangle of its control points: pixels farther than the radius
+        # and the reach from that triangle cannot be covered (a cheap cull before the exact one)
+        near = np.flatnonzero(_triangle_distance(xy, c) <= r + margin)
+        if near.size == 0:
+            continue
+        pix = torch.as_tensor(xy[near], dtype=torch.float32)
         with torch.no_grad():
-            cov = coverage(ctrl[s].view(1, 1, 3, 2), rad[s].view(1, 1, 2), opa[s].view(1, 1, 2), pix[None],
-                           softness)[0].numpy()
+            cov_near = coverage(ctrl[s].view(1, 1, 3, 2), rad[s].view(1, 1, 2), opa[s].view(1, 1, 2), pix[None],
+                                softness)[0].numpy()
+        cov = np.zeros(len(xy), np.float32)
+        cov[near] = cov_near
+        pix = torch.as_tensor(xy, dtype=torch.float32)
         keep = cov > cut  # rasterize's culling: beyond `reach` softness widths a stroke is dropped
         if not keep.any():
             continue
