@@ -459,8 +459,12 @@ def batch(inputs, out, *, style: str = "ink", kind: str = "sketch", fmt: str = "
                     client = own_client = Client(scheduler, timeout="20s")
                 elif client is None:
                     n = workers or max(1, _cores() // threads_per_worker)
+                    # on this machine only (127.0.0.1), and no fixed port: the scheduler's HTTP server
+                    # (the dashboard with --dashboard) takes a free one, so two batches never collide
                     own_cluster = LocalCluster(n_workers=n, threads_per_worker=threads_per_worker, processes=True,
-                                               memory_limit=memory_limit, dashboard_address=":0" if dashboard else None,
+                                               memory_limit=memory_limit, host="127.0.0.1",
+                                               dashboard_address="127.0.0.1:0" if dashboard else None,
+                                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                                                silence_logs=40)
                     client = own_client = Client(own_cluster)
                 else:

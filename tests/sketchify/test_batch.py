@@ -202,7 +202,8 @@ def test_the_scheduler_path_and_the_exit_status(tmp_path, client):
 
 
 def test_resume_after_an_interrupt(tmp_path):
-    _photos(tmp_path / "in", 24, side=256)
+    n = 30  # ~0.15 s each: seconds of work left when the interrupt comes, even on a loaded machine
+    _photos(tmp_path / "in", n, side=400)
     out = tmp_path / "out"
     args = [tmp_path / "in", "-o", out, "--workers", "1", "-s", "pencil", "-q"]
     p = subprocess.Popen([sys.executable, "-m", "sketchify", "batch", *map(str, args)], cwd=ROOT,
@@ -213,18 +214,19 @@ def test_resume_after_an_interrupt(tmp_path):
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
     assert p.returncode == 130, err
+    assert "Traceback" not in err and "already in use" not in err, err
     n_before = len(list(out.glob("*.png")))
-    assert 3 <= n_before < 24
+    assert 3 <= n_before < n
     _valid(out)
     r = _cli(args, timeout=300)
     assert r.returncode == 0, r.stderr
     done_now = len(_rows(out))
-    assert done_now == 24 and len(list(out.glob("*.png"))) == 24
+    assert done_now == n and len(list(out.glob("*.png"))) == n
     _valid(out)
     lines = (out / BATCH_DIR / "attempts.jsonl").read_text().splitlines()
     # every photo written before the interrupt was recorded and not redone
-    assert len({json.loads(x)["key"] for x in lines}) == 24
-    assert len(lines) <= 24 + 2  # at most the tasks in flight at the interrupt ran twice
+    assert len({json.loads(x)["key"] for x in lines}) == n
+    assert len(lines) <= n + 2  # at most the tasks in flight at the interrupt ran twice
 
 
 def test_the_parameters_include_the_model_files_bytes(tmp_path):
