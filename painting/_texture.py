@@ -42,17 +42,15 @@ def _lit(height, strength):
     return 1.0 + strength * np.tanh(-(gx + gy))
 
 
-def _ragged_alpha(rng, h, w, end_frac=0.12, side_frac=0.12):
-    """Alpha in [0, 1]: solid in the middle, ragged (bristles ending at different places) at the
-    ends and the sides."""
-    u = (np.arange(w, dtype=np.float32) + 0.5) / w
+def _ragged_alpha(rng, h, w, side_frac=0.08):
+    """Alpha in [0, 1]: opaque paint with a thin, slightly broken edge along the two sides (the
+    paint stays opaque inside and at the ends, whose round caps lie beyond the texture's first
+    and last columns, so the strokes under it do not show through)."""
     v = (np.arange(h, dtype=np.float32) + 0.5) / h
-    per_row = rng.uniform(0.0, end_frac, (h, 2)).astype(np.float32)  # each bristle row starts/ends
-    start = np.clip((u[None] - per_row[:, :1]) / 0.04, 0, 1)
-    end = np.clip((1 - per_row[:, 1:] - u[None]) / 0.04, 0, 1)
     side = np.clip(np.minimum(v, 1 - v)[:, None] / side_frac, 0, 1)
-    side = side * (0.75 + 0.25 * rng.uniform(0, 1, (h, 1)).astype(np.float32))
-    return np.clip(start * end * np.minimum(1.0, 0.4 + side), 0, 1).astype(np.float32)
+    broken = 0.8 + 0.2 * rng.uniform(0, 1, (h, 1)).astype(np.float32)
+    alpha = np.minimum(1.0, 0.88 + 0.12 * side * broken + 0.02)
+    return np.broadcast_to(alpha, (h, w)).astype(np.float32).copy()
 
 
 def make_texture(kind: str = "oil", *, size=(64, 256), seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -67,18 +65,18 @@ def make_texture(kind: str = "oil", *, size=(64, 256), seed: int = 0) -> tuple[n
         streak = _smooth_noise(rng, h, w, sy=0.6, sx=w / 10)
         grain = _smooth_noise(rng, h, w, sy=1.0, sx=2.0)
         height = streak + 0.25 * grain
-        shade = 1.0 + 0.12 * np.tanh(streak) + 0.05 * grain
-        shade = shade * _lit(height, 0.10)
+        shade = 1.0 + 0.07 * np.tanh(streak) + 0.03 * grain
+        shade = shade * _lit(height, 0.06)
     elif kind == "impasto":  # thick paint: broad ridges across, lit from the top left
         ridges = _smooth_noise(rng, h, w, sy=h / 10, sx=w / 14)
         streak = _smooth_noise(rng, h, w, sy=0.8, sx=w / 16)
         height = 2.5 * ridges + 0.6 * streak
-        shade = _lit(height, 0.35) * (1.0 + 0.05 * streak)
+        shade = _lit(height, 0.2) * (1.0 + 0.03 * streak)
     else:  # knife: smooth bands with sharp ridges where the blade lifted
         bands = _smooth_noise(rng, h, w, sy=h / 3, sx=w / 5)
         ridge = np.exp(-np.abs(bands) * 4.0)
-        shade = 1.0 - 0.08 * bands * 0.3 + 0.22 * (ridge - ridge.mean())
-        shade = shade * _lit(3.0 * ridge, 0.2)
+        shade = 1.0 - 0.02 * bands + 0.15 * (ridge - ridge.mean())
+        shade = shade * _lit(3.0 * ridge, 0.12)
     alpha = _ragged_alpha(rng, h, w)
     return np.clip(shade, 0.4, 1.6).astype(np.float32), alpha
 

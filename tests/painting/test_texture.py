@@ -54,7 +54,7 @@ def test_procedural_textures_are_seeded_and_in_range(kind):
     shade, alpha = a
     assert shade.shape == alpha.shape == (64, 256)
     assert 0.4 <= shade.min() and shade.max() <= 1.6 and 0.9 < shade.mean() < 1.1
-    assert 0 <= alpha.min() and alpha.max() <= 1 and alpha[16:48, 64:192].mean() > 0.8
+    assert 0.8 <= alpha.min() and alpha.max() <= 1 and alpha[16:48, 64:192].mean() > 0.95
     assert shade.std() > 0.02  # a texture, not flat
     assert not np.array_equal(make_texture(kind, seed=4)[0], shade)
 
