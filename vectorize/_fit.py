@@ -198,6 +198,18 @@ def _corners(pts, angle):
     return [i for i in idx if 2 <= i <= n - 3]
 
 
+def _curve_deviation(ctrl, plists, samples: int = 17) -> np.ndarray:
+    """Per segment: the largest distance from a point of its curve (``samples`` values of t) to
+    the nearest of its path points, the other side of the fit error."""
+    t = np.linspace(0.0, 1.0, samples)[:, None]
+    out = np.zeros(len(ctrl))
+    for k, (c, pp) in enumerate(zip(ctrl, plists)):
+        q = (1 - t) ** 2 * c[0] + 2 * (1 - t) * t * c[1] + t**2 * c[2]
+        d2 = ((q[:, None, :] - np.asarray(pp, np.float64)[None]) ** 2).sum(-1)
+        out[k] = np.sqrt(d2.min(1).max())
+    return out
+
+
 def _make_g1(segs):
     """Rotate the two control points around each join onto a common tangent line."""
     for i in range(len(segs) - 1):
@@ -410,11 +422,21 @@ def fit_paths(paths, params: FitParams = FitParams(), *, color=(0.0, 0.0, 0.0),
     elif polish == "lbfgs":
         segs = _polish_batch(segs, plists, params)
     ctrl = np.asarray(segs, np.float64)
+    pre = ctrl.copy()
     # G1 joins inside each corner-free piece
     bounds = np.flatnonzero(np.r_[True, piece[1:] != piece[:-1], True])
     for a, b in zip(bounds[:-1], bounds[1:]):
         if b - a > 1:
             ctrl[a:b] = _make_g1([c.copy() for c in ctrl[a:b]])
+    # a G1 rotation may swing a segment's control point out (a bulge away from every path
+    # point, which the point-to-curve error does not see): where the curve now strays from its
+    # points by more than the tolerance (and more than before), keep the segment as fitted
+    moved = np.flatnonzero(np.abs(ctrl[:, 1] - pre[:, 1]).max(1) > 1e-9)
+    if len(moved):
+        after = _curve_deviation(ctrl[moved], [plists[k] for k in moved])
+        before = _curve_deviation(pre[moved], [plists[k] for k in moved])
+        bad = moved[after > np.maximum(before, params.tolerance) + 1e-9]
+        ctrl[bad, 1] = pre[bad, 1]
     # width at each end: median over the first / last third of the points (at most 9)
     m = np.clip((e - s + 1) // 3, 2, 9)
     k = np.arange(9)[None]
