@@ -513,8 +513,19 @@ def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, p
             report.failed.append((Path(j["input"]), error))
         bar.update(1)
 
+    # Ctrl-C sets a flag that the loop turns into KeyboardInterrupt at a safe point: raised at
+    # a random bytecode it can land in a Future's __del__, where Python ignores it
+    import signal
+    import threading
+
+    stop = []
+    old_handler = None
+    if threading.current_thread() is threading.main_thread():
+        old_handler = signal.signal(signal.SIGINT, lambda *_: stop.append(True))
     try:
         while todo or running:
+            if stop:
+                raise KeyboardInterrupt
             while todo and len(running) < slots:
                 j = todo.pop()
                 fut = client.submit(run_task, j, key=f"sketchify-{_params_hash(j)[:16]}", retries=int(retries),
@@ -549,7 +560,11 @@ def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, p
                     for fut in late:
                         running.pop(fut)
                         record(names.pop(fut.key), "failed", f"over the time limit of {task_timeout:g} s")
+        if stop:
+            raise KeyboardInterrupt
     finally:
+        if old_handler is not None:
+            signal.signal(signal.SIGINT, old_handler)
         bar.close()
         for fut in running:
             fut.cancel()
