@@ -69,7 +69,7 @@ def resolve_texture(texture):
 
     if texture is None or (isinstance(texture, str) and texture == "none"):
         return None
-    if isinstance(texture, str) and not isinstance(texture, Path):
+    if isinstance(texture, str):
         if texture not in TEXTURES:
             raise ValueError(f"texture must be 'none', one of {', '.join(TEXTURES)}, a texture file's path "
                              f"or a (shade, alpha) pair, got {texture!r}")

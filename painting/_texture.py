@@ -132,10 +132,13 @@ def stroke_frame(control, r0: float, r1: float, n: int = PARTS) -> np.ndarray:
     """The 2 (n + 1) points of a stroke that the texture is pinned to: the Bézier at t = i / n
     offset by the radius at t along the normal, first one side (i = 0..n), then the other.
     (2 (n + 1), 2) float64, image px."""
+    from vectorize.bezier import derivative, evaluate
+
     P = np.asarray(control, np.float64).reshape(3, 2)
-    t = np.linspace(0.0, 1.0, n + 1)[:, None]
-    b = (1 - t) ** 2 * P[0] + 2 * (1 - t) * t * P[1] + t ** 2 * P[2]
-    d = 2 * (1 - t) * (P[1] - P[0]) + 2 * t * (P[2] - P[1])
+    t = np.linspace(0.0, 1.0, n + 1)
+    Pn = np.broadcast_to(P, (n + 1, 3, 2))
+    b, d = evaluate(Pn, t), derivative(Pn, t)
+    t = t[:, None]
     norm = np.linalg.norm(d, axis=1, keepdims=True)
     chord = P[2] - P[0]
     fallback = chord / np.linalg.norm(chord) if np.linalg.norm(chord) > 1e-9 else np.array([1.0, 0.0])
@@ -179,15 +182,9 @@ def _triangle_distance(p, tri):
 
 def _sample(img, x, y):
     """Bilinear sample of img (H, W) at float pixel coordinates, clamped at the borders."""
-    h, w = img.shape
-    x = np.clip(x, 0, w - 1)
-    y = np.clip(y, 0, h - 1)
-    x0 = np.floor(x).astype(np.int64)
-    y0 = np.floor(y).astype(np.int64)
-    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
-    fx, fy = x - x0, y - y0
-    return ((img[y0, x0] * (1 - fx) + img[y0, x1] * fx) * (1 - fy)
-            + (img[y1, x0] * (1 - fx) + img[y1, x1] * fx) * fy)
+    from scipy.ndimage import map_coordinates
+
+    return map_coordinates(img, [y, x], order=1, mode="nearest")
 
 
 def render_textured(control, radius, opacity, color, height: int, width: int, *, texture,
@@ -235,7 +232,6 @@ def render_textured(control, radius, opacity, color, height: int, width: int, *,
                                 softness)[0].numpy()
         cov = np.zeros(len(xy), np.float32)
         cov[near] = cov_near
-        pix = torch.as_tensor(xy, dtype=torch.float32)
         keep = cov > cut  # rasterize's culling: beyond `reach` softness widths a stroke is dropped
         if not keep.any():
             continue
@@ -243,8 +239,7 @@ def render_textured(control, radius, opacity, color, height: int, width: int, *,
         if min(float(rad[s, 0]), float(rad[s, 1])) >= 0.25 and np.linalg.norm(c[2] - c[0]) + np.linalg.norm(
                 c[1] - c[0]) >= 0.5:
             try:
-                uv = tps(stroke_frame(c, float(rad[s, 0]), float(rad[s, 1])), tex_pts)(
-                    pix.numpy()[keep].astype(np.float64))
+                uv = tps(stroke_frame(c, float(rad[s, 0]), float(rad[s, 1])), tex_pts)(xy[keep])
                 a_tex, sh = _sample(alpha, uv[:, 0], uv[:, 1]), _sample(shade, uv[:, 0], uv[:, 1])
             except (np.linalg.LinAlgError, ValueError):
                 pass

@@ -307,9 +307,6 @@ class Manifest:
                          status, error, int(attempts), seconds, time.strftime("%Y-%m-%dT%H:%M:%S")))
         self.db.commit()
 
-    def rows(self):
-        return self.db.execute("SELECT key, input, status, error, attempts FROM outputs ORDER BY key").fetchall()
-
     def close(self):
         self.db.close()
 

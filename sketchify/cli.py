@@ -308,6 +308,19 @@ def _check_vector_args(a) -> None:
             raise UsageError(f"--layers: {e}") from None
 
 
+def _style_args(a) -> dict:
+    """The default style when none is given, the --set overrides, and every size and vector
+    option checked: what sketch and batch check before any work."""
+    if a.style is None:
+        from ._styles import default_style
+
+        a.style = default_style()
+    overrides = _parse_overrides(a.overrides)
+    _check_common(a)
+    _check_vector_args(a)
+    return overrides
+
+
 def _fail(prog: str, exc) -> int:
     print(f"{prog}: error: {exc}", file=sys.stderr)
     return 2
@@ -384,13 +397,7 @@ def cmd_sketch(a) -> int:
 
     prog = "sketchify"
     try:
-        if a.style is None:
-            from ._styles import default_style
-
-            a.style = default_style()
-        overrides = _parse_overrides(a.overrides)
-        _check_common(a)
-        _check_vector_args(a)
+        overrides = _style_args(a)
         get_style(a.style).ready(overrides)  # every parameter checked, the model loaded: before any work
         plan = OutputPlan(a.inputs, a.output, fmt=a.format, suffixes=SKETCH_SUFFIXES,
                           extras=("_ink.png",) if a.save_ink else ())
@@ -594,13 +601,7 @@ def cmd_batch(a) -> int:
 
     prog = "sketchify batch"
     try:
-        if a.style is None:
-            from ._styles import default_style
-
-            a.style = default_style()
-        overrides = _parse_overrides(a.overrides)
-        _check_common(a)
-        _check_vector_args(a)
+        overrides = _style_args(a)
         check_number("--workers", a.workers, lo=1, hi=4096, integer=True)
         check_number("--threads-per-worker", a.threads_per_worker, lo=1, hi=1024, integer=True)
         check_number("--retries", a.retries, lo=0, hi=100, integer=True)

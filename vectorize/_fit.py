@@ -201,10 +201,10 @@ def _corners(pts, angle):
 def _curve_deviation(ctrl, plists, samples: int = 17) -> np.ndarray:
     """Per segment: the largest distance from a point of its curve (``samples`` values of t) to
     the nearest of its path points, the other side of the fit error."""
-    t = np.linspace(0.0, 1.0, samples)[:, None]
+    t = np.linspace(0.0, 1.0, samples)
     out = np.zeros(len(ctrl))
     for k, (c, pp) in enumerate(zip(ctrl, plists)):
-        q = (1 - t) ** 2 * c[0] + 2 * (1 - t) * t * c[1] + t**2 * c[2]
+        q = bezier.evaluate(np.broadcast_to(c, (samples, 3, 2)), t)
         d2 = ((q[:, None, :] - np.asarray(pp, np.float64)[None]) ** 2).sum(-1)
         out[k] = np.sqrt(d2.min(1).max())
     return out

@@ -107,7 +107,7 @@ def _reverse(order, rev, pos, i, j):
 
 
 @_jit
-def _gain2(X, Y, order, rev, n, i, j, a, di, d_in):
+def _gain2(X, Y, order, rev, n, j, a, di, d_in):
     uj = _up(order, rev, n, j)
     if j + 1 < n:
         dn = _down(order, rev, n, j + 1)
@@ -138,7 +138,7 @@ def _two_opt_pass(X, Y, nb, K, order, rev, pos, n, full, budget):
         if full:
             for j in range(i, n):
                 evals += 1
-                g = _gain2(X, Y, order, rev, n, i, j, a, di, d_in)
+                g = _gain2(X, Y, order, rev, n, j, a, di, d_in)
                 if g > best_g:
                     best_g = g
                     best_j = j
@@ -161,7 +161,7 @@ def _two_opt_pass(X, Y, nb, K, order, rev, pos, n, full, budget):
                     if j < i:
                         continue
                     evals += 1
-                    g = _gain2(X, Y, order, rev, n, i, j, a, di, d_in)
+                    g = _gain2(X, Y, order, rev, n, j, a, di, d_in)
                     if g > best_g:
                         best_g = g
                         best_j = j
