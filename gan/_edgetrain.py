@@ -20,7 +20,8 @@ Recipe (HED / RCF / PiDiNet, sized for a CPU):
   drawn by >= ``eta`` of the annotators are edges, pixels nobody drew are non-edges, pixels in
   between are ignored), plus ``w_dice`` x the Dice loss of Deng et al. 2018 on the fused map
   (crisp, thin maps before any NMS);
-* AdamW, linear warm-up then cosine decay to ``lr_min`` at ``--steps``.
+* AdamW, linear warm-up then cosine decay to ``lr_min`` at ``--steps``; ``--cycle-start S``
+  restarts the schedule (warm-up, then cosine from step S to ``--steps``) when a run is resumed.
 """
 
 from __future__ import annotations
@@ -74,6 +75,7 @@ class EdgeTrainConfig:
     val_n: int = 10
     val_thresholds: int = 5
     limit: int | None = None
+    cycle_start: int = 0
 
 
 def consensus_bce(logit: torch.Tensor, target: torch.Tensor, *, eta: float = 0.3,
@@ -211,9 +213,12 @@ class EdgeAugmenter:
 
 
 def _lr_at(cfg: EdgeTrainConfig, step: int) -> float:
-    if step < cfg.warmup:
-        return cfg.lr * (step + 1) / cfg.warmup
-    t = min(1.0, (step - cfg.warmup) / max(1, cfg.steps - cfg.warmup))
+    """Linear warm-up over ``warmup`` steps from ``cycle_start``, then cosine to ``lr_min`` at
+    ``steps``. ``cycle_start`` > 0 is a warm restart (SGDR) of a resumed run."""
+    s = step - cfg.cycle_start
+    if s < cfg.warmup:
+        return cfg.lr * (max(s, 0) + 1) / cfg.warmup
+    t = min(1.0, (s - cfg.warmup) / max(1, cfg.steps - cfg.cycle_start - cfg.warmup))
     return cfg.lr_min + 0.5 * (cfg.lr - cfg.lr_min) * (1 + math.cos(math.pi * t))
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import numpy as np
 import pytest
@@ -131,6 +132,22 @@ def test_a_few_steps_lower_the_loss_by_a_wide_margin():
         opt.step()
         losses.append(float(loss.detach()))
     assert losses[-1] < 0.5 * losses[0], losses[::10]
+
+
+def test_lr_schedule_warm_restart():
+    """``cycle_start`` restarts the warm-up and the cosine: peak after the warm-up, ``lr_min`` at
+    ``steps``, and the steps before the restart untouched."""
+    from gan._edgetrain import _lr_at
+
+    plain = EdgeTrainConfig(steps=1000, warmup=100, lr=1e-3, lr_min=1e-5)
+    again = dataclasses.replace(plain, steps=2000, cycle_start=1000)
+    assert _lr_at(plain, 99) == pytest.approx(1e-3)
+    assert _lr_at(plain, 1000) == pytest.approx(1e-5)
+    assert _lr_at(again, 1000) == pytest.approx(1e-5)  # the first step of the new warm-up
+    assert _lr_at(again, 1099) == pytest.approx(1e-3)
+    assert _lr_at(again, 1550) == pytest.approx(0.5 * (1e-3 + 1e-5))
+    assert _lr_at(again, 2000) == pytest.approx(1e-5)
+    assert all(_lr_at(again, s) > _lr_at(again, s + 1) for s in range(1100, 1999))
 
 
 def test_checkpoint_round_trip_and_bad_files(tmp_path):
