@@ -3,6 +3,8 @@ optimisation at several step counts (and the painter network if one is given).
 
     python benchmarks/bench_paint.py --bsds ../shared/data/bsds500 --n 5 --strokes 300 --steps 100 300 1000
     python benchmarks/bench_paint.py --bsds ../shared/data/bsds500 --n 3 --backends --steps 30
+    python benchmarks/bench_paint.py --bsds ../shared/data/bsds500 --n 10 --strokes 100 300 --steps 300 \
+        --style smooth medium coarse short thin short-thin noisy   # every brush at 100 and 300 strokes
 
 Photos: the first ``--n`` BSDS500 *val* photos resized to 128x128 (natural scenes, like the
 paper's landscapes). L1 is the mean absolute difference per pixel and channel in [0, 1] at
@@ -35,7 +37,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--bsds", required=True)
     ap.add_argument("--n", type=int, default=5)
-    ap.add_argument("--strokes", type=int, default=300)
+    ap.add_argument("--strokes", type=int, nargs="+", default=[300])
     ap.add_argument("--steps", type=int, nargs="+", default=[100, 300, 1000])
     ap.add_argument("--style", nargs="+", default=["medium"])
     ap.add_argument("--backends", action="store_true", help="time numba against torch (same run)")
@@ -50,6 +52,7 @@ def main() -> None:
     photos = [cv2.resize(load_image(f), (128, 128), interpolation=cv2.INTER_AREA) for f in files]
     rows = {}
     if a.backends:
+        a.strokes = a.strokes[0]
         t0 = time.perf_counter()
         paint(photos[0], strokes=a.strokes, size=128, steps=2, backend="numba")  # compile / warm up
         print(f"first numba call (compiles the kernel unless numba's disk cache has it): "
@@ -67,19 +70,24 @@ def main() -> None:
               f"torch threads {a.threads}: torch {tt / len(photos) / a.steps[0] * 1e3:.0f} ms/step, "
               f"numba {tn / len(photos) / a.steps[0] * 1e3:.0f} ms/step, ratio torch/numba {tt / tn:.1f}x")
         return
-    runs = [(f"{st}, direct, {s} steps", dict(steps=s, brush=st)) for st in a.style for s in a.steps]
+    many = len(a.strokes) > 1
+    runs = [(f"{st}, direct, {s} steps" + (f", {n} strokes" if many else ""), dict(steps=s, brush=st, strokes=n))
+            for n in a.strokes for st in a.style for s in a.steps]
     if a.painter:
-        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, brush=a.style[0])),
-                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100, brush=a.style[0]))]
+        n = a.strokes[0]
+        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, brush=a.style[0], strokes=n)),
+                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100, brush=a.style[0],
+                                                        strokes=n))]
     for name, kw in runs:
         l1s, ts = [], []
         for ph in photos:
             t0 = time.perf_counter()
-            p = paint(ph, strokes=a.strokes, size=128, relocate_every=a.relocate_every, lr=a.lr, **kw)
+            p = paint(ph, size=128, relocate_every=a.relocate_every, lr=a.lr, **kw)
             ts.append(time.perf_counter() - t0)
             l1s.append(p.info["l1"])
-        rows[name] = {"l1": float(np.mean(l1s)), "seconds": float(np.mean(ts))}
-        print(name, rows[name], flush=True)
+        rows[name] = {"l1": float(np.mean(l1s)), "seconds": float(np.mean(ts)),
+                      "l1_per_photo": [round(x, 4) for x in l1s], "seconds_per_photo": [round(x, 2) for x in ts]}
+        print(name, {k: rows[name][k] for k in ("l1", "seconds")}, flush=True)
     print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, lr {a.lr}, relocation every "
           f"{a.relocate_every} steps; "
           f"{platform.machine()}, torch threads {a.threads}\n")

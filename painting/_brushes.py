@@ -94,7 +94,13 @@ class PaintParams:
     ``relocate_every`` integer in [0, 100000], ``seed`` integer in [0, 2**63 - 1], ``lr`` in
     (0, 10], ``lam_perc``, ``lam_guide``, ``lam_shape`` in [0, 1e6], ``length_limit`` in
     [0, 10], ``radius_limit``, ``init_std`` and ``relocate_min`` in [0, 1]; ``lr_schedule``
-    one of :data:`LR_SCHEDULES` (``cosine``: from ``lr`` down to 5% of it at the last step)."""
+    one of :data:`LR_SCHEDULES` (``cosine``: from ``lr`` down to 5% of it at the last step);
+    ``coarse_fraction`` in [0, 1).
+
+    Coarse to fine (``coarse_fraction`` > 0): that fraction of the steps runs on the photo at
+    half of ``size`` (a quarter of the pixels, so those steps cost about a quarter), the rest at
+    ``size``. The 13 parameters are fractions of the canvas, so the strokes carry over unchanged,
+    with their Adam moments."""
 
     strokes: int = 300
     brush: str = "medium"
@@ -111,6 +117,7 @@ class PaintParams:
     relocate_every: int = 25
     relocate_min: float = 0.001
     lr_schedule: str = "constant"
+    coarse_fraction: float = 0.0
     style: InitVar[str | None] = None
 
     def __post_init__(self, style):
@@ -134,6 +141,7 @@ class PaintParams:
         check_range(self.length_limit, "length_limit", 0.0, 10.0)
         for k in ("radius_limit", "init_std", "relocate_min"):
             check_range(getattr(self, k), k, 0.0, 1.0)
+        check_range(self.coarse_fraction, "coarse_fraction", 0.0, 1.0, hi_open=True)
 
     def replace(self, **changes) -> "PaintParams":
         """A copy with some fields changed (``dataclasses.replace``)."""

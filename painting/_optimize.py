@@ -120,6 +120,10 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
 
     dev = torch.device(device or "cpu")
     tgt, w, h = _target(image, params.size, dev)
+    n_steps = int(params.steps)
+    n_coarse = int(round(float(params.coarse_fraction) * n_steps))
+    if n_coarse:  # coarse to fine: the first n_coarse steps on the photo at half the size
+        tgt_c, w_c, h_c = _target(image, max(8, int(params.size) // 2), dev)
     gen = torch.Generator().manual_seed(int(params.seed))
     T = int(params.strokes)
     p0 = grid_init(tgt.cpu(), T, std=params.init_std, generator=gen) if init is None else torch.as_tensor(init)
@@ -132,17 +136,17 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
     hist = []
     moved = 0
     R = int(params.relocate_every)
-    n_steps = int(params.steps)
     for step in tqdm(range(n_steps), desc="paint", disable=not progress):
+        t_s, w_s, h_s = (tgt_c, w_c, h_c) if step < n_coarse else (tgt, w, h)
         if params.lr_schedule == "cosine":
             for g in opt.param_groups:
                 g["lr"] = params.lr * (0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * step / max(1, n_steps))))
-        if R and step and step % R == 0 and step < 0.8 * int(params.steps):
-            moved += relocate(z, opt, tgt, w, h, params, gen, backend)
+        if R and step and step % R == 0 and step < 0.8 * n_steps:
+            moved += relocate(z, opt, t_s, w_s, h_s, params, gen, backend)
         p = torch.sigmoid(z)
         if noise > 0:
             p = torch.cat([(p[:, :6] + noise * torch.randn(T, 6, generator=gen).to(dev)), p[:, 6:]], 1)
-        loss, canvas = _step_loss(p, tgt, w, h, params, every, perceptual, backend)
+        loss, canvas = _step_loss(p, t_s, w_s, h_s, params, every, perceptual, backend)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()

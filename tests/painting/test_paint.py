@@ -149,6 +149,18 @@ def test_direct_optimisation_lowers_l1_and_keeps_aspect(photo_small):
     assert big.shape == (150, 200, 3)
 
 
+def test_coarse_to_fine_runs_half_size_first_and_ends_at_full_size(photo_small):
+    """coarse_fraction: the first steps see the photo at half the size; the strokes (fractions
+    of the canvas) carry over, and the result is at full size and still fits the photo."""
+    sizes = []
+    strokes, info = paint_optimize(photo_small, PaintParams(strokes=36, size=48, steps=40, lr=0.08,
+                                                            coarse_fraction=0.5),
+                                   callback=lambda step, canvas: sizes.append(tuple(canvas.shape[-2:])))
+    assert sizes[:20] == [(18, 24)] * 20 and sizes[20:] == [(36, 48)] * 20
+    assert (info["width"], info["height"]) == (48, 36)
+    assert info["loss"][-1] < 0.7 * info["loss"][0]
+
+
 @pytest.mark.parametrize("brush", ["coarse", "short-thin", "noisy"])
 def test_brushes_run(photo_small, brush):
     strokes, info = paint_optimize(photo_small, PaintParams(strokes=16, size=32, steps=5, brush=brush))
@@ -271,6 +283,7 @@ def test_guidance_with_every_stroke_off_canvas_has_zero_gradients(backend):
     (dict(lam_shape=1e9), "lam_shape"), (dict(length_limit=-0.1), "length_limit"),
     (dict(radius_limit=float("nan")), "radius_limit"), (dict(init_std=2.0), "init_std"),
     (dict(relocate_min=-1.0), "relocate_min"), (dict(brush=None), "brush"),
+    (dict(coarse_fraction=1.0), "coarse_fraction"), (dict(coarse_fraction=-0.1), "coarse_fraction"),
 ])
 def test_paint_params_bounds(kw, name):
     with pytest.raises(ValueError, match=name):
