@@ -18,6 +18,14 @@ through a small dilated context module (CDCM) and a spatial attention (CSAM); a 
 fuses the four upsampled side maps. All outputs are logits of boundary probability.
 
 Input: float32 (B, 3, H, W) RGB in [0, 1] (normalised inside). H, W any size >= 8.
+
+The pencil tone shares the encoder: :class:`ToneDecoder`, a small U-Net decoder over the four
+stage features (and the photo's gray level), attached as ``net.tone_head``
+(:meth:`PiDiNet.add_tone_head`) and trained on artist sketches with the encoder frozen
+(``python -m gan.train_tone``), so the outline is unchanged by it. :meth:`PiDiNet.sketch` gives
+both maps from one pass of the encoder. The choice was measured: on the CUFS pairs held apart,
+this decoder reached a higher SSIM than the separate v1 translator's tone head
+(``benchmarks/tone_shared_encoder.py``, docs/results.md).
 """
 
 from __future__ import annotations
@@ -26,8 +34,9 @@ import torch
 from torch import nn
 from torch.nn import functional as F
 
-__all__ = ["PDC_TYPES", "pdc_kernel", "PDCConv", "PiDiNet", "pdc_explicit", "save_edges", "load_edges",
-           "predict_edges", "EdgeDetector", "cached_edge_detector", "DEFAULT_EDGES"]
+__all__ = ["PDC_TYPES", "pdc_kernel", "PDCConv", "PiDiNet", "ToneDecoder", "pdc_explicit", "save_edges",
+           "load_edges", "predict_edges", "predict_sketch", "EdgeDetector", "cached_edge_detector",
+           "DEFAULT_EDGES"]
 
 PDC_TYPES = ("cv", "cd", "ad", "rd")
 # clockwise neighbour of each of the 9 positions of a flattened 3x3 window (PiDiNet's "ad")
@@ -157,6 +166,49 @@ class _CSAM(nn.Module):
         return x * torch.sigmoid(self.c2(self.c1(F.relu(x))))
 
 
+class ToneDecoder(nn.Module):
+    """U-Net decoder of the pencil tone over a :class:`PiDiNet`'s stage features.
+
+    ``forward(gray (B, 1, H, W), [f1, f2, f3, f4])`` -> tone logit (B, 1, H, W) (sigmoid: ink
+    of the tone in [0, 1], paper = 0). Each stage upsamples (bilinear), concatenates the skip
+    features and runs two 3x3 convolutions with ReLU; the last one also sees the gray photo.
+
+    Args:
+        channels: the encoder's stage channels (``PiDiNet``: w, 2w, 4w, 4w).
+        width: channels of the two finest decoder stages (the coarser ones have twice as many).
+    """
+
+    def __init__(self, channels=(20, 40, 80, 80), width: int = 24):
+        super().__init__()
+        if len(channels) != 4 or width < 1:
+            raise ValueError(f"need 4 stage channels and width >= 1, got {channels!r}, {width!r}")
+
+        def blk(cin, cout):
+            return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1), nn.ReLU(inplace=True),
+                                 nn.Conv2d(cout, cout, 3, padding=1), nn.ReLU(inplace=True))
+
+        c1, c2, c3, c4 = (int(c) for c in channels)
+        self.channels, self.width = (c1, c2, c3, c4), int(width)
+        w = self.width
+        self.d4 = blk(c4, 2 * w)
+        self.d3 = blk(2 * w + c3, 2 * w)
+        self.d2 = blk(2 * w + c2, w)
+        self.d1 = blk(w + c1 + 1, w)
+        self.out = nn.Conv2d(w, 1, 1)
+
+    def forward(self, gray: torch.Tensor, feats) -> torch.Tensor:
+        f1, f2, f3, f4 = feats
+
+        def up(x, f):
+            return F.interpolate(x, size=f.shape[-2:], mode="bilinear", align_corners=False)
+
+        x = self.d4(f4)
+        x = self.d3(torch.cat([up(x, f3), f3], 1))
+        x = self.d2(torch.cat([up(x, f2), f2], 1))
+        x = self.d1(torch.cat([up(x, f1), f1, gray], 1))
+        return self.out(x)
+
+
 class PiDiNet(nn.Module):
     """Pixel difference network: (B, 3, H, W) photo in [0, 1] -> list of 5 logit maps
     (B, 1, H, W): four side outputs (fine to coarse) and the fused map (last).
@@ -212,6 +264,21 @@ class PiDiNet(nn.Module):
         self.fuse = nn.Conv2d(4, 1, 1)
         nn.init.constant_(self.fuse.weight, 0.25)
         nn.init.constant_(self.fuse.bias, 0.0)
+        self.tone_head: ToneDecoder | None = None
+
+    def add_tone_head(self, width: int = 24) -> ToneDecoder:
+        """Attach a new :class:`ToneDecoder` over this network's stage features (returns it)."""
+        w = self.width
+        self.tone_head = ToneDecoder((w, 2 * w, 4 * w, 4 * w), width)
+        return self.tone_head
+
+    def sketch(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(fused boundary logit, tone logit), each (B, 1, H, W), from one pass of the encoder;
+        needs a tone head (:meth:`add_tone_head`, or a checkpoint that has one)."""
+        if self.tone_head is None:
+            raise ValueError("this outline network has no tone head (train one: python -m gan.train_tone)")
+        feats = self.stage_features(x)
+        return self._outline(feats, x.shape[-2:])[-1], self.tone_head(x.mean(1, keepdim=True), feats)
 
     def stage_features(self, x: torch.Tensor) -> list[torch.Tensor]:
         x = (x - self.mean) / self.std
@@ -226,9 +293,12 @@ class PiDiNet(nn.Module):
     def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
         if x.ndim != 4 or x.shape[1] != 3:
             raise ValueError(f"expected input (B, 3, H, W), got {tuple(x.shape)}")
-        h, w = x.shape[-2:]
+        return self._outline(self.stage_features(x), x.shape[-2:])
+
+    def _outline(self, feats, size) -> list[torch.Tensor]:
+        h, w = size
         outs = []
-        for i, f in enumerate(self.stage_features(x)):
+        for i, f in enumerate(feats):
             if self.ctx is not None:
                 f = self.ctx[i](f)
             s = self.side[i](f)
@@ -257,15 +327,18 @@ _FORMAT = "sketchify-edges"
 
 def save_edges(path, net: PiDiNet, *, extra: dict | None = None) -> "Path":
     """Write an inference checkpoint of the outline network (atomically): weights (unfolded,
-    so training can go on from it), architecture and ``extra`` (command, data, val numbers)."""
+    so training can go on from it), its tone head if it has one, architecture and ``extra``
+    (command, data, val numbers)."""
     import json
     from pathlib import Path
 
     from sketchcore import atomic_write
 
     p = Path(path)
-    blob = {"format": _FORMAT, "version": 1,
-            "arch": {"width": net.width, "dil": net.dil, "layout": net.layout, "conv": net.conv},
+    arch = {"width": net.width, "dil": net.dil, "layout": net.layout, "conv": net.conv}
+    if net.tone_head is not None:
+        arch["tone_width"] = net.tone_head.width
+    blob = {"format": _FORMAT, "version": 1, "arch": arch,
             "model": {k: v.cpu() for k, v in net.state_dict().items()},
             "extra": json.loads(json.dumps(extra or {}, default=str))}
     atomic_write(p, lambda f: torch.save(blob, f))
@@ -289,6 +362,8 @@ def load_edges(path, *, fold: bool = True) -> tuple[PiDiNet, dict]:
             c = blob["config"]
             arch = {"width": c["width"], "dil": c["dil"], "conv": c.get("conv", "depthwise")}
         net = PiDiNet(arch["width"], arch["dil"], layout=arch.get("layout"), conv=arch.get("conv", "depthwise"))
+        if arch.get("tone_width"):
+            net.add_tone_head(int(arch["tone_width"]))
         net.load_state_dict(blob["model"])
     except (KeyError, RuntimeError, TypeError, ValueError) as e:
         raise CheckpointError(f"{p}: checkpoint does not match the outline network ({e})") from e
@@ -316,12 +391,35 @@ def predict_edges(net: PiDiNet, image, scales=(1.0,)):
             raise ValueError(f"scales must be in [0.1, 4], got {s!r}")
         size = (max(8, round(w * s)), max(8, round(h * s)))
         im = image if s == 1 else cv2.resize(image, size, interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
-        # channels-last: ~1.7x faster depthwise convolutions on a CPU (same numbers)
-        x = torch.from_numpy(np.ascontiguousarray(im, dtype=np.float32)).permute(2, 0, 1)[None]
-        x = x.contiguous(memory_format=torch.channels_last)
-        p = torch.sigmoid(net(x)[-1])[0, 0].contiguous().numpy()
+        p = torch.sigmoid(net(_as_input(im))[-1])[0, 0].contiguous().numpy()
         acc += p if s == 1 else cv2.resize(p, (w, h), interpolation=cv2.INTER_LINEAR)
     return acc / len(scales)
+
+
+def _as_input(im):
+    import numpy as np
+
+    # channels-last: ~1.7x faster depthwise convolutions on a CPU (same numbers)
+    x = torch.from_numpy(np.ascontiguousarray(im, dtype=np.float32)).permute(2, 0, 1)[None]
+    return x.contiguous(memory_format=torch.channels_last)
+
+
+@torch.no_grad()
+def predict_sketch(net: PiDiNet, image, scales=(1.0,)):
+    """(boundary probability, tone ink) (H, W) float32 of a float32 RGB [0, 1] photo: the tone
+    from the network's tone head at scale 1, sharing that pass of the encoder with the outline;
+    other ``scales`` add outline maps to the average (as :func:`predict_edges`)."""
+    import numpy as np
+
+    edge, tone = net.sketch(_as_input(image))
+    prob = torch.sigmoid(edge)[0, 0].contiguous().numpy()
+    tone = torch.sigmoid(tone)[0, 0].contiguous().numpy().astype(np.float32)
+    rest = tuple(s for s in scales if s != 1)
+    if len(rest) == len(tuple(scales)):  # 1 not among the scales: the outline ignores this pass
+        return predict_edges(net, image, scales), tone
+    if rest:
+        prob = (prob + predict_edges(net, image, rest) * len(rest)) / (len(rest) + 1)
+    return prob.astype(np.float32), tone
 
 
 class EdgeDetector:
@@ -340,7 +438,13 @@ class EdgeDetector:
         self.net, self.meta = load_edges(self.path, fold=True)
         self.net = self.net.to(memory_format=torch.channels_last)
 
-    def __call__(self, image, *, scales=(1.0,)):
+    @property
+    def has_tone(self) -> bool:
+        """Whether the checkpoint has a tone head (:meth:`sketch` needs one)."""
+        return self.net.tone_head is not None
+
+    @staticmethod
+    def _photo(image):
         import numpy as np
 
         a = np.asarray(image, np.float32)
@@ -348,7 +452,18 @@ class EdgeDetector:
             a = np.repeat(a[..., None], 3, axis=2)
         if a.ndim != 3 or a.shape[2] != 3:
             raise ValueError(f"image must be (H, W) or (H, W, 3), got shape {a.shape}")
-        return predict_edges(self.net, a[..., :3], scales=tuple(scales))
+        return a[..., :3]
+
+    def __call__(self, image, *, scales=(1.0,)):
+        return predict_edges(self.net, self._photo(image), scales=tuple(scales))
+
+    def sketch(self, image, *, scales=(1.0,)):
+        """(boundary probability, tone ink), both (H, W) float32, from one encoder pass
+        (:func:`predict_sketch`); a ValueError if the checkpoint has no tone head."""
+        if not self.has_tone:
+            raise ValueError(f"{self.path}: this outline checkpoint has no tone head "
+                             "(train one with python -m gan.train_tone, or use tone_weight=0)")
+        return predict_sketch(self.net, self._photo(image), scales=tuple(scales))
 
 
 _EDGE_CACHE: dict = {}

@@ -4,8 +4,11 @@ strokes, over the translator's learned pencil tone.
 * outline: :class:`gan.EdgeDetector` (``gan/weights/edges.pt``, see its model card), optionally
   at several scales, drawn by :func:`filters.draw_lines` (thin, hysteresis, tangent gap linking,
   short pieces dropped, line weight from the network's confidence);
-* tone (``tone_weight > 0``): the tone head of the v1 translator (``gan/weights/learned.pt``),
-  trained on CUFS artist sketches.
+* tone (``tone_weight > 0``): the tone head that shares the outline network's encoder (a U-Net
+  decoder in the same checkpoint, trained on CUFS artist sketches; one encoder pass gives both).
+  ``model=PATH`` takes the tone from a v1 translator checkpoint instead
+  (``gan/weights/learned.pt`` is the shipped one), and so does an outline checkpoint without a
+  tone head (e.g. one straight from ``python -m gan.train_edges``).
 """
 
 from __future__ import annotations
@@ -32,8 +35,8 @@ def prepare_learned(p: dict) -> None:
     """Load the networks once (cached per checkpoint), so a batch fails before any work."""
     gan = _gan()
     try:
-        gan.cached_edge_detector(p.get("edges"))
-        if p.get("tone_weight", 0) > 0:
+        det = gan.cached_edge_detector(p.get("edges"))
+        if p.get("tone_weight", 0) > 0 and (p.get("model") is not None or not det.has_tone):
             gan.cached_translator(p.get("model"))
     except gan.CheckpointError as e:
         raise ValueError(str(e)) from e
@@ -47,8 +50,12 @@ def learned_render(img, *, model, edges, line_low, line_high, gap, min_length, l
     gan = _gan()
     try:
         det = gan.cached_edge_detector(edges)
-        prob = det(img, scales=MULTISCALE if multiscale == "on" else (1.0,))
-        tone = gan.cached_translator(model)(img)["tone"] if tone_weight > 0 else None
+        scales = MULTISCALE if multiscale == "on" else (1.0,)
+        if tone_weight > 0 and model is None and det.has_tone:
+            prob, tone = det.sketch(img, scales=scales)  # one encoder pass for both
+        else:
+            prob = det(img, scales=scales)
+            tone = gan.cached_translator(model)(img)["tone"] if tone_weight > 0 else None
     except gan.CheckpointError as e:
         raise ValueError(str(e)) from e
     lines = draw_lines(prob, low=line_low, high=line_high, gap=gap, min_length=min_length, width=line_width)

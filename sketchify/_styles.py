@@ -259,7 +259,8 @@ STYLES: dict[str, Style] = {
         ),
         Style(
             "learned-pencil",
-            "the v2 outlines over the translator's learned pencil tone (trained on artist sketches)",
+            "the v2 outlines over a learned pencil tone (a decoder on the same encoder, trained on "
+            "artist sketches)",
             dict(model=None, edges=None, line_low=0.3, line_high=0.6, gap=6.0, min_length=10.0,
                  line_width=0.5, multiscale="off", tone_weight=0.9),
             learned_render,

@@ -172,3 +172,73 @@ def test_checkpoint_round_trip_and_bad_files(tmp_path):
     torch.save(blob, tmp_path / "mismatch.pt")
     with pytest.raises(CheckpointError, match="does not match"):
         load_edges(tmp_path / "mismatch.pt")
+
+
+# --- the tone head on the shared encoder
+
+
+def _toy_pairs(n=3, h=40, w=48):
+    """Photos whose 'artist' tone is a fixed function of the photo (a dark disc is shaded)."""
+    from gan import Pair
+
+    rng = np.random.default_rng(0)
+    out = []
+    yy, xx = np.mgrid[:h, :w]
+    for i in range(n):
+        cy, cx, r = rng.uniform(12, h - 12), rng.uniform(12, w - 12), rng.uniform(6, 10)
+        disc = ((yy - cy) ** 2 + (xx - cx) ** 2 < r * r).astype(np.float32)
+        photo = np.repeat((0.85 - 0.6 * disc)[..., None], 3, 2).astype(np.float32)
+        out.append(Pair(photo, tone=(0.7 * disc).astype(np.float32), name=f"toy{i}"))
+    return out
+
+
+def test_tone_head_shares_the_encoder_and_round_trips(tmp_path):
+    from gan import EdgeDetector, ToneDecoder, predict_edges, predict_sketch
+
+    torch.manual_seed(0)
+    net = PiDiNet(width=4, dil=4).eval()
+    x = torch.rand(2, 3, 29, 35)
+    with torch.no_grad():
+        plain = net(x)[-1]
+        with pytest.raises(ValueError, match="no tone head"):
+            net.sketch(x)
+        head = net.add_tone_head(width=6)
+        assert isinstance(head, ToneDecoder) and head.channels == (4, 8, 16, 16)
+        edge, tone = net.sketch(x)
+    assert edge.shape == tone.shape == (2, 1, 29, 35)
+    assert torch.equal(edge, plain)  # the head does not change the outline
+    p = save_edges(tmp_path / "et.pt", net)
+    back, meta = load_edges(p)
+    assert meta["arch"]["tone_width"] == 6 and back.tone_head is not None
+    with torch.no_grad():
+        e2, t2 = back.sketch(x)
+    assert torch.allclose(tone, t2, atol=1e-5) and torch.allclose(edge, e2, atol=1e-5)
+    img = np.random.default_rng(1).random((26, 31, 3)).astype(np.float32)
+    for scales in [(1.0,), (0.5, 1.0, 1.5), (0.5,)]:
+        prob, tn = predict_sketch(back, img, scales)
+        assert prob.shape == tn.shape == (26, 31) and tn.dtype == np.float32
+        assert np.abs(prob - predict_edges(back, img, scales)).max() < 1e-5
+    det = EdgeDetector(p)
+    assert det.has_tone and det.sketch(img)[1].shape == (26, 31)
+    no_tone = EdgeDetector(save_edges(tmp_path / "e.pt", PiDiNet(width=4, dil=4)))
+    assert not no_tone.has_tone
+    with pytest.raises(ValueError, match="no tone head"):
+        no_tone.sketch(img)
+
+
+def test_train_tone_fits_while_the_outline_stays_frozen(tmp_path):
+    from gan import ToneTrainConfig, train_tone
+
+    torch.manual_seed(0)
+    src = save_edges(tmp_path / "e.pt", PiDiNet(width=4, dil=4))
+    cfg = ToneTrainConfig(edges=str(src), out=str(tmp_path / "et.pt"), steps=120, batch=3, crop=32,
+                          lr=5e-3, width=6)
+    run = train_tone(cfg, progress=False, pairs=_toy_pairs())
+    assert run["last_l1"] < 0.5 * run["first_l1"], (run["first_l1"], run["last_l1"])
+    before, _ = load_edges(src, fold=False)
+    after, meta = load_edges(tmp_path / "et.pt", fold=False)
+    for k, v in before.state_dict().items():
+        assert torch.equal(v, after.state_dict()[k]), k
+    assert meta["tone"]["config"]["steps"] == 120
+    with pytest.raises(ValueError, match="steps"):
+        ToneTrainConfig(edges="x", out="y", steps=0)

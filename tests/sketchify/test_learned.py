@@ -37,6 +37,31 @@ def test_learned_style_draws_with_given_models(photo, tiny_model, tiny_edges):
     assert ink2.shape == photo.shape[:2] and ink2.mean() > ink.mean()  # the tone adds graphite
 
 
+def test_learned_pencil_takes_the_tone_from_the_shared_encoder(photo, tmp_path, monkeypatch):
+    """An outline checkpoint with a tone head gives learned-pencil its tone (no translator is
+    loaded); ``model=`` still picks a v1 translator's tone."""
+    import gan
+
+    torch.manual_seed(0)
+    net = PiDiNet(width=4, dil=4)
+    head = net.add_tone_head(width=4)
+    with torch.no_grad():
+        head.out.bias.fill_(2.0)  # a dark tone: sigmoid(2) = 0.88 ink, far from any line map
+    p = save_edges(tmp_path / "edges_tone.pt", net)
+    lines = sketchify.sketch(photo, style="learned-pencil", edges=str(p), tone_weight=0.0).ink
+
+    def no_translator(*a, **k):
+        raise AssertionError("the translator must not be loaded")
+
+    monkeypatch.setattr(gan, "cached_translator", no_translator)
+    ink = sketchify.sketch(photo, style="learned-pencil", edges=str(p)).ink
+    det = gan.cached_edge_detector(str(p))
+    _, tone = det.sketch(photo)
+    want = 1.0 - (1.0 - lines) * (1.0 - 0.9 * tone)
+    np.testing.assert_allclose(ink, want, atol=1e-5)
+    assert ink.mean() > lines.mean() + 0.3
+
+
 def test_learned_style_errors_are_clear(photo, tmp_path):
     with pytest.raises(ValueError, match="outline-network model file not found"):
         sketchify.sketch(photo, style="learned", edges=str(tmp_path / "none.pt"))
