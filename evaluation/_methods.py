@@ -144,10 +144,18 @@ def _style_drawing(name):
 
 
 def learned_tone(img, model=None):
-    """The Stage B translator's tone head as a drawing (paper = 1); ``model``: checkpoint path."""
+    """The v1 translator's tone head as a drawing (paper = 1); ``model``: checkpoint path."""
     from gan import cached_translator
 
     return 1.0 - cached_translator(model)(img)["tone"]
+
+
+def learned_v2_tone(img, edges=None):
+    """The tone head on the v2 outline network's encoder as a drawing (paper = 1); ``edges``:
+    an outline checkpoint with a tone head (default: the shipped one)."""
+    from gan import cached_edge_detector
+
+    return 1.0 - cached_edge_detector(edges).sketch(img)[1]
 
 
 # --- run(photo) -> Output
@@ -273,11 +281,13 @@ def _registry() -> dict[str, Method]:
         Method("learned", "raster", "Stage B v2: the outline network's boundary map (shipped model), "
                "drawn as whole strokes", _style("learned", _learned_edges), _needs_model, edges=_learned_edges,
                drawing=learned, sketch_name="learned-lines"),
-        Method("learned-pencil", "raster", "the v2 outlines over the translator's learned pencil tone",
+        Method("learned-pencil", "raster", "the v2 outlines over the learned pencil tone (shared encoder)",
                _style("learned-pencil"), _needs_model, drawing=learned_pencil, sketch_name="learned-pencil"),
         Method("learned v1", "raster", "the v1 translator's outline head (U-Net), for comparison",
                _edge_only(_learned_v1_edges), _needs_model, edges=_learned_v1_edges),
-        Method("learned (tone)", "raster", "the Stage B translator's tone head (pencil shading)",
+        Method("learned (tone)", "raster", "the tone head on the v2 outline encoder (pencil shading)",
+               _drawing_only(learned_v2_tone), _needs_model, drawing=learned_v2_tone, sketch_name="learned-tone"),
+        Method("learned v1 (tone)", "raster", "the v1 translator's tone head, for comparison",
                _drawing_only(learned_tone), _needs_model, drawing=learned_tone, sketch_name="learned"),
         Method("ink (vector)", "vector", "ink style -> Sketchify strokes -> SVG, re-rendered",
                _vector("ink"), _cairo_needed),
