@@ -88,6 +88,8 @@ def main() -> None:
         rows[name] = {"l1": float(np.mean(l1s)), "seconds": float(np.mean(ts)),
                       "l1_per_photo": [round(x, 4) for x in l1s], "seconds_per_photo": [round(x, 2) for x in ts]}
         print(name, {k: rows[name][k] for k in ("l1", "seconds")}, flush=True)
+        if a.out:  # after every row, so a long run that is stopped keeps what it measured
+            Path(a.out).write_text(json.dumps({"args": vars(a), "rows": rows}, indent=2) + "\n")
     print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, lr {a.lr}, relocation every "
           f"{a.relocate_every} steps; "
           f"{platform.machine()}, torch threads {a.threads}\n")
