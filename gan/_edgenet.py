@@ -277,6 +277,8 @@ class PiDiNet(nn.Module):
         needs a tone head (:meth:`add_tone_head`, or a checkpoint that has one)."""
         if self.tone_head is None:
             raise ValueError("this outline network has no tone head (train one: python -m gan.train_tone)")
+        if x.ndim != 4 or x.shape[1] != 3:
+            raise ValueError(f"expected input (B, 3, H, W), got {tuple(x.shape)}")
         feats = self.stage_features(x)
         return self._outline(feats, x.shape[-2:])[-1], self.tone_head(x.mean(1, keepdim=True), feats)
 
