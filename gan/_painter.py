@@ -41,6 +41,20 @@ class _Basic(nn.Module):
         return torch.relu(self.b2(self.c2(y)) + self.skip(x))
 
 
+def _grid_logits(strokes: int) -> torch.Tensor:
+    """(T, 13) logits of small horizontal strokes on a ceil(sqrt T)^2 grid (radius half a cell,
+    opacity 0.8, mid-gray): the untrained network's strokes. Left at sigmoid(0) = 0.5, every
+    stroke would be as wide as the canvas, and each training step would composite every stroke
+    at every pixel (16 s a step at batch 8 on one CPU thread, measured)."""
+    g = int(np.ceil(np.sqrt(strokes)))
+    cy, cx = torch.meshgrid((torch.arange(g) + 0.5) / g, (torch.arange(g) + 0.5) / g, indexing="ij")
+    c = torch.stack([cx.reshape(-1), cy.reshape(-1)], 1)[:strokes]
+    d = torch.tensor([0.5 / g, 0.0])
+    p = torch.cat([c - d, c, c + d, torch.full((strokes, 2), 0.5 / g), torch.full((strokes, 2), 0.8),
+                   torch.full((strokes, 3), 0.5)], 1).clamp(1e-3, 1 - 1e-3)
+    return torch.log(p) - torch.log1p(-p)
+
+
 class PainterNet(nn.Module):
     """ResNet-18-style encoder + ``fc`` or ``lstm`` decoder -> (B, strokes, 13) in [0, 1].
 
@@ -66,6 +80,9 @@ class PainterNet(nn.Module):
         feat = 8 * w * 16
         if decoder == "fc":
             self.head = nn.Sequential(nn.Linear(feat, hidden), nn.ReLU(True), nn.Linear(hidden, strokes * 13))
+            with torch.no_grad():  # start from small strokes on a grid, as the direct optimisation does
+                self.head[-1].weight.mul_(0.1)
+                self.head[-1].bias.copy_(_grid_logits(strokes).reshape(-1))
         else:
             self.fc_in = nn.Linear(feat, hidden)
             self.pos = nn.Parameter(torch.randn(strokes, hidden) * 0.02)

@@ -57,6 +57,21 @@ def test_painter_network_shapes(decoder):
     assert feats.shape == (1, 512, 4, 4)  # the paper's 512 x 4 x 4 encoder output
 
 
+def test_untrained_fc_painter_starts_with_small_strokes_on_a_grid():
+    """An untrained D_FC network draws small strokes, one per grid cell (not 300 strokes as wide
+    as the canvas, which made every training step composite every stroke at every pixel)."""
+    torch.manual_seed(0)
+    net = PainterNet(strokes=16, width=8, size=64).eval()
+    with torch.no_grad():
+        out = net(torch.rand(3, 3, 64, 64))
+    assert float(out[..., 6:8].max()) < 0.2  # radius: half a cell (0.125) give or take the noise
+    centres = out[..., 2:4]  # the middle control point
+    cells = (centres * 4).floor().clamp(0, 3)
+    idx = (cells[..., 1] * 4 + cells[..., 0]).long()
+    for b in range(3):
+        assert sorted(idx[b].tolist()) == list(range(16))
+
+
 def test_train_painter_then_paint_with_it(tmp_path, photo_file):
     d = tmp_path / "photos"
     d.mkdir()
