@@ -346,16 +346,23 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     return rec
 
 
-def config_from_args(argv=None) -> EdgeTrainConfig:
-    ap = argparse.ArgumentParser(prog="python -m gan.train_edges",
-                                 description="Train the Stage B v2 outline network on BSDS500 (resumable).")
-    for f in dataclasses.fields(EdgeTrainConfig):
+def dataclass_from_args(cls, argv, *, prog: str, description: str, required=()):
+    """Parse ``--field-name VALUE`` for every field of the dataclass ``cls`` (int, float, str,
+    ``int | None``) and build it; the fields in ``required`` must be given."""
+    ap = argparse.ArgumentParser(prog=prog, description=description)
+    for f in dataclasses.fields(cls):
         typ = {"int": int, "float": float, "str": str}.get(str(f.type).split(" ")[0], str)
         if "None" in str(f.type):
             typ = int
         ap.add_argument("--" + f.name.replace("_", "-"), type=typ, default=f.default,
-                        required=f.name == "bsds", help=f"(default {f.default!r})")
-    return EdgeTrainConfig(**vars(ap.parse_args(argv)))
+                        required=f.name in required, help=f"(default {f.default!r})")
+    return cls(**vars(ap.parse_args(argv)))
+
+
+def config_from_args(argv=None) -> EdgeTrainConfig:
+    return dataclass_from_args(EdgeTrainConfig, argv, prog="python -m gan.train_edges",
+                               description="Train the Stage B v2 outline network on BSDS500 (resumable).",
+                               required=("bsds",))
 
 
 def main(argv=None) -> int:

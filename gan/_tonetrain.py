@@ -15,7 +15,6 @@ trained on; the run ends by scoring them (SSIM, as ``python -m evaluation.cufs``
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import math
@@ -87,12 +86,11 @@ def train_tone(cfg: ToneTrainConfig, *, progress: bool = True, pairs=None) -> di
     for p in net.parameters():
         p.requires_grad_(False)
     head = net.add_tone_head(cfg.width)
-    enc = net  # the encoder runs unfolded, as it is saved
     train = pairs if pairs is not None else cufs_pairs(cfg.cufs, "train", cfg.holdout, cfg.seed)
     photos = [torch.from_numpy(np.ascontiguousarray(p.photo.transpose(2, 0, 1))).float() for p in train]
     tones = [torch.from_numpy(np.ascontiguousarray(1.0 - p.tone)).float()[None] for p in train]  # paper = 1
     opt = torch.optim.AdamW(head.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-    enc.eval()
+    net.eval()  # the encoder runs unfolded, as it is saved
     head.train()
     log, hist, t0 = [], [], time.perf_counter()
     for step in range(cfg.steps):
@@ -100,7 +98,7 @@ def train_tone(cfg: ToneTrainConfig, *, progress: bool = True, pairs=None) -> di
             g["lr"] = cfg.lr * 0.5 * (1 + math.cos(math.pi * step / cfg.steps))
         x, y = _crops(photos, tones, cfg.batch, cfg.crop, rng)
         with torch.no_grad():
-            feats = enc.stage_features(x)
+            feats = net.stage_features(x)
         loss = F.l1_loss(torch.sigmoid(head(x.mean(1, keepdim=True), feats)), 1.0 - y)  # tone = ink
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -144,13 +142,11 @@ def _score_held_apart(net, cfg: ToneTrainConfig) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m gan.train_tone", description=__doc__.split("\n\n")[0])
-    for f in dataclasses.fields(ToneTrainConfig):
-        typ = {"int": int, "float": float, "str": str}.get(str(f.type), str)
-        ap.add_argument("--" + f.name.replace("_", "-"), type=typ, default=f.default,
-                        required=f.name in ("cufs", "edges", "out"), help=f"(default {f.default!r})")
-    cfg = ToneTrainConfig(**vars(ap.parse_args(argv)))
+    from ._edgetrain import dataclass_from_args
     from ._model import CheckpointError
+
+    cfg = dataclass_from_args(ToneTrainConfig, argv, prog="python -m gan.train_tone",
+                              description=__doc__.split("\n\n")[0], required=("cufs", "edges", "out"))
 
     try:
         train_tone(cfg)
