@@ -23,7 +23,7 @@ _NAMES = {
     "load_edges": "_edgenet", "EdgeTrainConfig": "_edgetrain", "train_edges": "_edgetrain",
     "predict_edges": "_edgenet", "consensus_bce": "_edgetrain", "dice_loss": "_edgetrain",
     "EdgeDetector": "_edgenet", "cached_edge_detector": "_edgenet", "DEFAULT_EDGES": "_edgenet",
-    "ToneDecoder": "_edgenet", "predict_sketch": "_edgenet", "ToneTrainConfig": "_tonetrain",
+    "ToneDecoder": "_edgenet", "predict_sketch": "_edgenet", "grow_pidinet": "_edgenet", "ToneTrainConfig": "_tonetrain",
     "train_tone": "_tonetrain",
     "TrainConfig": "_train", "train": "_train", "build_datasets": "_train", "evaluate_translator": "_train",
     "config_from_args": "_train",

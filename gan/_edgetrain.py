@@ -21,7 +21,10 @@ Recipe (HED / RCF / PiDiNet, sized for a CPU):
   between are ignored), plus ``w_dice`` x the Dice loss of Deng et al. 2018 on the fused map
   (crisp, thin maps before any NMS);
 * AdamW, linear warm-up then cosine decay to ``lr_min`` at ``--steps``; ``--cycle-start S``
-  restarts the schedule (warm-up, then cosine from step S to ``--steps``) when a run is resumed.
+  restarts the schedule (warm-up, then cosine from step S to ``--steps``) when a run is resumed;
+* ``--init CKPT`` starts a new run from a trained outline network grown to this run's
+  ``--width`` / ``--conv`` (:func:`gan.grow_pidinet`: the same function, more capacity), so a
+  converged small network goes on learning instead of starting again.
 """
 
 from __future__ import annotations
@@ -76,6 +79,8 @@ class EdgeTrainConfig:
     val_thresholds: int = 5
     limit: int | None = None
     cycle_start: int = 0
+    init: str = ""
+    init_noise: float = 0.0
 
 
 def consensus_bce(logit: torch.Tensor, target: torch.Tensor, *, eta: float = 0.3,
@@ -281,6 +286,20 @@ def validate(net: PiDiNet, cfg: EdgeTrainConfig, out: Path, step: int) -> dict:
             "val_n": len(names), "val_thresholds": cfg.val_thresholds, "s_per_val_image": t_inf}
 
 
+def _grown_start(cfg: EdgeTrainConfig) -> PiDiNet:
+    """The network of ``cfg.init`` (a trained outline checkpoint) grown to ``cfg.width`` and
+    ``cfg.conv`` by :func:`gan.grow_pidinet`: a new run that starts from its function."""
+    from ._edgenet import grow_pidinet, load_edges
+
+    small, _ = load_edges(cfg.init, fold=False)
+    if small.dil != cfg.dil or small.layout != PiDiNet(1, cfg.dil).layout:
+        raise ValueError(f"--init {cfg.init}: its context width (dil={small.dil}) or layout differs from this run's")
+    net = grow_pidinet(small, width=cfg.width, conv=cfg.conv, noise=cfg.init_noise, seed=cfg.seed)
+    print(f"started from {cfg.init} ({count_parameters(small)} parameters, width {small.width}, "
+          f"{small.conv}) grown to width {cfg.width}, {cfg.conv}", flush=True)
+    return net.train()
+
+
 def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     """Train (or resume) and return the last log record."""
     torch.set_num_threads(max(1, cfg.threads))
@@ -289,6 +308,8 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     last = out / "last.pt"
     torch.manual_seed(cfg.seed)  # kaiming init of the PDC weights draws from the default generator
     net = PiDiNet(cfg.width, cfg.dil, conv=cfg.conv)
+    if cfg.init and not last.exists():
+        net = _grown_start(cfg)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     rng = np.random.default_rng(cfg.seed)
     step, best = 0, -1.0

@@ -242,3 +242,62 @@ def test_train_tone_fits_while_the_outline_stays_frozen(tmp_path):
     assert meta["tone"]["config"]["steps"] == 120
     with pytest.raises(ValueError, match="steps"):
         ToneTrainConfig(edges="x", out="y", steps=0)
+
+
+@pytest.mark.parametrize("dil", [4, 0])
+@pytest.mark.parametrize("conv, width, new_conv", [("depthwise", 4, "dense"), ("depthwise", 7, "dense"),
+                                                   ("depthwise", 7, "depthwise"), ("dense", 7, "dense")])
+def test_grown_network_computes_the_same_function(dil, conv, width, new_conv):
+    """Net2Net growth: wider and/or dense, every output (sides and fused) unchanged."""
+    from gan import grow_pidinet
+    from gan._edgenet import count_parameters
+
+    torch.manual_seed(0)
+    small = PiDiNet(width=4, dil=dil, conv=conv).eval()
+    big = grow_pidinet(small, width=width, conv=new_conv, seed=3).eval()
+    assert big.width == width and big.conv == new_conv
+    assert count_parameters(big) > count_parameters(small) or (width, new_conv) == (4, conv)
+    x = torch.rand(2, 3, 29, 35)
+    with torch.no_grad():
+        for a, b in zip(small(x), big(x)):
+            scale = float(a.abs().max())
+            assert torch.allclose(a, b, rtol=1e-4, atol=1e-4 * scale), float((a - b).abs().max())
+
+
+def test_grown_dense_network_learns_off_the_diagonal():
+    """The zero off-diagonal filters of a depthwise->dense growth get gradients (new capacity
+    that training uses), and noise breaks the symmetry of copied channels."""
+    from gan import grow_pidinet
+
+    torch.manual_seed(0)
+    small = PiDiNet(width=4, dil=4)
+    big = grow_pidinet(small, conv="dense")
+    w = big.blocks[0].pdc.weight
+    off = ~torch.eye(4, dtype=torch.bool)
+    assert float(w.detach()[off].abs().max()) == 0.0
+    aug = EdgeAugmenter(_toy_data(), crop=32, scale_min=1.0, scale_max=1.0, rotations=1, n_scales=1)
+    x, t, v = aug.batch(2, np.random.default_rng(0))
+    edge_loss(big(x), t, v, EdgeTrainConfig())["loss"].backward()
+    assert float(w.grad[off].abs().max()) > 0
+    wide = grow_pidinet(small, width=6, noise=0.05, seed=1)
+    copies = wide.stem.weight[4:]  # channels 4, 5 copy two of the first four
+    assert not any(torch.allclose(c, o) for c in copies for o in wide.stem.weight[:4])
+
+
+def test_grow_bad_arguments_and_train_start(tmp_path):
+    from gan import grow_pidinet
+    from gan._edgetrain import _grown_start
+
+    torch.manual_seed(0)
+    small = PiDiNet(width=4, dil=4, conv="dense")
+    with pytest.raises(ValueError, match="only grow"):
+        grow_pidinet(small, width=3)
+    with pytest.raises(ValueError, match="depthwise"):
+        grow_pidinet(small, conv="depthwise")
+    p = save_edges(tmp_path / "small.pt", small.eval())
+    net = _grown_start(EdgeTrainConfig(init=str(p), width=6, dil=4, conv="dense")).eval()
+    x = torch.rand(1, 3, 24, 24)
+    with torch.no_grad():
+        assert torch.allclose(small(x)[-1], net(x)[-1], atol=1e-4)
+    with pytest.raises(ValueError, match="dil"):
+        _grown_start(EdgeTrainConfig(init=str(p), width=6, dil=8, conv="dense"))
