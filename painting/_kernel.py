@@ -282,6 +282,21 @@ def _kernel(ctrl, rad, op, col, tgt, bg, cnt_le, soft, reach, start, lst, lo, hi
     return canvas, losses.sum(), gc, gr, go, gk
 
 
+def _run_kernel(nchunks, *args):
+    """:func:`_kernel` on ``nchunks`` numba threads, leaving torch's thread count as it was:
+    numba's OpenMP threading layer shares the process's OpenMP runtime with torch, and setting
+    its thread count (or starting its pool) resets the count torch reads, so a process that
+    asked torch for 1 thread went on with one per core (badly oversubscribed beside another job:
+    a textured render after a painting took 68 s instead of 3.7 s)."""
+    keep = torch.get_num_threads()
+    try:
+        numba.set_num_threads(nchunks)
+        return _kernel(*args, nchunks)
+    finally:
+        if torch.get_num_threads() != keep:
+            torch.set_num_threads(keep)
+
+
 def _prepare(ctrl, rad, soft, reach, H, W, tile):
     pad = rad.max(axis=1) + reach * soft
     lo = ctrl.min(axis=1) - pad[:, None]
@@ -306,11 +321,10 @@ class _FusedGuidance(torch.autograd.Function):
         lo, hi, start, lst, lmax = _prepare(c, r, softness, reach, H, W, _TILE)
         # as many chunks as torch may use threads (numba's pool is capped to the same number)
         nchunks = max(1, min(torch.get_num_threads(), numba.config.NUMBA_NUM_THREADS, H))
-        numba.set_num_threads(nchunks)
         norm = 1.0 / (M * 3 * H * W)
         want = any(ctx.needs_input_grad[:4])
-        canvas, loss, gc, gr, go, gk = _kernel(c, r, o, k, tg, b, cnt_le, softness, reach, start, lst, lo,
-                                               hi, _TILE, lmax, want, norm, np.zeros((0, 1, 1)), nchunks)
+        canvas, loss, gc, gr, go, gk = _run_kernel(nchunks, c, r, o, k, tg, b, cnt_le, softness, reach, start,
+                                                   lst, lo, hi, _TILE, lmax, want, norm, np.zeros((0, 1, 1)))
         ctx.args = (c, r, o, k, tg, b, cnt_le, softness, reach, start, lst, lo, hi, lmax, norm, nchunks)
         ctx.grads = (gc, gr, go, gk)
         ctx.dtype, ctx.device = dt, control.device
@@ -328,8 +342,8 @@ class _FusedGuidance(torch.autograd.Function):
         else:  # the final canvas feeds another loss: run the adjoint again with its gradient
             (c, r, o, k, tg, b, cnt_le, softness, reach, start, lst, lo, hi, lmax, norm, nchunks) = ctx.args
             gcv = g_canvas.detach().reshape(3, tg.shape[1], tg.shape[2]).cpu().double().numpy()
-            _, _, *grads = _kernel(c, r, o, k, tg, b, cnt_le, softness, reach, start, lst, lo, hi, _TILE,
-                                   lmax, True, norm * gl, np.ascontiguousarray(gcv), nchunks)
+            _, _, *grads = _run_kernel(nchunks, c, r, o, k, tg, b, cnt_le, softness, reach, start, lst, lo, hi,
+                                       _TILE, lmax, True, norm * gl, np.ascontiguousarray(gcv))
         out = [torch.from_numpy(np.ascontiguousarray(g)).to(ctx.device, ctx.dtype) for g in grads]
         return (*out, None, None, None, None, None, None)
 

@@ -211,14 +211,18 @@ def rasterize(control, radius, opacity, height: int, width: int, *, color=None,
     # paint: C_N = C_0 prod_s (1 - a_s) + sum_s a_s rgb_s prod_{s' > s} (1 - a_s')
     order = torch.argsort(flat * n + sidx)
     fs, ls = flat[order], logt[order]
-    csum = torch.cumsum(ls, 0)
+    # the prefix sums run over every pair of the canvas, so they grow to millions (an opaque
+    # pixel adds log(1e-6) = -13.8); in float32 the difference of two of them then loses whole
+    # units, and exp() of that error reached 0.19 of a pixel at 512 px, 300 strokes. float64
+    # keeps the within-pixel sums exact to ~1e-8 at any size.
+    csum = torch.cumsum(ls.double(), 0)
     # inclusive prefix within each pixel's run = csum - csum just before the run starts
     first = torch.ones_like(fs, dtype=torch.bool)
     first[1:] = fs[1:] != fs[:-1]
     run_start = torch.cummax(torch.where(first, torch.arange(fs.numel(), device=dev),
                                          torch.zeros_like(fs)), 0).values
     before = torch.where(run_start > 0, csum[(run_start - 1).clamp(min=0)], torch.zeros_like(csum))
-    incl = csum - before
+    incl = (csum - before).to(dt)
     suffix_excl = total[fs] - incl  # sum of log(1 - a) over later strokes at this pixel
     w = cov[order] * torch.exp(suffix_excl)
     rgb = color[sidx[order]]

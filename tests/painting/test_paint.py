@@ -81,6 +81,23 @@ def test_numba_kernel_loss_only_gradient_and_float32():
         assert torch.allclose(a, b, rtol=1e-3, atol=1e-5)
 
 
+def test_numba_kernel_leaves_torch_thread_count_alone():
+    """numba's OpenMP layer shares the OpenMP runtime with torch: running the kernel must not
+    change the thread count torch was given (it did: 1 became one per core, and every later
+    small torch op ran oversubscribed beside other jobs)."""
+    pytest.importorskip("numba")
+    keep = torch.get_num_threads()
+    try:
+        torch.set_num_threads(1)
+        ins = [x.clone().requires_grad_(True) for x in _strokes()[:4]]
+        canvas, g = paint_guidance(*ins, _strokes()[4], every=2, backend="numba")
+        assert torch.get_num_threads() == 1
+        (g + 0.01 * canvas.sum()).backward()  # the backward pass runs the kernel again
+        assert torch.get_num_threads() == 1
+    finally:
+        torch.set_num_threads(keep)
+
+
 def test_guidance_bad_backend():
     xs = _strokes(3)
     with pytest.raises(ValueError, match="backend"):

@@ -106,3 +106,19 @@ def test_bad_arguments():
         rasterize(c, torch.ones(1, 2), torch.ones(1, 2), 8, 8, softness=0)
     with pytest.raises(ValueError, match="height"):
         rasterize(c, torch.ones(1, 2), torch.ones(1, 2), 0, 8)
+
+
+def test_paint_mode_float32_keeps_its_precision_on_a_big_canvas():
+    """The paint compositing runs prefix sums over every (stroke, pixel) pair of the canvas; in
+    float32 they grew to millions and lost whole units (0.19 of a pixel at 512 px, 300
+    strokes). Many large opaque overlapping strokes: float32 must match float64."""
+    g = torch.Generator().manual_seed(0)
+    n, size = 60, 160
+    ctrl = torch.rand(n, 3, 2, generator=g, dtype=torch.float64) * size
+    rad = 20 + 20 * torch.rand(n, 2, generator=g, dtype=torch.float64)
+    opa = torch.ones(n, 2, dtype=torch.float64)
+    col = torch.rand(n, 3, generator=g, dtype=torch.float64)
+    a64 = rasterize(ctrl, rad, opa, size, size, color=col, mode="paint")
+    a32 = rasterize(ctrl.float(), rad.float(), opa.float(), size, size, color=col.float(), mode="paint")
+    assert a32.dtype == torch.float32
+    assert float((a32.double() - a64).abs().max()) < 1e-3
