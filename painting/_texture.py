@@ -164,6 +164,22 @@ def tps(src: np.ndarray, dst: np.ndarray):
                            kernel="thin_plate_spline", degree=1, smoothing=0.0)
 
 
+def _segment_distance(p, a, b):
+    ab = b - a
+    t = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.hypot(*(p - (a + t[:, None] * ab)).T)
+
+
+def _triangle_distance(p, tri):
+    """Distance of points p (K, 2) to the filled triangle tri (3, 2) (0 inside)."""
+    a, b, c = tri
+    d = np.minimum(np.minimum(_segment_distance(p, a, b), _segment_distance(p, b, c)), _segment_distance(p, c, a))
+    cross = lambda u, v, w: (v[0] - u[0]) * (w[:, 1] - u[1]) - (v[1] - u[1]) * (w[:, 0] - u[0])  # noqa: E731
+    s1, s2, s3 = cross(a, b, p), cross(b, c, p), cross(c, a, p)
+    inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+    return np.where(inside, 0.0, d)
+
+
 def _sample(img, x, y):
     """Bilinear sample of img (H, W) at float pixel coordinates, clamped at the borders."""
     from scipy.ndimage import map_coordinates
@@ -182,7 +198,7 @@ def render_textured(control, radius, opacity, color, height: int, width: int, *,
     in output pixels; ``texture`` a (shade, alpha) pair. Returns (H, W, 3) float32."""
     import torch
 
-    from vectorize import coverage, near_pairs
+    from vectorize import coverage
 
     shade, alpha = check_texture(*texture)
     th, tw = shade.shape
@@ -191,35 +207,46 @@ def render_textured(control, radius, opacity, color, height: int, width: int, *,
     opa = torch.as_tensor(np.asarray(opacity), dtype=torch.float32).reshape(-1, 2)
     col = np.asarray(color, np.float64).reshape(-1, 3)
     canvas = np.ones((height, width, 3), np.float64) if background is None else np.array(background, np.float64)
-    canvas = canvas.reshape(-1, 3)
     tex_pts = texture_frame(th, tw)
-    # every stroke's coverage at once, over the pixels rasterize() would paint (within `reach`
-    # softness widths of the outline): one vectorised pass instead of a torch call per stroke
-    with torch.no_grad():
-        gy, gx, sidx, pix, t0 = near_pairs(ctrl, rad, height, width, 8, softness, reach)
-        cov = coverage(ctrl[sidx], rad[sidx], opa[sidx], pix, softness, t0=t0).numpy().astype(np.float64)
-    sidx = sidx.numpy()
-    order = np.argsort(sidx, kind="stable")  # pairs come grouped by stroke; keep it certain
-    sidx, cov = sidx[order], cov[order]
-    flat_idx = (gy.numpy() * width + gx.numpy())[order]
-    xy = pix.numpy().astype(np.float64)[order]
-    bounds = np.searchsorted(sidx, np.arange(ctrl.shape[0] + 1))
-    c_all, r_all = ctrl.numpy().astype(np.float64), rad.numpy().astype(np.float64)
+    margin = reach * softness
+    cut = 1.0 / (1.0 + np.exp(reach))
     for s in range(ctrl.shape[0]):
-        lo, hi = bounds[s], bounds[s + 1]
-        if hi <= lo:
+        c = ctrl[s].numpy().astype(np.float64)
+        r = float(rad[s].max())
+        x0 = int(max(0, np.floor(c[:, 0].min() - r - margin)))
+        x1 = int(min(width, np.ceil(c[:, 0].max() + r + margin)))
+        y0 = int(max(0, np.floor(c[:, 1].min() - r - margin)))
+        y1 = int(min(height, np.ceil(c[:, 1].max() + r + margin)))
+        if x1 <= x0 or y1 <= y0:
             continue
-        c = c_all[s]
-        a_tex = sh = np.ones(hi - lo)  # too thin or too short to carry a texture: flat
-        if r_all[s].min() >= 0.25 and np.linalg.norm(c[2] - c[0]) + np.linalg.norm(c[1] - c[0]) >= 0.5:
+        ys, xs = np.mgrid[y0:y1, x0:x1]
+        xy = np.stack([xs + 0.5, ys + 0.5], -1).reshape(-1, 2)
+        # the curve lies in the triangle of its control points: pixels farther than the radius
+        # and the reach from that triangle cannot be covered (a cheap cull before the exact one)
+        near = np.flatnonzero(_triangle_distance(xy, c) <= r + margin)
+        if near.size == 0:
+            continue
+        pix = torch.as_tensor(xy[near], dtype=torch.float32)
+        with torch.no_grad():
+            cov_near = coverage(ctrl[s].view(1, 1, 3, 2), rad[s].view(1, 1, 2), opa[s].view(1, 1, 2), pix[None],
+                                softness)[0].numpy()
+        cov = np.zeros(len(xy), np.float32)
+        cov[near] = cov_near
+        keep = cov > cut  # rasterize's culling: beyond `reach` softness widths a stroke is dropped
+        if not keep.any():
+            continue
+        a_tex = sh = np.ones(int(keep.sum()))  # too thin or too short to carry a texture: flat
+        if min(float(rad[s, 0]), float(rad[s, 1])) >= 0.25 and np.linalg.norm(c[2] - c[0]) + np.linalg.norm(
+                c[1] - c[0]) >= 0.5:
             try:
-                uv = tps(stroke_frame(c, r_all[s, 0], r_all[s, 1]), tex_pts)(xy[lo:hi])
+                uv = tps(stroke_frame(c, float(rad[s, 0]), float(rad[s, 1])), tex_pts)(xy[keep])
                 a_tex, sh = _sample(alpha, uv[:, 0], uv[:, 1]), _sample(shade, uv[:, 0], uv[:, 1])
             except (np.linalg.LinAlgError, ValueError):
                 pass
-        a = (cov[lo:hi] * (1 - strength + strength * a_tex))[:, None]
+        a = cov[keep] * (1 - strength + strength * a_tex)
         rgb = np.clip(col[s][None] * (1 - strength + strength * sh)[:, None], 0, 1)
-        idx = flat_idx[lo:hi]
-        canvas[idx] = canvas[idx] * (1 - a) + a * rgb
-    canvas = canvas.reshape(height, width, 3)
+        flat = canvas[y0:y1, x0:x1].reshape(-1, 3)
+        sub = flat[keep]
+        flat[keep] = sub * (1 - a[:, None]) + a[:, None] * rgb
+        canvas[y0:y1, x0:x1] = flat.reshape(y1 - y0, x1 - x0, 3)
     return canvas.clip(0, 1).astype(np.float32)
