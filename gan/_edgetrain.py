@@ -289,10 +289,10 @@ def validate(net: PiDiNet, cfg: EdgeTrainConfig, out: Path, step: int) -> dict:
 def _grown_start(cfg: EdgeTrainConfig) -> PiDiNet:
     """The network of ``cfg.init`` (a trained outline checkpoint) grown to ``cfg.width`` and
     ``cfg.conv`` by :func:`gan.grow_pidinet`: a new run that starts from its function."""
-    from ._edgenet import grow_pidinet, load_edges
+    from ._edgenet import _LAYOUT, grow_pidinet, load_edges
 
     small, _ = load_edges(cfg.init, fold=False)
-    if small.dil != cfg.dil or small.layout != PiDiNet(1, cfg.dil).layout:
+    if small.dil != cfg.dil or small.layout != _LAYOUT:
         raise ValueError(f"--init {cfg.init}: its context width (dil={small.dil}) or layout differs from this run's")
     net = grow_pidinet(small, width=cfg.width, conv=cfg.conv, noise=cfg.init_noise, seed=cfg.seed)
     print(f"started from {cfg.init} ({count_parameters(small)} parameters, width {small.width}, "
@@ -307,9 +307,7 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     last = out / "last.pt"
     torch.manual_seed(cfg.seed)  # kaiming init of the PDC weights draws from the default generator
-    net = PiDiNet(cfg.width, cfg.dil, conv=cfg.conv)
-    if cfg.init and not last.exists():
-        net = _grown_start(cfg)
+    net = _grown_start(cfg) if cfg.init and not last.exists() else PiDiNet(cfg.width, cfg.dil, conv=cfg.conv)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     rng = np.random.default_rng(cfg.seed)
     step, best = 0, -1.0

@@ -256,7 +256,7 @@ def test_grown_network_computes_the_same_function(dil, conv, width, new_conv):
     small = PiDiNet(width=4, dil=dil, conv=conv).eval()
     big = grow_pidinet(small, width=width, conv=new_conv, seed=3).eval()
     assert big.width == width and big.conv == new_conv
-    assert count_parameters(big) > count_parameters(small) or (width, new_conv) == (4, conv)
+    assert count_parameters(big) > count_parameters(small)
     x = torch.rand(2, 3, 29, 35)
     with torch.no_grad():
         for a, b in zip(small(x), big(x)):
