@@ -24,7 +24,13 @@ Recipe (HED / RCF / PiDiNet, sized for a CPU):
   restarts the schedule (warm-up, then cosine from step S to ``--steps``) when a run is resumed;
 * ``--init CKPT`` starts a new run from a trained outline network grown to this run's
   ``--width`` / ``--conv`` (:func:`gan.grow_pidinet`: the same function, more capacity), so a
-  converged small network goes on learning instead of starting again.
+  converged small network goes on learning instead of starting again;
+* ``--teacher CKPT`` adds self-distillation from a multi-scale teacher: the teacher's fused map,
+  averaged over ``--teacher-scales`` (multi-scale inference, slower but better), is computed once
+  per training photo (cached in ``OUT/teacher_maps.npz``), goes through the same augmentation
+  as the photo, and the student's fused map is pulled towards it by a class-balanced soft BCE
+  (``--w-teacher``), beside the human targets. The aim: the multi-scale map's quality at the
+  single-scale network's cost (Hinton et al. 2015; Furlanello et al. 2018, born-again networks).
 """
 
 from __future__ import annotations
@@ -81,6 +87,29 @@ class EdgeTrainConfig:
     cycle_start: int = 0
     init: str = ""
     init_noise: float = 0.0
+    teacher: str = ""
+    teacher_scales: str = "0.5,1,1.5"
+    w_teacher: float = 1.0
+
+    def __post_init__(self):
+        if self.teacher:
+            sc = _parse_scales(self.teacher_scales)
+            if not sc:
+                raise ValueError(f"teacher_scales must list scales such as '0.5,1,1.5', got {self.teacher_scales!r}")
+        if not (math.isfinite(self.w_teacher) and self.w_teacher >= 0):
+            raise ValueError(f"w_teacher must be >= 0, got {self.w_teacher!r}")
+
+
+def _parse_scales(text: str) -> tuple[float, ...]:
+    """'0.5,1,1.5' -> (0.5, 1.0, 1.5); each in [0.1, 4]."""
+    try:
+        sc = tuple(float(t) for t in str(text).replace(" ", ",").split(",") if t)
+    except ValueError:
+        raise ValueError(f"teacher_scales must be numbers such as '0.5,1,1.5', got {text!r}") from None
+    bad = [v for v in sc if not (0.1 <= v <= 4)]
+    if bad:
+        raise ValueError(f"teacher scales must be in [0.1, 4], got {bad}")
+    return sc
 
 
 def consensus_bce(logit: torch.Tensor, target: torch.Tensor, *, eta: float = 0.3,
@@ -118,14 +147,37 @@ def dice_loss(logit: torch.Tensor, target: torch.Tensor, *, eta: float = 0.3,
     return (1 - num / den.clamp(min=1e-6)).mean()
 
 
-def edge_loss(outs: list[torch.Tensor], target: torch.Tensor, valid: torch.Tensor, cfg) -> dict:
+def soft_bce(logit: torch.Tensor, soft: torch.Tensor, valid: torch.Tensor | None = None) -> torch.Tensor:
+    """Class-balanced BCE against a soft target in [0, 1] (a teacher's boundary probability):
+    the soft counterpart of :func:`consensus_bce`. Each pixel counts ``soft`` as an edge and
+    ``1 - soft`` as a non-edge; edges weigh |neg| / |all| and non-edges |pos| / |all| per image,
+    so the rare boundary pixels are not drowned by the background. ``valid == 0`` weighs nothing."""
+    v = torch.ones_like(soft) if valid is None else valid
+    n_pos = (soft * v).sum(dim=(1, 2, 3), keepdim=True)
+    n_neg = ((1 - soft) * v).sum(dim=(1, 2, 3), keepdim=True)
+    tot = (n_pos + n_neg).clamp(min=1.0)
+    wp, wn = n_neg / tot, n_pos / tot
+    lp, ln = F.logsigmoid(logit), F.logsigmoid(-logit)
+    per = -(wp * soft * lp + wn * (1 - soft) * ln) * v
+    norm = ((wp * soft + wn * (1 - soft)) * v).sum()
+    return per.sum() / norm.clamp(min=1e-6)
+
+
+def edge_loss(outs: list[torch.Tensor], target: torch.Tensor, valid: torch.Tensor, cfg,
+              teacher: torch.Tensor | None = None) -> dict:
     """Deep supervision: consensus BCE on every output (sides weighted ``w_side``), Dice on the
-    fused map (the last)."""
+    fused map (the last); with a ``teacher`` map (B, 1, H, W) in [0, 1], ``w_teacher`` x
+    :func:`soft_bce` of the fused map against it."""
     sides = sum(consensus_bce(o, target, eta=cfg.eta, valid=valid) for o in outs[:-1])
     fused = consensus_bce(outs[-1], target, eta=cfg.eta, valid=valid)
     dice = dice_loss(outs[-1], target, eta=cfg.eta, valid=valid)
     total = cfg.w_side * sides + fused + cfg.w_dice * dice
-    return {"loss": total, "bce_fused": fused.detach(), "bce_sides": sides.detach(), "dice": dice.detach()}
+    out = {"bce_fused": fused.detach(), "bce_sides": sides.detach(), "dice": dice.detach()}
+    if teacher is not None:
+        kd = soft_bce(outs[-1], teacher, valid)
+        total = total + getattr(cfg, "w_teacher", 1.0) * kd
+        out["distill"] = kd.detach()
+    return {"loss": total, **out}
 
 
 def _annotators(mat) -> list[np.ndarray]:
@@ -163,13 +215,24 @@ class EdgeAugmenter:
     """
 
     def __init__(self, data, *, crop: int, scale_min: float, scale_max: float, rotations: int,
-                 n_scales: int = 5):
+                 n_scales: int = 5, teachers=None):
         import cv2
 
         self.crop, self.rotations = crop, rotations
         self.levels = np.linspace(scale_min, scale_max, n_scales)
+        if teachers is not None and len(teachers) != len(data):
+            raise ValueError(f"{len(teachers)} teacher maps for {len(data)} photos")
+        self.teachers = None if teachers is None else []  # per photo, per level: uint8 0..255
         self.items = []  # per photo, per level: (photo uint8, consensus uint8 0..255)
-        for img, anns in data:
+        for i, (img, anns) in enumerate(data):
+            if teachers is not None:
+                if teachers[i].shape != img.shape[:2]:
+                    raise ValueError(f"teacher map {i} is {teachers[i].shape}, its photo {img.shape[:2]}")
+                tk = np.asarray(teachers[i], np.float32)
+                self.teachers.append([np.round(255 * np.clip(cv2.resize(
+                    tk, (max(8, round(img.shape[1] * s)), max(8, round(img.shape[0] * s))),
+                    interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR), 0, 1)).astype(np.uint8)
+                    for s in self.levels])
             per = []
             for s in self.levels:
                 h, w = img.shape[:2]
@@ -189,8 +252,10 @@ class EdgeAugmenter:
         import cv2
 
         c = self.crop
-        per = self.items[rng.integers(len(self.items))]
-        im, lab = per[rng.integers(len(per))]
+        i = rng.integers(len(self.items))
+        per = self.items[i]
+        j = rng.integers(len(per))
+        im, lab = per[j]
         h, w = lab.shape
         angle = 360.0 * rng.integers(self.rotations) / self.rotations
         # rotate about a random centre, straight into a crop x crop window
@@ -205,16 +270,24 @@ class EdgeAugmenter:
                               borderValue=0)
         valid = cv2.warpAffine(np.ones_like(lab), m, (c, c), flags=cv2.INTER_NEAREST,
                                borderMode=cv2.BORDER_CONSTANT, borderValue=0)
+        out = [photo, cons, valid]
+        if self.teachers is not None:  # the same warp as the photo (a soft map: bilinear)
+            out.append(cv2.warpAffine(self.teachers[i][j], m, (c, c), flags=cv2.INTER_LINEAR,
+                                      borderMode=cv2.BORDER_REFLECT_101))
         if rng.random() < 0.5:
-            photo, cons, valid = photo[:, ::-1], cons[:, ::-1], valid[:, ::-1]
-        return (np.ascontiguousarray(photo), np.ascontiguousarray(cons), np.ascontiguousarray(valid))
+            out = [a[:, ::-1] for a in out]
+        return tuple(np.ascontiguousarray(a) for a in out)
 
     def batch(self, n: int, rng: np.random.Generator):
-        ps, cs, vs = zip(*(self.sample(rng) for _ in range(n)))
-        x = torch.from_numpy(np.stack(ps)).permute(0, 3, 1, 2).float() / 255.0
-        t = torch.from_numpy(np.stack(cs))[:, None].float() / 255.0
-        v = torch.from_numpy(np.stack(vs))[:, None].float()
-        return x, t, v
+        """(photos (n, 3, c, c), consensus, valid) float tensors, and the teacher maps (n, 1, c,
+        c) in [0, 1] when the augmenter has them."""
+        cols = list(zip(*(self.sample(rng) for _ in range(n))))
+        x = torch.from_numpy(np.stack(cols[0])).permute(0, 3, 1, 2).float() / 255.0
+        t = torch.from_numpy(np.stack(cols[1]))[:, None].float() / 255.0
+        v = torch.from_numpy(np.stack(cols[2]))[:, None].float()
+        if self.teachers is None:
+            return x, t, v
+        return x, t, v, torch.from_numpy(np.stack(cols[3]))[:, None].float() / 255.0
 
 
 def _lr_at(cfg: EdgeTrainConfig, step: int) -> float:
@@ -286,6 +359,31 @@ def validate(net: PiDiNet, cfg: EdgeTrainConfig, out: Path, step: int) -> dict:
             "val_n": len(names), "val_thresholds": cfg.val_thresholds, "s_per_val_image": t_inf}
 
 
+def teacher_maps(cfg: EdgeTrainConfig, data, out: Path) -> list[np.ndarray]:
+    """The teacher's multi-scale fused map of every training photo (float32 (H, W) in [0, 1]),
+    cached in ``out/teacher_maps.npz`` together with the teacher's path and scales (recomputed
+    when they or the photos change)."""
+    from ._edgenet import load_edges
+
+    scales = _parse_scales(cfg.teacher_scales)
+    key = json.dumps({"teacher": str(Path(cfg.teacher).resolve()), "scales": scales,
+                      "n": len(data), "shapes": [list(d[0].shape[:2]) for d in data]})
+    cache = out / "teacher_maps.npz"
+    if cache.exists():
+        with np.load(cache) as z:
+            if str(z["key"]) == key:
+                return [z[f"m{i}"].astype(np.float32) / 255.0 for i in range(len(data))]
+    net, _ = load_edges(cfg.teacher)
+    t0 = time.perf_counter()
+    maps = [predict_edges(net, img.astype(np.float32) / 255.0, scales=scales) for img, _ in data]
+    print(f"teacher maps of {len(data)} photos at scales {scales}: {time.perf_counter() - t0:.0f} s", flush=True)
+    from sketchcore import atomic_write
+
+    q = {f"m{i}": np.round(np.clip(m, 0, 1) * 255).astype(np.uint8) for i, m in enumerate(maps)}
+    atomic_write(cache, lambda f: np.savez_compressed(f, key=np.array(key), **q))
+    return [q[f"m{i}"].astype(np.float32) / 255.0 for i in range(len(data))]
+
+
 def _grown_start(cfg: EdgeTrainConfig) -> PiDiNet:
     """The network of ``cfg.init`` (a trained outline checkpoint) grown to ``cfg.width`` and
     ``cfg.conv`` by :func:`gan.grow_pidinet`: a new run that starts from its function."""
@@ -320,8 +418,9 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
         print(f"resumed from {last} at step {step} (best val ODS {best:.4f})", flush=True)
     (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2))
     data = load_bsds_train(cfg.bsds, cfg.split, cfg.limit)
+    teachers = teacher_maps(cfg, data, out) if cfg.teacher else None
     aug = EdgeAugmenter(data, crop=cfg.crop, scale_min=cfg.scale_min, scale_max=cfg.scale_max,
-                        rotations=cfg.rotations)
+                        rotations=cfg.rotations, teachers=teachers)
     print(f"{len(data)} photos, {count_parameters(net)} parameters", flush=True)
     log = open(out / "log.jsonl", "a")
     net.train()
@@ -336,9 +435,9 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     while step < cfg.steps:
         for g in opt.param_groups:
             g["lr"] = _lr_at(cfg, step)
-        x, t, v = aug.batch(cfg.batch, rng)
+        x, t, v, *k = aug.batch(cfg.batch, rng)
         outs = net(x)
-        losses = edge_loss(outs, t, v, cfg)
+        losses = edge_loss(outs, t, v, cfg, teacher=k[0] if k else None)
         opt.zero_grad(set_to_none=True)
         losses["loss"].backward()
         opt.step()

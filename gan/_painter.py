@@ -3,8 +3,11 @@
 Encoder: ResNet-18-style (BasicBlocks 2-2-2-2, 64-128-256-512 channels) on a 128x128 photo,
 ending in 512 x 4 x 4 features. Decoders: ``fc`` (D_FC, two fully connected layers; for
 abstraction) or ``lstm`` (D_LSTM: FC -> bidirectional LSTM over the T strokes -> FC; for precise
-paintings and styles). Sigmoid outputs: (B, T, 13) stroke parameters in [0, 1], in the layout
-of :func:`painting.params_to_strokes`. Trained without stroke supervision: the loss
+paintings and styles), the paper's two; and ``grid`` (ours, sized for CPU training): a fully
+convolutional head on the stride-8/16/32 features pooled to a g x g grid, ``per_cell`` strokes
+per cell, each stroke's points as offsets from its cell's centre and its colour as a correction
+of the cell's mean colour (see :class:`PainterNet`). Outputs: (B, T, 13) stroke parameters in
+[0, 1], in the layout of :func:`painting.params_to_strokes`. Trained without stroke supervision: the loss
 (:func:`painting.painter_loss`, the guidance L1 of the configured brush) renders the strokes
 and compares them with the photo. ``gan`` imports ``painting`` (which sits below it) for that
 loss only.
@@ -55,19 +58,38 @@ def _grid_logits(strokes: int) -> torch.Tensor:
     return torch.log(p) - torch.log1p(-p)
 
 
-class PainterNet(nn.Module):
-    """ResNet-18-style encoder + ``fc`` or ``lstm`` decoder -> (B, strokes, 13) in [0, 1].
+DECODERS = ("fc", "lstm", "grid")
 
-    ``width`` scales the channels (64 in ResNet-18); inputs are resized to ``size`` (128)."""
+
+def _logit(p):
+    p = torch.as_tensor(p, dtype=torch.float32)
+    return torch.log(p) - torch.log1p(-p)
+
+
+class PainterNet(nn.Module):
+    """ResNet-18-style encoder + ``fc``, ``lstm`` or ``grid`` decoder -> (B, strokes, 13) in [0, 1].
+
+    ``width`` scales the channels (64 in ResNet-18); inputs are resized to ``size`` (128).
+
+    The ``grid`` decoder is a spatial prior the paper's decoders must learn: the photo is cut
+    into g x g cells (g = ceil(sqrt(strokes / per_cell))); a 3x3 convolution head on the
+    stride-8 features plus the upsampled stride-16 and stride-32 ones, pooled to g x g, gives
+    ``per_cell`` strokes per cell. A stroke's three points lie within ``reach`` cells of its
+    cell's centre (tanh), its radii within one cell, its colour is the cell's mean colour
+    corrected in logit space. Strokes are drawn layer by layer (every cell's first stroke, then
+    every cell's second, ...; the first ``strokes`` of per_cell * g^2). Untrained, it draws the
+    direct optimisation's grid initialisation with the cells' colours, so training starts from a
+    mosaic rather than from noise."""
 
     def __init__(self, strokes: int = 300, decoder: str = "fc", width: int = 64, size: int = 128,
-                 hidden: int = 512):
+                 hidden: int = 512, per_cell: int = 3, reach: float = 1.5):
         super().__init__()
-        if decoder not in ("fc", "lstm"):
-            raise ValueError(f"decoder must be 'fc' or 'lstm', got {decoder!r}")
-        if strokes < 1 or width < 1 or size < 32:
-            raise ValueError("strokes, width must be >= 1 and size >= 32")
+        if decoder not in DECODERS:
+            raise ValueError(f"decoder must be one of {DECODERS}, got {decoder!r}")
+        if strokes < 1 or width < 1 or size < 32 or per_cell < 1 or not reach > 0:
+            raise ValueError("strokes, width, per_cell must be >= 1, size >= 32, reach > 0")
         self.strokes, self.decoder, self.width, self.size, self.hidden = strokes, decoder, width, size, hidden
+        self.per_cell, self.reach = int(per_cell), float(reach)
         w = width
         self.stem = nn.Sequential(nn.Conv2d(3, w, 7, 2, 3, bias=False), nn.BatchNorm2d(w), nn.ReLU(True),
                                   nn.MaxPool2d(3, 2, 1))
@@ -83,6 +105,19 @@ class PainterNet(nn.Module):
             with torch.no_grad():  # start from small strokes on a grid, as the direct optimisation does
                 self.head[-1].weight.mul_(0.1)
                 self.head[-1].bias.copy_(_grid_logits(strokes).reshape(-1))
+        elif decoder == "grid":
+            self.grid = int(np.ceil(np.sqrt(strokes / self.per_cell)))
+            self.lat = nn.ModuleList([nn.Conv2d(c_, hidden // 4, 1) for c_ in (2 * w, 4 * w, 8 * w)])
+            self.mix = nn.Sequential(nn.Conv2d(3 * (hidden // 4), hidden // 2, 3, 1, 1), nn.ReLU(True))
+            self.cell = nn.Conv2d(hidden // 2, self.per_cell * 13, 3, 1, 1)
+            with torch.no_grad():  # untrained: the grid initialisation (small strokes, opacity 0.8)
+                self.cell.weight.mul_(0.1)
+                b = torch.zeros(self.per_cell, 13)
+                b[:, 0], b[:, 4] = -0.5 / self.reach, 0.5 / self.reach  # tanh ~ linear: +-half a cell in x
+                b[:, 0], b[:, 4] = torch.atanh(b[:, 0]), torch.atanh(b[:, 4])
+                b[:, 6:8] = _logit(0.5)  # radius half a cell
+                b[:, 8:10] = _logit(0.8)
+                self.cell.bias.copy_(b.reshape(-1))
         else:
             self.fc_in = nn.Linear(feat, hidden)
             self.pos = nn.Parameter(torch.randn(strokes, hidden) * 0.02)
@@ -91,6 +126,8 @@ class PainterNet(nn.Module):
 
     def forward(self, photo: torch.Tensor) -> torch.Tensor:
         x = nn.functional.interpolate(photo, size=(self.size, self.size), mode="bilinear", align_corners=False)
+        if self.decoder == "grid":
+            return self._grid_forward(x)
         f = self.pool(self.layers(self.stem(x * 2 - 1))).flatten(1)
         if self.decoder == "fc":
             out = self.head(f).view(-1, self.strokes, 13)
@@ -98,6 +135,26 @@ class PainterNet(nn.Module):
             h = torch.relu(self.fc_in(f))[:, None] + self.pos[None]
             out = self.fc_out(self.lstm(h)[0])
         return torch.sigmoid(out)
+
+    def _grid_forward(self, x: torch.Tensor) -> torch.Tensor:
+        F = nn.functional
+        y, feats = self.stem(x * 2 - 1), []
+        for i, layer in enumerate(self.layers):
+            y = layer(y)
+            if i in (3, 5, 7):  # the end of each strided stage: strides 8, 16, 32
+                feats.append(y)
+        g, k = self.grid, self.per_cell
+        z = torch.cat([F.adaptive_avg_pool2d(lat(f), g) for lat, f in zip(self.lat, feats)], 1)
+        raw = self.cell(self.mix(z)).view(-1, k, 13, g, g).permute(0, 1, 3, 4, 2).reshape(-1, k * g * g, 13)
+        cy, cx = torch.meshgrid((torch.arange(g, dtype=x.dtype) + 0.5) / g, (torch.arange(g, dtype=x.dtype) + 0.5) / g,
+                                indexing="ij")
+        centre = torch.stack([cx, cy], -1).reshape(1, 1, g * g, 2).expand(1, k, g * g, 2).reshape(1, k * g * g, 2)
+        pts = centre.repeat(1, 1, 3) + torch.tanh(raw[..., :6]) * (self.reach / g)
+        rad = torch.sigmoid(raw[..., 6:8]) / g
+        mean = F.adaptive_avg_pool2d(x, g).clamp(1e-3, 1 - 1e-3).flatten(2).transpose(1, 2)  # (B, g*g, 3)
+        rgb = torch.sigmoid(raw[..., 10:13] + _logit(mean).repeat(1, k, 1))
+        out = torch.cat([pts.clamp(0, 1), rad, torch.sigmoid(raw[..., 8:10]), rgb], -1)
+        return out[:, : self.strokes]
 
     @torch.no_grad()
     def paint(self, image: np.ndarray) -> torch.Tensor:
@@ -113,8 +170,9 @@ class PainterConfig:
 
     FIELD_HELP = {
         "photos": "folder of training photos (several joined by the path separator, ':' on Linux)", "out": "run folder (checkpoints, config.json, log)",
-        "strokes": "strokes the network predicts per photo (>= 1)", "decoder": "'fc' or 'lstm'",
-        "width": "encoder width (>= 1)", "size": "training canvas side, px", "style": "abstraction style",
+        "strokes": "strokes the network predicts per photo (>= 1)",
+        "decoder": "'fc' or 'lstm' (the paper's decoders) or 'grid' (per-cell strokes; trains fastest on a CPU)",
+        "width": "encoder width (>= 1)", "per_cell": "strokes per grid cell (the grid decoder)", "size": "training canvas side, px", "style": "abstraction style",
         "batch": "photos per step (>= 1)", "steps": "optimiser steps (>= 1)", "lr": "Adam learning rate (> 0)",
         "beta1": "Adam beta1", "beta2": "Adam beta2", "seed": "random seed", "device": "'cpu' or 'cuda'",
         "threads": "torch CPU threads (0: torch's default)", "save_every": "checkpoint every N steps",
@@ -126,6 +184,7 @@ class PainterConfig:
     strokes: int = 300
     decoder: str = "fc"
     width: int = 64
+    per_cell: int = 3
     size: int = 128
     style: str = "medium"
     batch: int = 8
@@ -142,11 +201,11 @@ class PainterConfig:
     def __post_init__(self):
         if not self.photos:
             raise ValueError("give a folder of training photos (photos=...)")
-        for k in ("strokes", "width", "batch", "steps", "save_every"):
+        for k in ("strokes", "width", "per_cell", "batch", "steps", "save_every"):
             if int(getattr(self, k)) < 1:
                 raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
-        if self.decoder not in ("fc", "lstm"):
-            raise ValueError(f"decoder must be 'fc' or 'lstm', got {self.decoder!r}")
+        if self.decoder not in DECODERS:
+            raise ValueError(f"decoder must be one of {DECODERS}, got {self.decoder!r}")
         if not (math.isfinite(self.lr) and self.lr > 0):
             raise ValueError(f"lr must be > 0, got {self.lr!r}")
         from painting import BRUSHES
@@ -166,7 +225,7 @@ def save_painter(path, net: PainterNet, extra: dict | None = None) -> Path:
     """Write a painter checkpoint (architecture, weights, ``extra`` as JSON) atomically."""
     blob = {"format": "sketchify-painter", "version": 1,
             "arch": {"strokes": net.strokes, "decoder": net.decoder, "width": net.width, "size": net.size,
-                     "hidden": net.hidden},
+                     "hidden": net.hidden, "per_cell": net.per_cell, "reach": net.reach},
             "model": net.state_dict(), "extra": json.loads(json.dumps(extra or {}, default=str))}
     return _save_torch(path, blob)
 
@@ -276,7 +335,7 @@ def train_painter(cfg: PainterConfig, loss_fn=None, progress: bool = True) -> di
 
 def _start(cfg: PainterConfig, out: Path):
     """The network and its Adam optimiser, resumed from ``out/last.pt`` when asked; and the step."""
-    net = PainterNet(cfg.strokes, cfg.decoder, cfg.width, cfg.size).to(cfg.device)
+    net = PainterNet(cfg.strokes, cfg.decoder, cfg.width, cfg.size, per_cell=cfg.per_cell).to(cfg.device)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
     step = 0
     if cfg.resume and (out / "last.pt").exists():

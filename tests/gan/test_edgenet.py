@@ -301,3 +301,72 @@ def test_grow_bad_arguments_and_train_start(tmp_path):
         assert torch.allclose(small(x)[-1], net(x)[-1], atol=1e-4)
     with pytest.raises(ValueError, match="dil"):
         _grown_start(EdgeTrainConfig(init=str(p), width=6, dil=8, conv="dense"))
+
+
+def test_soft_bce_balances_and_ignores_invalid_pixels():
+    """The distillation loss: by hand on a 2x2 map, and pixels with valid == 0 change nothing."""
+    from gan._edgetrain import soft_bce
+
+    logit = torch.tensor([[[[2.0, -1.0], [0.5, -3.0]]]])
+    soft = torch.tensor([[[[0.9, 0.1], [0.5, 0.0]]]])
+    n_pos, n_neg = float(soft.sum()), float((1 - soft).sum())
+    wp, wn = n_neg / 4, n_pos / 4
+    p = torch.sigmoid(logit)
+    per = -(wp * soft * torch.log(p) + wn * (1 - soft) * torch.log(1 - p))
+    expect = per.sum() / (wp * soft + wn * (1 - soft)).sum()
+    assert torch.allclose(soft_bce(logit, soft), expect, atol=1e-6)
+    valid = torch.tensor([[[[1.0, 1.0], [1.0, 0.0]]]])
+    wild = logit.clone()
+    wild[..., 1, 1] = 50.0  # a confident wrong answer where nothing is valid
+    a, b = soft_bce(logit, soft, valid), soft_bce(wild, soft, valid)
+    assert torch.allclose(a, b) and torch.isfinite(a)
+    # matching the teacher exactly beats any other map
+    assert float(soft_bce(torch.logit(soft.clamp(1e-4, 1 - 1e-4)), soft)) < float(soft_bce(logit, soft))
+
+
+def test_teacher_maps_follow_the_photo_through_the_augmentation():
+    """A teacher map equal to the photo's red channel stays equal to it after every crop,
+    scale, rotation and flip (the same warp; both bilinear), up to 8-bit rounding."""
+    data = _toy_data()
+    red = [img[..., 0].astype(np.float32) / 255.0 for img, _ in data]
+    aug = EdgeAugmenter(data, crop=32, scale_min=0.5, scale_max=1.5, rotations=16, teachers=red)
+    x, t, v, k = aug.batch(8, np.random.default_rng(3))
+    assert k.shape == t.shape and float(k.min()) >= 0 and float(k.max()) <= 1
+    inside = v.bool()
+    assert float((k - x[:, :1]).abs()[inside].max()) <= 2.5 / 255
+    with pytest.raises(ValueError, match="teacher"):
+        EdgeAugmenter(data, crop=32, scale_min=1, scale_max=1, rotations=1, teachers=red[:1])
+
+
+def test_distillation_run_resumes_with_its_cached_teacher_maps(tmp_path):
+    """train_edges --teacher: the teacher maps are computed once and cached, the log carries
+    the distillation term, and a bad --teacher-scales is refused."""
+    import cv2
+    from scipy.io import savemat
+
+    from gan._edgetrain import train_edges
+
+    root = tmp_path / "bsds"
+    for split in ("train", "val"):
+        (root / "images" / split).mkdir(parents=True)
+        (root / "groundTruth" / split).mkdir(parents=True)
+        for i, (img, anns) in enumerate(_toy_data()[:2]):
+            cv2.imwrite(str(root / "images" / split / f"{i}.jpg"), img[..., ::-1])
+            gt = np.empty((1, len(anns)), dtype=object)
+            for j, a in enumerate(anns):
+                gt[0, j] = {"Boundaries": a.astype(np.uint8)}
+            savemat(str(root / "groundTruth" / split / f"{i}.mat"), {"groundTruth": gt})
+    torch.manual_seed(0)
+    teacher = save_edges(tmp_path / "teacher.pt", PiDiNet(width=4, dil=4).eval())
+    cfg = EdgeTrainConfig(bsds=str(root), out=str(tmp_path / "run"), width=4, dil=4, crop=32, batch=2,
+                          steps=2, save_every=1, eval_every=100, teacher=str(teacher), teacher_scales="0.5,1")
+    rec = train_edges(cfg, progress=False)
+    assert rec["step"] == 2 and rec["distill"] > 0
+    cache = tmp_path / "run" / "teacher_maps.npz"
+    stamp = cache.stat().st_mtime_ns
+    train_edges(dataclasses.replace(cfg, steps=3), progress=False)
+    assert cache.stat().st_mtime_ns == stamp  # reused, not recomputed
+    with pytest.raises(ValueError, match="teacher"):
+        EdgeTrainConfig(teacher=str(teacher), teacher_scales="0.5,x")
+    with pytest.raises(ValueError, match="teacher"):
+        EdgeTrainConfig(teacher=str(teacher), teacher_scales="9")

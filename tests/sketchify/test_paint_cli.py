@@ -47,7 +47,7 @@ def test_paint_batch_continues_past_bad_file_and_rejects_nonsense(tmp_path, phot
     assert r.returncode == 2 and "--vgg-weights" in r.stderr
 
 
-@pytest.mark.parametrize("decoder", ["fc", "lstm"])
+@pytest.mark.parametrize("decoder", ["fc", "lstm", "grid"])
 def test_painter_network_shapes(decoder):
     net = PainterNet(strokes=20, decoder=decoder, width=8, size=64).eval()
     out = net(torch.rand(2, 3, 50, 70))
@@ -70,6 +70,44 @@ def test_untrained_fc_painter_starts_with_small_strokes_on_a_grid():
     idx = (cells[..., 1] * 4 + cells[..., 0]).long()
     for b in range(3):
         assert sorted(idx[b].tolist()) == list(range(16))
+
+
+def test_untrained_grid_painter_paints_a_mosaic_of_its_cells():
+    """The grid decoder, untrained: layer k's stroke of cell (i, j) sits on that cell's centre,
+    half a cell wide, in the cell's mean colour; every stroke in range; 300 strokes = 3 x 10^2."""
+    torch.manual_seed(0)
+    net = PainterNet(strokes=300, decoder="grid", width=8, size=64).eval()
+    assert net.grid == 10 and net.per_cell == 3
+    x = torch.rand(2, 3, 64, 64)
+    x[1] = torch.tensor([0.9, 0.2, 0.1])[:, None, None]  # a flat photo
+    with torch.no_grad():
+        out = net(x)
+    assert out.shape == (2, 300, 13) and float(out.min()) >= 0 and float(out.max()) <= 1
+    mid = out[..., 2:4].reshape(2, 3, 10, 10, 2)
+    cy, cx = torch.meshgrid((torch.arange(10) + 0.5) / 10, (torch.arange(10) + 0.5) / 10, indexing="ij")
+    assert float((mid - torch.stack([cx, cy], -1)).abs().max()) < 0.25 / 10  # within a quarter cell
+    assert float((out[..., 6:8] - 0.05).abs().max()) < 0.02  # radius half a cell
+    assert float((out[1, :, 10:13] - torch.tensor([0.9, 0.2, 0.1])).abs().max()) < 0.05
+    cells = torch.nn.functional.adaptive_avg_pool2d(x[:1], 10)[0].flatten(1).t()
+    assert float((out[0, :100, 10:13] - cells).abs().max()) < 0.05
+    # 7 strokes: the first 7 of layer 0 (g = 2 cells a side, 3 per cell -> 12, cut to 7)
+    small = PainterNet(strokes=7, decoder="grid", width=4, size=32).eval()
+    assert small(torch.rand(1, 3, 32, 32)).shape == (1, 7, 13)
+    with pytest.raises(ValueError, match="per_cell"):
+        PainterNet(strokes=7, decoder="grid", per_cell=0)
+
+
+def test_grid_painter_checkpoint_round_trips(tmp_path):
+    from gan import save_painter
+
+    torch.manual_seed(1)
+    net = PainterNet(strokes=12, decoder="grid", width=4, size=32, per_cell=2).eval()
+    p = save_painter(tmp_path / "g.pt", net, {"step": 5})
+    back, meta = load_painter(p)
+    x = torch.rand(1, 3, 32, 32)
+    with torch.no_grad():
+        assert torch.equal(net(x), back(x))
+    assert back.per_cell == 2 and back.decoder == "grid" and meta["step"] == 5
 
 
 def test_train_painter_then_paint_with_it(tmp_path, photo_file):
