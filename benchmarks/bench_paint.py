@@ -41,7 +41,9 @@ def main() -> None:
     ap.add_argument("--steps", type=int, nargs="+", default=[100, 300, 1000])
     ap.add_argument("--style", nargs="+", default=["medium"])
     ap.add_argument("--backends", action="store_true", help="time numba against torch (same run)")
-    ap.add_argument("--painter", default=None)
+    ap.add_argument("--painter", default=None, help="painter network checkpoint: adds its rows")
+    ap.add_argument("--finetune", type=int, nargs="+", default=[100],
+                    help="fine-tune steps from the painter network's strokes (one row each)")
     ap.add_argument("--relocate-every", type=int, default=25, help="0: the paper's plain optimisation")
     ap.add_argument("--lr", type=float, default=0.05, help="Adam learning rate on the stroke logits")
     ap.add_argument("--threads", type=int, default=2)
@@ -72,12 +74,12 @@ def main() -> None:
         return
     many = len(a.strokes) > 1
     runs = [(f"{st}, direct, {s} steps" + (f", {n} strokes" if many else ""), dict(steps=s, brush=st, strokes=n))
-            for n in a.strokes for st in a.style for s in a.steps]
+            for n in a.strokes for st in a.style for s in a.steps if s > 0]  # --steps 0: no direct rows
     if a.painter:
         n = a.strokes[0]
-        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, brush=a.style[0], strokes=n)),
-                 ("painter + 100-step fine-tune", dict(painter=a.painter, finetune_steps=100, brush=a.style[0],
-                                                        strokes=n))]
+        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, brush=a.style[0], strokes=n))]
+        runs += [(f"painter + {k}-step fine-tune", dict(painter=a.painter, finetune_steps=k, brush=a.style[0],
+                                                         strokes=n)) for k in a.finetune if k > 0]
     for name, kw in runs:
         l1s, ts = [], []
         for ph in photos:

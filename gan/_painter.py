@@ -316,16 +316,19 @@ def train_painter(cfg: PainterConfig, loss_fn=None, progress: bool = True) -> di
     net, opt, step = _start(cfg, out)
     batches = _photo_batches(cfg.photos, cfg.size, cfg.batch, cfg.seed + step)
     t0 = time.time()
-    last = {}
+    last, acc = {}, []
     with open(out / "log.jsonl", "a") as log, tqdm(total=cfg.steps, initial=step, desc="painter",
                                                     disable=not progress) as bar:
         while step < cfg.steps:
             loss = _train_step(net, opt, loss_fn, next(batches).to(cfg.device))
             step += 1
+            acc.append(loss)
             bar.update(1)
             bar.set_postfix(loss=f"{loss:.4f}")
-            last = {"step": step, "loss": loss, "time_s": round(time.time() - t0, 1)}
+            # "loss": the mean since the last record (one batch's loss is noisy)
+            last = {"step": step, "loss": float(np.mean(acc)), "loss_last": loss, "time_s": round(time.time() - t0, 1)}
             if step % cfg.save_every == 0 or step == cfg.steps:
+                acc = []
                 log.write(json.dumps(last) + "\n")
                 log.flush()
                 _save_torch(out / "last.pt", {"step": step, "model": net.state_dict(), "opt": opt.state_dict()})
