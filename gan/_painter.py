@@ -172,7 +172,8 @@ class PainterConfig:
         "photos": "folder of training photos (several joined by the path separator, ':' on Linux)", "out": "run folder (checkpoints, config.json, log)",
         "strokes": "strokes the network predicts per photo (>= 1)",
         "decoder": "'fc' or 'lstm' (the paper's decoders) or 'grid' (per-cell strokes; trains fastest on a CPU)",
-        "width": "encoder width (>= 1)", "per_cell": "strokes per grid cell (the grid decoder)", "size": "training canvas side, px", "style": "abstraction style",
+        "width": "encoder width (>= 1)", "per_cell": "strokes per grid cell (the grid decoder)", "size": "the network's input side, px",
+        "loss_size": "side of the canvas the loss renders on, px (0: size); smaller is faster (strokes are resolution-free)", "style": "abstraction style",
         "batch": "photos per step (>= 1)", "steps": "optimiser steps (>= 1)", "lr": "Adam learning rate (> 0)",
         "beta1": "Adam beta1", "beta2": "Adam beta2", "seed": "random seed", "device": "'cpu' or 'cuda'",
         "threads": "torch CPU threads (0: torch's default)", "save_every": "checkpoint every N steps",
@@ -186,6 +187,7 @@ class PainterConfig:
     width: int = 64
     per_cell: int = 3
     size: int = 128
+    loss_size: int = 0
     style: str = "medium"
     batch: int = 8
     steps: int = 2000
@@ -204,6 +206,8 @@ class PainterConfig:
         for k in ("strokes", "width", "per_cell", "batch", "steps", "save_every"):
             if int(getattr(self, k)) < 1:
                 raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
+        if self.loss_size != 0 and not 16 <= int(self.loss_size) <= 4096:
+            raise ValueError(f"loss_size must be 0 (the network's size) or 16-4096 px, got {self.loss_size!r}")
         if self.decoder not in DECODERS:
             raise ValueError(f"decoder must be one of {DECODERS}, got {self.decoder!r}")
         if not (math.isfinite(self.lr) and self.lr > 0):
@@ -320,7 +324,7 @@ def train_painter(cfg: PainterConfig, loss_fn=None, progress: bool = True) -> di
     with open(out / "log.jsonl", "a") as log, tqdm(total=cfg.steps, initial=step, desc="painter",
                                                     disable=not progress) as bar:
         while step < cfg.steps:
-            loss = _train_step(net, opt, loss_fn, next(batches).to(cfg.device))
+            loss = _train_step(net, opt, loss_fn, next(batches).to(cfg.device), cfg.loss_size)
             step += 1
             acc.append(loss)
             bar.update(1)
@@ -349,9 +353,14 @@ def _start(cfg: PainterConfig, out: Path):
     return net, opt, step
 
 
-def _train_step(net, opt, loss_fn, x) -> float:
+def _train_step(net, opt, loss_fn, x, loss_size: int = 0) -> float:
+    """One Adam step; the loss renders on a ``loss_size`` canvas (the photo area-resized) when
+    it is set and differs from the photo's."""
     net.train()
-    loss = loss_fn(net(x), x)
+    target = x
+    if loss_size and loss_size != x.shape[-1]:
+        target = nn.functional.interpolate(x, size=(loss_size, loss_size), mode="area")
+    loss = loss_fn(net(x), target)
     opt.zero_grad(set_to_none=True)
     loss.backward()
     opt.step()

@@ -50,7 +50,8 @@ def test_paint_batch_continues_past_bad_file_and_rejects_nonsense(tmp_path, phot
 @pytest.mark.parametrize("decoder", ["fc", "lstm", "grid"])
 def test_painter_network_shapes(decoder):
     net = PainterNet(strokes=20, decoder=decoder, width=8, size=64).eval()
-    out = net(torch.rand(2, 3, 50, 70))
+    with torch.no_grad():
+        out = net(torch.rand(2, 3, 50, 70))
     assert out.shape == (2, 20, 13) and float(out.min()) >= 0 and float(out.max()) <= 1
     full = PainterNet(strokes=4, width=64, size=128)
     feats = full.pool(full.layers(full.stem(torch.rand(1, 3, 128, 128))))
@@ -124,3 +125,24 @@ def test_train_painter_then_paint_with_it(tmp_path, photo_file):
     assert len(p.strokes) == 8
     r = run("train-painter", "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "photos" in r.stderr
+
+
+def test_painter_loss_renders_on_the_smaller_loss_canvas():
+    """PainterConfig.loss_size: the network sees the full photo, the loss its area-resized copy;
+    a nonsense size is refused."""
+    from gan import PainterConfig
+    from gan._painter import _train_step
+
+    seen = []
+
+    def loss_fn(params, target):
+        seen.append((tuple(params.shape), tuple(target.shape)))
+        return params.mean()
+
+    net = PainterNet(strokes=8, decoder="grid", width=4, size=32)
+    opt = torch.optim.Adam(net.parameters(), 1e-3)
+    _train_step(net, opt, loss_fn, torch.rand(2, 3, 32, 32), 16)
+    _train_step(net, opt, loss_fn, torch.rand(2, 3, 32, 32), 0)
+    assert seen == [((2, 8, 13), (2, 3, 16, 16)), ((2, 8, 13), (2, 3, 32, 32))]
+    with pytest.raises(ValueError, match="loss_size"):
+        PainterConfig(photos="x", loss_size=3)
