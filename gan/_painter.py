@@ -349,6 +349,8 @@ def _start(cfg: PainterConfig, out: Path):
         blob = torch.load(out / "last.pt", map_location=cfg.device, weights_only=False)
         net.load_state_dict(blob["model"])
         opt.load_state_dict(blob["opt"])
+        for g in opt.param_groups:  # the resumed run's settings, not the saved ones (a run may lower lr)
+            g["lr"], g["betas"] = cfg.lr, (cfg.beta1, cfg.beta2)
         step = int(blob["step"])
     return net, opt, step
 

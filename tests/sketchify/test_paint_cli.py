@@ -146,3 +146,20 @@ def test_painter_loss_renders_on_the_smaller_loss_canvas():
     assert seen == [((2, 8, 13), (2, 3, 16, 16)), ((2, 8, 13), (2, 3, 32, 32))]
     with pytest.raises(ValueError, match="loss_size"):
         PainterConfig(photos="x", loss_size=3)
+
+
+def test_resumed_painter_run_uses_its_new_learning_rate(tmp_path, photo_file):
+    """Resuming from last.pt keeps the weights, the step and Adam's moments, but the learning
+    rate is the resumed run's (a run that lowers --lr for its last phase gets the lower one)."""
+    from gan import PainterConfig, train_painter
+    from gan._painter import _start
+
+    d = tmp_path / "photos"
+    d.mkdir()
+    (d / "0.png").write_bytes(photo_file.read_bytes())
+    cfg = PainterConfig(photos=str(d), out=str(tmp_path / "run"), strokes=8, decoder="grid", width=4, size=32,
+                        batch=2, steps=2, save_every=2, threads=1)
+    train_painter(cfg, progress=False)
+    net, opt, step = _start(PainterConfig(**{**cfg.__dict__, "lr": 1e-5, "steps": 4}), tmp_path / "run")
+    assert step == 2 and opt.param_groups[0]["lr"] == 1e-5
+    assert any(len(s) for s in opt.state.values())  # the moments came back
