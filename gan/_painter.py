@@ -345,7 +345,17 @@ def _start(cfg: PainterConfig, out: Path):
     net = PainterNet(cfg.strokes, cfg.decoder, cfg.width, cfg.size, per_cell=cfg.per_cell).to(cfg.device)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
     step = 0
-    if cfg.resume and (out / "last.pt").exists():
+    if cfg.resume and not (out / "last.pt").exists() and (out / "painter.pt").exists():
+        # a run folder committed without last.pt (Adam's moments triple its size): go on from the
+        # weights and step of painter.pt, with fresh moments
+        old, meta = load_painter(out / "painter.pt")
+        if old.strokes != cfg.strokes or old.decoder != cfg.decoder or old.width != cfg.width:
+            raise ValueError(f"{out / 'painter.pt'} is a {old.strokes}-stroke {old.decoder} network of width "
+                             f"{old.width}; this run asks for {cfg.strokes} / {cfg.decoder} / {cfg.width}")
+        net.load_state_dict(old.state_dict())
+        step = int(meta.get("step", 0))
+        print(f"resumed from {out / 'painter.pt'} at step {step} (fresh Adam moments: no last.pt)", flush=True)
+    elif cfg.resume and (out / "last.pt").exists():
         blob = torch.load(out / "last.pt", map_location=cfg.device, weights_only=False)
         net.load_state_dict(blob["model"])
         opt.load_state_dict(blob["opt"])

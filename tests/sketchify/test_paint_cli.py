@@ -163,3 +163,11 @@ def test_resumed_painter_run_uses_its_new_learning_rate(tmp_path, photo_file):
     net, opt, step = _start(PainterConfig(**{**cfg.__dict__, "lr": 1e-5, "steps": 4}), tmp_path / "run")
     assert step == 2 and opt.param_groups[0]["lr"] == 1e-5
     assert any(len(s) for s in opt.state.values())  # the moments came back
+    # without last.pt (not committed), the run goes on from painter.pt's weights and step
+    (tmp_path / "run" / "last.pt").unlink()
+    net2, opt2, step2 = _start(PainterConfig(**{**cfg.__dict__, "steps": 4}), tmp_path / "run")
+    assert step2 == 2 and not opt2.state
+    saved, _ = load_painter(tmp_path / "run" / "painter.pt")
+    assert all(torch.equal(a, b) for a, b in zip(net2.state_dict().values(), saved.state_dict().values()))
+    with pytest.raises(ValueError, match="width"):
+        _start(PainterConfig(**{**cfg.__dict__, "width": 8}), tmp_path / "run")
