@@ -9,7 +9,7 @@
                       | --cufs ROOT] -o REPORT_DIR
     sketchify paint PHOTO... -o painting.png|.svg [--strokes 300 --style medium --animation a.gif]
     sketchify batch INPUT... -o OUT/ [--style S] [--svg | --paint] [--workers N | --scheduler ADDR]
-    sketchify train-painter --photos DIR --out RUN_DIR [--strokes 300 --decoder fc|lstm ...]
+    sketchify train-painter --photos DIR --out RUN_DIR [--strokes 300 --decoder fc|lstm|grid --loss-size 64 ...]
 """
 
 from __future__ import annotations
