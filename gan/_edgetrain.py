@@ -175,7 +175,7 @@ def edge_loss(outs: list[torch.Tensor], target: torch.Tensor, valid: torch.Tenso
     out = {"bce_fused": fused.detach(), "bce_sides": sides.detach(), "dice": dice.detach()}
     if teacher is not None:
         kd = soft_bce(outs[-1], teacher, valid)
-        total = total + getattr(cfg, "w_teacher", 1.0) * kd
+        total = total + cfg.w_teacher * kd
         out["distill"] = kd.detach()
     return {"loss": total, **out}
 
@@ -229,16 +229,16 @@ class EdgeAugmenter:
                 if teachers[i].shape != img.shape[:2]:
                     raise ValueError(f"teacher map {i} is {teachers[i].shape}, its photo {img.shape[:2]}")
                 tk = np.asarray(teachers[i], np.float32)
-                self.teachers.append([np.round(255 * np.clip(cv2.resize(
-                    tk, (max(8, round(img.shape[1] * s)), max(8, round(img.shape[0] * s))),
-                    interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR), 0, 1)).astype(np.uint8)
-                    for s in self.levels])
+                self.teachers.append([])
             per = []
             for s in self.levels:
                 h, w = img.shape[:2]
                 size = (max(8, round(w * s)), max(8, round(h * s)))
                 interp = cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR
                 im = cv2.resize(img, size, interpolation=interp)
+                if teachers is not None:  # a soft map: resized like the photo
+                    self.teachers[-1].append(np.round(255 * np.clip(cv2.resize(tk, size, interpolation=interp),
+                                                                    0, 1)).astype(np.uint8))
                 if s < 1:
                     bs = [(cv2.resize(a.astype(np.float32), size, interpolation=cv2.INTER_AREA) > 0)
                           for a in anns]

@@ -61,11 +61,6 @@ def _grid_logits(strokes: int) -> torch.Tensor:
 DECODERS = ("fc", "lstm", "grid")
 
 
-def _logit(p):
-    p = torch.as_tensor(p, dtype=torch.float32)
-    return torch.log(p) - torch.log1p(-p)
-
-
 class PainterNet(nn.Module):
     """ResNet-18-style encoder + ``fc``, ``lstm`` or ``grid`` decoder -> (B, strokes, 13) in [0, 1].
 
@@ -73,7 +68,7 @@ class PainterNet(nn.Module):
 
     The ``grid`` decoder is a spatial prior the paper's decoders must learn: the photo is cut
     into g x g cells (g = ceil(sqrt(strokes / per_cell))); a 3x3 convolution head on the
-    stride-8 features plus the upsampled stride-16 and stride-32 ones, pooled to g x g, gives
+    stride-8, stride-16 and stride-32 features, each adaptively pooled to g x g, gives
     ``per_cell`` strokes per cell. A stroke's three points lie within ``reach`` cells of its
     cell's centre (tanh), its radii within one cell, its colour is the cell's mean colour
     corrected in logit space. Strokes are drawn layer by layer (every cell's first stroke, then
@@ -110,13 +105,14 @@ class PainterNet(nn.Module):
             self.lat = nn.ModuleList([nn.Conv2d(c_, hidden // 4, 1) for c_ in (2 * w, 4 * w, 8 * w)])
             self.mix = nn.Sequential(nn.Conv2d(3 * (hidden // 4), hidden // 2, 3, 1, 1), nn.ReLU(True))
             self.cell = nn.Conv2d(hidden // 2, self.per_cell * 13, 3, 1, 1)
+            from painting import logit
+
             with torch.no_grad():  # untrained: the grid initialisation (small strokes, opacity 0.8)
                 self.cell.weight.mul_(0.1)
                 b = torch.zeros(self.per_cell, 13)
-                b[:, 0], b[:, 4] = -0.5 / self.reach, 0.5 / self.reach  # tanh ~ linear: +-half a cell in x
-                b[:, 0], b[:, 4] = torch.atanh(b[:, 0]), torch.atanh(b[:, 4])
-                b[:, 6:8] = _logit(0.5)  # radius half a cell
-                b[:, 8:10] = _logit(0.8)
+                b[:, 0], b[:, 4] = math.atanh(-0.5 / self.reach), math.atanh(0.5 / self.reach)  # +-half a cell in x
+                b[:, 6:8] = logit(0.5)  # radius half a cell
+                b[:, 8:10] = logit(0.8)
                 self.cell.bias.copy_(b.reshape(-1))
         else:
             self.fc_in = nn.Linear(feat, hidden)
@@ -137,6 +133,8 @@ class PainterNet(nn.Module):
         return torch.sigmoid(out)
 
     def _grid_forward(self, x: torch.Tensor) -> torch.Tensor:
+        from painting import logit
+
         F = nn.functional
         y, feats = self.stem(x * 2 - 1), []
         for i, layer in enumerate(self.layers):
@@ -152,7 +150,7 @@ class PainterNet(nn.Module):
         pts = centre.repeat(1, 1, 3) + torch.tanh(raw[..., :6]) * (self.reach / g)
         rad = torch.sigmoid(raw[..., 6:8]) / g
         mean = F.adaptive_avg_pool2d(x, g).clamp(1e-3, 1 - 1e-3).flatten(2).transpose(1, 2)  # (B, g*g, 3)
-        rgb = torch.sigmoid(raw[..., 10:13] + _logit(mean).repeat(1, k, 1))
+        rgb = torch.sigmoid(raw[..., 10:13] + logit(mean).repeat(1, k, 1))
         out = torch.cat([pts.clamp(0, 1), rad, torch.sigmoid(raw[..., 8:10]), rgb], -1)
         return out[:, : self.strokes]
 
@@ -329,9 +327,10 @@ def train_painter(cfg: PainterConfig, loss_fn=None, progress: bool = True) -> di
             acc.append(loss)
             bar.update(1)
             bar.set_postfix(loss=f"{loss:.4f}")
-            # "loss": the mean since the last record (one batch's loss is noisy)
-            last = {"step": step, "loss": float(np.mean(acc)), "loss_last": loss, "time_s": round(time.time() - t0, 1)}
             if step % cfg.save_every == 0 or step == cfg.steps:
+                # "loss": the mean since the last record (one batch's loss is noisy)
+                last = {"step": step, "loss": float(np.mean(acc)), "loss_last": loss,
+                        "time_s": round(time.time() - t0, 1)}
                 acc = []
                 log.write(json.dumps(last) + "\n")
                 log.flush()
@@ -341,11 +340,19 @@ def train_painter(cfg: PainterConfig, loss_fn=None, progress: bool = True) -> di
 
 
 def _start(cfg: PainterConfig, out: Path):
-    """The network and its Adam optimiser, resumed from ``out/last.pt`` when asked; and the step."""
+    """The network and its Adam optimiser, resumed from ``out/last.pt`` (or, without it, from
+    ``out/painter.pt`` with fresh moments) when asked; and the step."""
     net = PainterNet(cfg.strokes, cfg.decoder, cfg.width, cfg.size, per_cell=cfg.per_cell).to(cfg.device)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr, betas=(cfg.beta1, cfg.beta2))
     step = 0
-    if cfg.resume and not (out / "last.pt").exists() and (out / "painter.pt").exists():
+    if cfg.resume and (out / "last.pt").exists():
+        blob = torch.load(out / "last.pt", map_location=cfg.device, weights_only=False)
+        net.load_state_dict(blob["model"])
+        opt.load_state_dict(blob["opt"])
+        for g in opt.param_groups:  # the resumed run's settings, not the saved ones (a run may lower lr)
+            g["lr"], g["betas"] = cfg.lr, (cfg.beta1, cfg.beta2)
+        step = int(blob["step"])
+    elif cfg.resume and (out / "painter.pt").exists():
         # a run folder committed without last.pt (Adam's moments triple its size): go on from the
         # weights and step of painter.pt, with fresh moments
         old, meta = load_painter(out / "painter.pt")
@@ -355,13 +362,6 @@ def _start(cfg: PainterConfig, out: Path):
         net.load_state_dict(old.state_dict())
         step = int(meta.get("step", 0))
         print(f"resumed from {out / 'painter.pt'} at step {step} (fresh Adam moments: no last.pt)", flush=True)
-    elif cfg.resume and (out / "last.pt").exists():
-        blob = torch.load(out / "last.pt", map_location=cfg.device, weights_only=False)
-        net.load_state_dict(blob["model"])
-        opt.load_state_dict(blob["opt"])
-        for g in opt.param_groups:  # the resumed run's settings, not the saved ones (a run may lower lr)
-            g["lr"], g["betas"] = cfg.lr, (cfg.beta1, cfg.beta2)
-        step = int(blob["step"])
     return net, opt, step
 
 

@@ -43,7 +43,7 @@ _NAMES = {
     "guidance_every": "_brushes", "check_render_size": "_brushes", "MAX_RENDER_SIDE": "_brushes",
     "MAX_RENDER_PIXELS": "_brushes", "MAX_FRAME_PIXELS": "_brushes",
     "params_to_strokes": "_params", "grid_init": "_params", "seed_strokes": "_params",
-    "shape_penalty": "_params",
+    "shape_penalty": "_params", "logit": "_params",
     "paint_guidance": "_guidance", "painter_loss": "_guidance",
     "paint_optimize": "_optimize", "relocate": "_optimize",
     "render_painting": "_render", "painting_svg": "_render", "animation_gif": "_render",
