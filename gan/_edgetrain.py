@@ -51,7 +51,7 @@ from torch.nn import functional as F
 from ._edgenet import PiDiNet, count_parameters, predict_edges
 
 __all__ = ["EdgeTrainConfig", "consensus_bce", "dice_loss", "edge_loss", "train_edges",
-           "load_bsds_train", "EdgeAugmenter", "predict_edges"]
+           "load_bsds_train", "load_synth_edges", "mixed_batch", "EdgeAugmenter", "predict_edges"]
 
 
 @dataclass
@@ -90,8 +90,14 @@ class EdgeTrainConfig:
     teacher: str = ""
     teacher_scales: str = "0.5,1,1.5"
     w_teacher: float = 1.0
+    synth: str = ""
+    synth_frac: float = 0.25
 
     def __post_init__(self):
+        if not (math.isfinite(self.synth_frac) and 0 <= self.synth_frac <= 1):
+            raise ValueError(f"synth_frac must be in [0, 1], got {self.synth_frac!r}")
+        if self.synth and self.teacher:
+            raise ValueError("--synth and --teacher do not combine: the teacher maps cover BSDS photos only")
         if self.teacher:
             sc = _parse_scales(self.teacher_scales)
             if not sc:
@@ -204,6 +210,24 @@ def load_bsds_train(root, split: str = "train", limit: int | None = None):
     if not out:
         raise FileNotFoundError(f"no BSDS500 photos with ground truth in {img_dir}")
     return out
+
+
+def load_synth_edges(root, limit: int | None = None):
+    """The renders of ``python -m gan.synth`` (read by :func:`gan.synthetic_pairs`) as
+    [(photo uint8 (H, W, 3), [boundary map uint8 {0, 1}])]: one exact "annotator"."""
+    from ._data import synthetic_pairs
+
+    return [(np.round(np.clip(q.photo, 0, 1) * 255).astype(np.uint8), [(q.outline > 0.5).astype(np.uint8)])
+            for q in synthetic_pairs(root)[:limit]]
+
+
+def mixed_batch(augs, fracs, n: int, rng: np.random.Generator):
+    """A batch of ``n`` crops drawn from several augmenters: ``fracs[i]`` is the chance that a
+    crop comes from ``augs[i]`` (the counts are one multinomial draw); (photos, consensus,
+    valid), concatenated in the augmenters' order."""
+    counts = rng.multinomial(n, np.asarray(fracs, float) / np.sum(fracs))
+    parts = [a.batch(int(m), rng) for a, m in zip(augs, counts) if m]
+    return tuple(torch.cat([p[i] for p in parts]) for i in range(3))
 
 
 class EdgeAugmenter:
@@ -421,6 +445,12 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     teachers = teacher_maps(cfg, data, out) if cfg.teacher else None
     aug = EdgeAugmenter(data, crop=cfg.crop, scale_min=cfg.scale_min, scale_max=cfg.scale_max,
                         rotations=cfg.rotations, teachers=teachers)
+    saug = None
+    if cfg.synth and cfg.synth_frac > 0:
+        sdata = load_synth_edges(cfg.synth)
+        saug = EdgeAugmenter(sdata, crop=cfg.crop, scale_min=cfg.scale_min, scale_max=cfg.scale_max,
+                             rotations=cfg.rotations)
+        print(f"{len(sdata)} synthetic renders from {cfg.synth}, {cfg.synth_frac:.0%} of the crops", flush=True)
     print(f"{len(data)} photos, {count_parameters(net)} parameters", flush=True)
     log = open(out / "log.jsonl", "a")
     net.train()
@@ -435,7 +465,10 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     while step < cfg.steps:
         for g in opt.param_groups:
             g["lr"] = _lr_at(cfg, step)
-        x, t, v, *k = aug.batch(cfg.batch, rng)
+        if saug is None:
+            x, t, v, *k = aug.batch(cfg.batch, rng)
+        else:
+            (x, t, v), k = mixed_batch([aug, saug], [1 - cfg.synth_frac, cfg.synth_frac], cfg.batch, rng), []
         outs = net(x)
         losses = edge_loss(outs, t, v, cfg, teacher=k[0] if k else None)
         opt.zero_grad(set_to_none=True)

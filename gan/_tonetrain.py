@@ -9,7 +9,8 @@ Usage (the run behind the tone of ``gan/weights/edges.pt``; see its model card):
 The encoder and the outline layers are not touched (the outline map stays bit for bit the
 same); the checkpoint written to ``--out`` holds both. Loss: L1 between the tone (paper = 1)
 and the artist's sketch on random ``--crop`` px crops with horizontal flips; AdamW with a
-cosine schedule. The CUFS pairs held apart (:func:`gan.cufs_split`, 18 of 88, seed 0) are never
+cosine schedule. ``--synth DIR`` adds the first ``--synth-n`` renders of ``python -m gan.synth``
+(the shading of white objects as the tone target) to the training pairs. The CUFS pairs held apart (:func:`gan.cufs_split`, 18 of 88, seed 0) are never
 trained on; the run ends by scoring them (SSIM, as ``python -m evaluation.cufs`` does).
 """
 
@@ -46,9 +47,11 @@ class ToneTrainConfig:
     holdout: int = 18
     seed: int = 0
     threads: int = 1
+    synth: str = ""
+    synth_n: int = 70
 
     def __post_init__(self):
-        for k in ("steps", "batch", "crop", "width", "threads"):
+        for k in ("steps", "batch", "crop", "width", "threads", "synth_n"):
             if int(getattr(self, k)) < 1:
                 raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
         if not (math.isfinite(self.lr) and self.lr > 0):
@@ -87,6 +90,10 @@ def train_tone(cfg: ToneTrainConfig, *, progress: bool = True, pairs=None) -> di
         p.requires_grad_(False)
     head = net.add_tone_head(cfg.width)
     train = pairs if pairs is not None else cufs_pairs(cfg.cufs, "train", cfg.holdout, cfg.seed)
+    if cfg.synth:  # the synthetic-data ablation: shaded renders beside the artists' sketches
+        from ._data import synthetic_pairs
+
+        train = list(train) + synthetic_pairs(cfg.synth)[:cfg.synth_n]
     photos = [torch.from_numpy(np.ascontiguousarray(p.photo.transpose(2, 0, 1))).float() for p in train]
     tones = [torch.from_numpy(np.ascontiguousarray(1.0 - p.tone)).float()[None] for p in train]  # paper = 1
     opt = torch.optim.AdamW(head.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
@@ -111,7 +118,7 @@ def train_tone(cfg: ToneTrainConfig, *, progress: bool = True, pairs=None) -> di
             if progress:
                 print(json.dumps(rec), flush=True)
     head.eval()
-    result = {"log": log, "train_seconds": round(time.perf_counter() - t0, 1),
+    result = {"log": log, "n_pairs": len(train), "train_seconds": round(time.perf_counter() - t0, 1),
               "first_l1": hist[0], "last_l1": float(np.mean(hist[-min(100, len(hist)):]))}
     if pairs is None:
         result["held_apart"] = _score_held_apart(net, cfg)

@@ -370,3 +370,85 @@ def test_distillation_run_resumes_with_its_cached_teacher_maps(tmp_path):
         EdgeTrainConfig(teacher=str(teacher), teacher_scales="0.5,x")
     with pytest.raises(ValueError, match="teacher"):
         EdgeTrainConfig(teacher=str(teacher), teacher_scales="9")
+
+
+def _write_synth(root, n=3):
+    """A gan.synth-style folder: photos/, outline/ and tone/ (ink: dark = line) of toy boxes."""
+    import cv2
+
+    for sub in ("photos", "outline", "tone"):
+        (root / sub).mkdir(parents=True)
+    for i, (img, anns) in enumerate(_toy_data(n, seed=5)):
+        cv2.imwrite(str(root / "photos" / f"{i:05d}.png"), img[..., ::-1])
+        cv2.imwrite(str(root / "outline" / f"{i:05d}.png"), (255 * (1 - anns[0])).astype(np.uint8))
+        cv2.imwrite(str(root / "tone" / f"{i:05d}.png"), img[..., 0])
+
+
+def test_synthetic_renders_load_as_one_exact_annotator_and_mix_into_batches(tmp_path):
+    from gan._edgetrain import load_synth_edges, mixed_batch
+
+    _write_synth(tmp_path / "s")
+    data = load_synth_edges(tmp_path / "s")
+    assert len(data) == 3
+    img, anns = data[0]
+    assert img.shape == (48, 56, 3) and len(anns) == 1
+    np.testing.assert_array_equal(anns[0], _toy_data(3, seed=5)[0][1][0])  # the ink lines, exactly
+    bsds = EdgeAugmenter(_toy_data(), crop=32, scale_min=1, scale_max=1, rotations=1)
+    synth = EdgeAugmenter(data, crop=32, scale_min=1, scale_max=1, rotations=1)
+    x, t, v = mixed_batch([bsds, synth], [0.5, 0.5], 8, np.random.default_rng(0))
+    assert x.shape == (8, 3, 32, 32) and t.shape == v.shape == (8, 1, 32, 32)
+    # fraction 1: every crop is synthetic, so every consensus value is 0 or 1 (one annotator)
+    _, t1, _ = mixed_batch([bsds, synth], [0.0, 1.0], 8, np.random.default_rng(0))
+    assert set(np.unique(t1.numpy())) <= {0.0, 1.0}
+    # bad folders get clear errors
+    with pytest.raises(FileNotFoundError, match="not a folder"):
+        load_synth_edges(tmp_path / "missing")
+    for sub in ("photos", "outline", "tone"):
+        (tmp_path / "e" / sub).mkdir(parents=True)
+    with pytest.raises(FileNotFoundError, match="gan.synth"):
+        load_synth_edges(tmp_path / "e")
+    for sub in ("photos", "outline", "tone"):
+        (tmp_path / "e" / sub / "00000.png").write_bytes(b"not a png")
+    with pytest.raises(ValueError, match="cannot read image"):
+        load_synth_edges(tmp_path / "e")
+
+
+def test_synthetic_mix_in_a_training_run_and_bad_settings(tmp_path):
+    import cv2
+    from scipy.io import savemat
+
+    from gan._edgetrain import train_edges
+
+    root = tmp_path / "bsds"
+    for split in ("train", "val"):
+        (root / "images" / split).mkdir(parents=True)
+        (root / "groundTruth" / split).mkdir(parents=True)
+        for i, (img, anns) in enumerate(_toy_data()[:2]):
+            cv2.imwrite(str(root / "images" / split / f"{i}.jpg"), img[..., ::-1])
+            gt = np.empty((1, len(anns)), dtype=object)
+            for j, a in enumerate(anns):
+                gt[0, j] = {"Boundaries": a.astype(np.uint8)}
+            savemat(str(root / "groundTruth" / split / f"{i}.mat"), {"groundTruth": gt})
+    _write_synth(tmp_path / "s")
+    cfg = EdgeTrainConfig(bsds=str(root), out=str(tmp_path / "run"), width=4, dil=4, crop=32, batch=4,
+                          steps=2, save_every=1, eval_every=100, synth=str(tmp_path / "s"), synth_frac=0.5)
+    rec = train_edges(cfg, progress=False)
+    assert rec["step"] == 2 and np.isfinite(rec["loss"])
+    with pytest.raises(ValueError, match="synth_frac"):
+        EdgeTrainConfig(synth_frac=1.5)
+    with pytest.raises(ValueError, match="do not combine"):
+        EdgeTrainConfig(synth="x", teacher="y")
+
+
+def test_train_tone_adds_the_synthetic_renders(tmp_path):
+    from gan import ToneTrainConfig, train_tone
+
+    _write_synth(tmp_path / "s", n=3)
+    torch.manual_seed(0)
+    src = save_edges(tmp_path / "e.pt", PiDiNet(width=4, dil=4))
+    cfg = ToneTrainConfig(edges=str(src), out=str(tmp_path / "et.pt"), steps=3, batch=2, crop=32, width=6,
+                          synth=str(tmp_path / "s"), synth_n=2)
+    run = train_tone(cfg, progress=False, pairs=_toy_pairs())
+    assert run["n_pairs"] == len(_toy_pairs()) + 2
+    with pytest.raises(ValueError, match="synth_n"):
+        ToneTrainConfig(edges="x", out="y", synth_n=0)
