@@ -467,8 +467,9 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
             g["lr"] = _lr_at(cfg, step)
         if saug is None:
             x, t, v, *k = aug.batch(cfg.batch, rng)
-        else:
-            (x, t, v), k = mixed_batch([aug, saug], [1 - cfg.synth_frac, cfg.synth_frac], cfg.batch, rng), []
+        else:  # no teacher maps with --synth (refused by the config)
+            x, t, v = mixed_batch([aug, saug], [1 - cfg.synth_frac, cfg.synth_frac], cfg.batch, rng)
+            k = []
         outs = net(x)
         losses = edge_loss(outs, t, v, cfg, teacher=k[0] if k else None)
         opt.zero_grad(set_to_none=True)

@@ -10,8 +10,9 @@ The encoder and the outline layers are not touched (the outline map stays bit fo
 same); the checkpoint written to ``--out`` holds both. Loss: L1 between the tone (paper = 1)
 and the artist's sketch on random ``--crop`` px crops with horizontal flips; AdamW with a
 cosine schedule. ``--synth DIR`` adds the first ``--synth-n`` renders of ``python -m gan.synth``
-(the shading of white objects as the tone target) to the training pairs. The CUFS pairs held apart (:func:`gan.cufs_split`, 18 of 88, seed 0) are never
-trained on; the run ends by scoring them (SSIM, as ``python -m evaluation.cufs`` does).
+(the shading of white objects as the tone target) to the training pairs. The CUFS pairs held
+apart (:func:`gan.cufs_split`, 18 of 88, seed 0) are never trained on; the run ends by scoring
+them (SSIM, as ``python -m evaluation.cufs`` does).
 """
 
 from __future__ import annotations
