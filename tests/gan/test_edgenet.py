@@ -338,15 +338,11 @@ def test_teacher_maps_follow_the_photo_through_the_augmentation():
         EdgeAugmenter(data, crop=32, scale_min=1, scale_max=1, rotations=1, teachers=red[:1])
 
 
-def test_distillation_run_resumes_with_its_cached_teacher_maps(tmp_path):
-    """train_edges --teacher: the teacher maps are computed once and cached, the log carries
-    the distillation term, and a bad --teacher-scales is refused."""
+def _write_bsds(root):
+    """A BSDS500-layout root (train and val) of two toy photos with their annotators."""
     import cv2
     from scipy.io import savemat
 
-    from gan._edgetrain import train_edges
-
-    root = tmp_path / "bsds"
     for split in ("train", "val"):
         (root / "images" / split).mkdir(parents=True)
         (root / "groundTruth" / split).mkdir(parents=True)
@@ -356,6 +352,15 @@ def test_distillation_run_resumes_with_its_cached_teacher_maps(tmp_path):
             for j, a in enumerate(anns):
                 gt[0, j] = {"Boundaries": a.astype(np.uint8)}
             savemat(str(root / "groundTruth" / split / f"{i}.mat"), {"groundTruth": gt})
+    return root
+
+
+def test_distillation_run_resumes_with_its_cached_teacher_maps(tmp_path):
+    """train_edges --teacher: the teacher maps are computed once and cached, the log carries
+    the distillation term, and a bad --teacher-scales is refused."""
+    from gan._edgetrain import train_edges
+
+    root = _write_bsds(tmp_path / "bsds")
     torch.manual_seed(0)
     teacher = save_edges(tmp_path / "teacher.pt", PiDiNet(width=4, dil=4).eval())
     cfg = EdgeTrainConfig(bsds=str(root), out=str(tmp_path / "run"), width=4, dil=4, crop=32, batch=2,
@@ -414,21 +419,9 @@ def test_synthetic_renders_load_as_one_exact_annotator_and_mix_into_batches(tmp_
 
 
 def test_synthetic_mix_in_a_training_run_and_bad_settings(tmp_path):
-    import cv2
-    from scipy.io import savemat
-
     from gan._edgetrain import train_edges
 
-    root = tmp_path / "bsds"
-    for split in ("train", "val"):
-        (root / "images" / split).mkdir(parents=True)
-        (root / "groundTruth" / split).mkdir(parents=True)
-        for i, (img, anns) in enumerate(_toy_data()[:2]):
-            cv2.imwrite(str(root / "images" / split / f"{i}.jpg"), img[..., ::-1])
-            gt = np.empty((1, len(anns)), dtype=object)
-            for j, a in enumerate(anns):
-                gt[0, j] = {"Boundaries": a.astype(np.uint8)}
-            savemat(str(root / "groundTruth" / split / f"{i}.mat"), {"groundTruth": gt})
+    root = _write_bsds(tmp_path / "bsds")
     _write_synth(tmp_path / "s")
     cfg = EdgeTrainConfig(bsds=str(root), out=str(tmp_path / "run"), width=4, dil=4, crop=32, batch=4,
                           steps=2, save_every=1, eval_every=100, synth=str(tmp_path / "s"), synth_frac=0.5)

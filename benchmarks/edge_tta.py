@@ -1,0 +1,69 @@
+"""Test-time variants of an outline network's map on a few BSDS500 photos: scale sets, and
+averaging with the map of the mirrored photo (flip).
+
+    python benchmarks/edge_tta.py --model checkpoints/edges_v2_dense/last.pt --bsds path/to/BSDS500 \
+        --split val --n 10 --thresholds 5 --scales 1 0.5,1,1.5 --flip
+    python benchmarks/edge_tta.py --model checkpoints/edges_v2_dense/last.pt --bsds path/to/BSDS500 \
+        --split train --n 10 --thresholds 5 --scales 1 0.5,1,1.5 0.75,1,1.25 0.5,0.75,1,1.25,1.5 0.75,1,1.5,2
+
+Prints one line of ODS / OIS / AP (pyEdgeEval, NMS, as ``python -m gan.eval_edges``) per
+variant; a subset protocol for choosing a variant, not the number to report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--model", required=True)
+    ap.add_argument("--bsds", required=True)
+    ap.add_argument("--split", default="val")
+    ap.add_argument("--n", type=int, default=10)
+    ap.add_argument("--thresholds", type=int, default=5)
+    ap.add_argument("--scales", nargs="+", default=["1", "0.5,1,1.5"], help="scale sets, e.g. 0.5,1,1.5")
+    ap.add_argument("--flip", action="store_true", help="also score each set averaged with the mirrored photo")
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    import cv2
+    import torch
+
+    from gan._edgenet import load_edges, predict_edges
+    from gan._edgetrain import score_maps, val_names
+
+    torch.set_num_threads(max(1, a.threads))
+    net, _ = load_edges(a.model, fold=True)
+    names = val_names(a.bsds, a.split, a.n)
+    sets = [tuple(float(v) for v in s.split(",")) for s in a.scales]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp, torch.no_grad():
+        for sc in sets:
+            for flip in ((False, True) if a.flip else (False,)):
+                d = Path(tmp) / f"{','.join(map(str, sc))}{'_flip' if flip else ''}"
+                d.mkdir()
+                for nm in names:
+                    img = cv2.cvtColor(cv2.imread(str(Path(a.bsds) / "images" / a.split / f"{nm}.jpg")),
+                                       cv2.COLOR_BGR2RGB).astype(np.float32) / 255.0
+                    e = predict_edges(net, img, sc)
+                    if flip:
+                        e = (e + predict_edges(net, np.ascontiguousarray(img[:, ::-1]), sc)[:, ::-1]) / 2
+                    cv2.imwrite(str(d / f"{nm}.png"), np.round(e * 255).astype(np.uint8))
+                r = score_maps(d, a.bsds, a.split, names, thresholds=a.thresholds)
+                rows.append({"scales": list(sc), "flip": flip, **r})
+                print(f"scales {','.join(map(str, sc)):22s} flip {str(flip):5s}  ODS {r['ODS']:.3f}  "
+                      f"OIS {r['OIS']:.3f}  AP {r['AP']:.3f}  ({a.split}, n={r['n']}, {a.thresholds} thr)", flush=True)
+    if a.json:
+        Path(a.json).write_text(json.dumps({"model": a.model, "rows": rows}, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
