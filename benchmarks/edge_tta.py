@@ -6,7 +6,7 @@ averaging with the map of the mirrored photo (flip).
     python benchmarks/edge_tta.py --model checkpoints/edges_v2_dense/last.pt --bsds path/to/BSDS500 \
         --split train --n 10 --thresholds 5 --scales 1 0.5,1,1.5 0.75,1,1.25 0.5,0.75,1,1.25,1.5 0.75,1,1.5,2
 
-Prints one line of ODS / OIS / AP (pyEdgeEval, NMS, as ``python -m gan.eval_edges``) per
+Prints one line of ODS / OIS / AP (``evaluation.bsds.score_bsds``: pyEdgeEval with NMS, as ``python -m gan.eval_edges``) per
 variant; a subset protocol for choosing a variant, not the number to report.
 """
 
@@ -36,12 +36,12 @@ def main(argv=None) -> int:
     import cv2
     import torch
 
-    from gan._edgenet import load_edges, predict_edges
-    from gan._edgetrain import score_maps, val_names
+    from evaluation.bsds import list_bsds_images, score_bsds
+    from gan import load_edges, predict_edges
 
     torch.set_num_threads(max(1, a.threads))
     net, _ = load_edges(a.model, fold=True)
-    names = val_names(a.bsds, a.split, a.n)
+    names = [q.stem for q in list_bsds_images(a.bsds, a.split)][:a.n]
     sets = [tuple(float(v) for v in s.split(",")) for s in a.scales]
     rows = []
     with tempfile.TemporaryDirectory() as tmp, torch.no_grad():
@@ -56,7 +56,8 @@ def main(argv=None) -> int:
                     if flip:
                         e = (e + predict_edges(net, np.ascontiguousarray(img[:, ::-1]), sc)[:, ::-1]) / 2
                     cv2.imwrite(str(d / f"{nm}.png"), np.round(e * 255).astype(np.uint8))
-                r = score_maps(d, a.bsds, a.split, names, thresholds=a.thresholds)
+                res = score_bsds(d, a.bsds, a.split, names=names, thresholds=a.thresholds, nproc=1)
+                r = {"ODS": res["ODS_f1"], "OIS": res["OIS_f1"], "AP": res["AP"], "n": len(names)}
                 rows.append({"scales": list(sc), "flip": flip, **r})
                 print(f"scales {','.join(map(str, sc)):22s} flip {str(flip):5s}  ODS {r['ODS']:.3f}  "
                       f"OIS {r['OIS']:.3f}  AP {r['AP']:.3f}  ({a.split}, n={r['n']}, {a.thresholds} thr)", flush=True)
