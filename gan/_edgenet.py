@@ -210,8 +210,8 @@ class ToneDecoder(nn.Module):
 
 
 class PiDiNet(nn.Module):
-    """Pixel difference network: (B, 3, H, W) photo in [0, 1] -> list of 5 logit maps
-    (B, 1, H, W): four side outputs (fine to coarse) and the fused map (last).
+    """Pixel difference network: (B, 3, H, W) photo in [0, 1] -> list of ``stages`` + 1 logit
+    maps (B, 1, H, W): one side output per stage (fine to coarse) and the fused map (last).
 
     Args:
         width: channels of the first stage (PiDiNet-Tiny 20, -Small 30, full 60); stages have
@@ -221,6 +221,9 @@ class PiDiNet(nn.Module):
         conv: ``"depthwise"`` PDCs (PiDiNet, fewest parameters) or ``"dense"`` PDCs (more
             parameters, but several times faster to train on a CPU: depthwise backward passes
             are slow there).
+        stages: 4 (PiDiNet: strides 1, 2, 4, 8) or 5 (HED's depth: a fifth stage at stride 16
+            with 4*width channels and the fourth stage's PDC kinds, for more context at one
+            scale; its side output joins the fusion).
 
     Example:
         >>> net = PiDiNet(width=8)
@@ -230,7 +233,7 @@ class PiDiNet(nn.Module):
     """
 
     def __init__(self, width: int = 20, dil: int = 8, layout: list[str] | None = None,
-                 conv: str = "depthwise"):
+                 conv: str = "depthwise", stages: int = 4):
         super().__init__()
         layout = list(layout or _LAYOUT)
         if len(layout) != 16 or any(k not in PDC_TYPES for k in layout):
@@ -239,30 +242,32 @@ class PiDiNet(nn.Module):
             raise ValueError(f"width must be >= 1 and dil >= 0, got width={width}, dil={dil}")
         if conv not in ("depthwise", "dense"):
             raise ValueError(f"conv must be 'depthwise' or 'dense', got {conv!r}")
-        self.width, self.dil, self.layout, self.conv = width, dil, layout, conv
+        if stages not in (4, 5):
+            raise ValueError(f"stages must be 4 or 5, got {stages!r}")
+        self.width, self.dil, self.layout, self.conv, self.stages = width, dil, layout, conv, int(stages)
         self.register_buffer("mean", torch.tensor(_MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer("std", torch.tensor(_STD).view(1, 3, 1, 1), persistent=False)
-        ch = [width, 2 * width, 4 * width, 4 * width]
+        ch = [width, 2 * width, 4 * width, 4 * width, 4 * width][: self.stages]
         self.stem = PDCConv(3, width, layout[0])
         blocks = []
         cin = width
-        for s in range(4):
+        for s in range(self.stages):
             for j in range(4):
                 if s == 0 and j == 0:
                     continue  # the stem is the first "block" of stage 1
                 stride = 2 if (j == 0 and s > 0) else 1
-                blocks.append(_Block(cin, ch[s], layout[4 * s + j], stride, dense=conv == "dense"))
+                blocks.append(_Block(cin, ch[s], layout[4 * min(s, 3) + j], stride, dense=conv == "dense"))
                 cin = ch[s]
         self.blocks = nn.ModuleList(blocks)
         if dil > 0:
             self.ctx = nn.ModuleList([nn.Sequential(_CDCM(c, dil), _CSAM(dil)) for c in ch])
-            side_in = [dil] * 4
+            side_in = [dil] * self.stages
         else:
             self.ctx = None
             side_in = ch
         self.side = nn.ModuleList([nn.Conv2d(c, 1, 1) for c in side_in])
-        self.fuse = nn.Conv2d(4, 1, 1)
-        nn.init.constant_(self.fuse.weight, 0.25)
+        self.fuse = nn.Conv2d(self.stages, 1, 1)
+        nn.init.constant_(self.fuse.weight, 1.0 / self.stages)
         nn.init.constant_(self.fuse.bias, 0.0)
         self.tone_head: ToneDecoder | None = None
 
@@ -280,7 +285,7 @@ class PiDiNet(nn.Module):
         if x.ndim != 4 or x.shape[1] != 3:
             raise ValueError(f"expected input (B, 3, H, W), got {tuple(x.shape)}")
         feats = self.stage_features(x)
-        return self._outline(feats, x.shape[-2:])[-1], self.tone_head(x.mean(1, keepdim=True), feats)
+        return self._outline(feats, x.shape[-2:])[-1], self.tone_head(x.mean(1, keepdim=True), feats[:4])
 
     def stage_features(self, x: torch.Tensor) -> list[torch.Tensor]:
         x = (x - self.mean) / self.std
@@ -288,7 +293,7 @@ class PiDiNet(nn.Module):
         feats = []
         for i, blk in enumerate(self.blocks):
             x = blk(x)
-            if i in (2, 6, 10, 14):  # last block of each stage
+            if i % 4 == 2:  # last block of each stage (2, 6, 10, 14, 18)
                 feats.append(x)
         return feats
 
@@ -322,7 +327,7 @@ class PiDiNet(nn.Module):
 
 @torch.no_grad()
 def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = None,
-                 noise: float = 0.0, seed: int = 0) -> PiDiNet:
+                 noise: float = 0.0, seed: int = 0, stages: int | None = None) -> PiDiNet:
     """A larger :class:`PiDiNet` that computes the same function as ``net`` (Net2Net-style
     growth, Chen et al. 2016, https://arxiv.org/abs/1511.05641), to go on training a converged
     small network with more capacity instead of starting again.
@@ -332,6 +337,10 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
       divide its weights by the number of copies, so sums are unchanged.
     * ``conv="dense"`` from ``"depthwise"``: each depthwise PDC becomes a full PDC whose
       off-diagonal filters are zero (the same function; training then fills them in).
+
+    * ``stages=5`` from 4: a fifth stage (stride 16, newly initialised) whose side output gets
+      fusion weight 0, so the fused map is unchanged until training uses it (the new side
+      output is supervised from the first step).
 
     The context modules, side outputs and fusion keep their sizes. ``noise`` > 0 adds Gaussian
     noise of that fraction of each grown layer's weight std (breaks the symmetry of copied
@@ -347,14 +356,30 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
     """
     width = net.width if width is None else int(width)
     conv = net.conv if conv is None else conv
+    stages = net.stages if stages is None else int(stages)
     if width < net.width:
         raise ValueError(f"width can only grow: {net.width} -> {width}")
+    if stages < net.stages:
+        raise ValueError(f"stages can only grow: {net.stages} -> {stages}")
+    if stages > net.stages and width != net.width:
+        raise ValueError("grow the width and the stages in two calls (a new stage reads the old width)")
     if net.conv == "dense" and conv == "depthwise":
         raise ValueError("a dense network cannot become depthwise without changing its function")
-    new = PiDiNet(width, net.dil, layout=net.layout, conv=conv)
+    if stages > net.stages:  # a new stage: the old modules copied, the new side's fusion weight 0
+        torch.manual_seed(int(seed))  # the new stage's default initialisation
+        new = PiDiNet(width, net.dil, layout=net.layout, conv=net.conv, stages=stages)
+        state = new.state_dict()
+        for k, v in net.state_dict().items():
+            if k == "fuse.weight":
+                state[k] = torch.cat([v, torch.zeros(1, stages - net.stages, 1, 1)], 1)
+            else:
+                state[k] = v
+        new.load_state_dict(state)
+        return new if conv == net.conv else grow_pidinet(new, conv=conv, noise=noise, seed=seed)
+    new = PiDiNet(width, net.dil, layout=net.layout, conv=conv, stages=net.stages)
     gen = torch.Generator().manual_seed(int(seed))
     maps, counts = [], []
-    for m in (1, 2, 4, 4):
+    for m in (1, 2, 4, 4, 4)[: net.stages]:
         c_old, c_new = m * net.width, m * width
         g = torch.cat([torch.arange(c_old), torch.randint(0, c_old, (c_new - c_old,), generator=gen)])
         maps.append(g)
@@ -388,13 +413,13 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
             new_b.short.bias.copy_(old_b.short.bias[maps[stage_out]])
         stage_in = stage_out
     if net.ctx is not None:
-        for s in range(4):
+        for s in range(net.stages):
             new.ctx[s].load_state_dict({k: v for k, v in net.ctx[s].state_dict().items()
                                         if not k.startswith("0.reduce.weight")}, strict=False)
             new.ctx[s][0].reduce.weight.copy_(read(net.ctx[s][0].reduce.weight, s))
         new.side.load_state_dict(net.side.state_dict())
     else:
-        for s in range(4):
+        for s in range(net.stages):
             new.side[s].weight.copy_(read(net.side[s].weight, s))
             new.side[s].bias.copy_(net.side[s].bias)
     new.fuse.load_state_dict(net.fuse.state_dict())
@@ -419,6 +444,8 @@ def save_edges(path, net: PiDiNet, *, extra: dict | None = None) -> "Path":
 
     p = Path(path)
     arch = {"width": net.width, "dil": net.dil, "layout": net.layout, "conv": net.conv}
+    if net.stages != 4:
+        arch["stages"] = net.stages
     if net.tone_head is not None:
         arch["tone_width"] = net.tone_head.width
     blob = {"format": _FORMAT, "version": 1, "arch": arch,
@@ -443,8 +470,10 @@ def load_edges(path, *, fold: bool = True) -> tuple[PiDiNet, dict]:
             arch = blob["arch"]
         else:
             c = blob["config"]
-            arch = {"width": c["width"], "dil": c["dil"], "conv": c.get("conv", "depthwise")}
-        net = PiDiNet(arch["width"], arch["dil"], layout=arch.get("layout"), conv=arch.get("conv", "depthwise"))
+            arch = {"width": c["width"], "dil": c["dil"], "conv": c.get("conv", "depthwise"),
+                    "stages": c.get("stages", 4)}
+        net = PiDiNet(arch["width"], arch["dil"], layout=arch.get("layout"), conv=arch.get("conv", "depthwise"),
+                      stages=int(arch.get("stages", 4)))
         if arch.get("tone_width"):
             net.add_tone_head(int(arch["tone_width"]))
         net.load_state_dict(blob["model"])

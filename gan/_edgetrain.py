@@ -23,8 +23,9 @@ Recipe (HED / RCF / PiDiNet, sized for a CPU):
 * AdamW, linear warm-up then cosine decay to ``lr_min`` at ``--steps``; ``--cycle-start S``
   restarts the schedule (warm-up, then cosine from step S to ``--steps``) when a run is resumed;
 * ``--init CKPT`` starts a new run from a trained outline network grown to this run's
-  ``--width`` / ``--conv`` (:func:`gan.grow_pidinet`: the same function, more capacity), so a
-  converged small network goes on learning instead of starting again;
+  ``--width`` / ``--conv`` / ``--stages`` (:func:`gan.grow_pidinet`: the same function, more
+  capacity; ``--stages 5`` adds a stride-16 stage for more context), so a converged small
+  network goes on learning instead of starting again;
 * ``--teacher CKPT`` adds self-distillation from a multi-scale teacher: the teacher's fused map,
   averaged over ``--teacher-scales`` (multi-scale inference, slower but better), is computed once
   per training photo (cached in ``OUT/teacher_maps.npz``), goes through the same augmentation
@@ -64,6 +65,7 @@ class EdgeTrainConfig:
     width: int = 20
     dil: int = 8
     conv: str = "depthwise"
+    stages: int = 4
     crop: int = 256
     batch: int = 4
     steps: int = 60000
@@ -94,6 +96,8 @@ class EdgeTrainConfig:
     synth_frac: float = 0.25
 
     def __post_init__(self):
+        if self.stages not in (4, 5):
+            raise ValueError(f"stages must be 4 or 5, got {self.stages!r}")
         if not (math.isfinite(self.synth_frac) and 0 <= self.synth_frac <= 1):
             raise ValueError(f"synth_frac must be in [0, 1], got {self.synth_frac!r}")
         if self.synth and self.teacher:
@@ -330,21 +334,27 @@ def _save(path: Path, blob: dict) -> None:
     atomic_write(path, lambda f: torch.save(blob, f))
 
 
-def write_val_maps(net: PiDiNet, root, split: str, names, out_dir, *, scales=(1.0,)) -> float:
+def write_val_maps(net, root, split: str, names, out_dir, *, scales=(1.0,)) -> float:
     """Fused maps of ``names`` (BSDS ``images/<split>/<name>.jpg``) as 8-bit PNGs in
-    ``out_dir``; returns the mean seconds per photo."""
+    ``out_dir``; returns the mean seconds per photo. ``net``: one :class:`PiDiNet`, or a list of
+    them whose maps are averaged (an ensemble, each at every one of ``scales``)."""
     import cv2
 
+    nets = list(net) if isinstance(net, (list, tuple)) else [net]
+    if not nets:
+        raise ValueError("write_val_maps needs at least one network")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    was_training = net.training
-    net.eval()
+    was_training = [m.training for m in nets]
+    for m in nets:
+        m.eval()
     t0 = time.perf_counter()
     for n in names:
         img = cv2.cvtColor(cv2.imread(str(Path(root) / "images" / split / f"{n}.jpg")), cv2.COLOR_BGR2RGB)
-        e = predict_edges(net, img.astype(np.float32) / 255.0, scales=scales)
+        e = sum(predict_edges(m, img.astype(np.float32) / 255.0, scales=scales) for m in nets) / len(nets)
         cv2.imwrite(str(out_dir / f"{n}.png"), np.round(e * 255).astype(np.uint8))
-    net.train(was_training)
+    for m, t in zip(nets, was_training):
+        m.train(t)
     return (time.perf_counter() - t0) / max(1, len(names))
 
 
@@ -417,8 +427,11 @@ def _grown_start(cfg: EdgeTrainConfig) -> PiDiNet:
     if small.dil != cfg.dil or small.layout != _LAYOUT:
         raise ValueError(f"--init {cfg.init}: its context width (dil={small.dil}) or layout differs from this run's")
     net = grow_pidinet(small, width=cfg.width, conv=cfg.conv, noise=cfg.init_noise, seed=cfg.seed)
+    if cfg.stages > net.stages:
+        net = grow_pidinet(net, stages=cfg.stages, seed=cfg.seed)
     print(f"started from {cfg.init} ({count_parameters(small)} parameters, width {small.width}, "
-          f"{small.conv}) grown to width {cfg.width}, {cfg.conv}", flush=True)
+          f"{small.conv}, {small.stages} stages) grown to width {cfg.width}, {cfg.conv}, {net.stages} stages "
+          f"({count_parameters(net)} parameters)", flush=True)
     return net.train()
 
 
@@ -429,7 +442,8 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     last = out / "last.pt"
     torch.manual_seed(cfg.seed)  # kaiming init of the PDC weights draws from the default generator
-    net = _grown_start(cfg) if cfg.init and not last.exists() else PiDiNet(cfg.width, cfg.dil, conv=cfg.conv)
+    net = _grown_start(cfg) if cfg.init and not last.exists() else PiDiNet(cfg.width, cfg.dil, conv=cfg.conv,
+                                                                               stages=cfg.stages)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     rng = np.random.default_rng(cfg.seed)
     step, best = 0, -1.0

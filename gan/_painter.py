@@ -176,6 +176,10 @@ class PainterConfig:
         "beta1": "Adam beta1", "beta2": "Adam beta2", "seed": "random seed", "device": "'cpu' or 'cuda'",
         "threads": "torch CPU threads (0: torch's default)", "save_every": "checkpoint every N steps",
         "resume": "resume from the run folder's last checkpoint",
+        "crop_min": "training crops cover a random fraction in [crop_min, 1] of each side of a photo (drawn "
+                    "per side, so the aspect varies; 1: the whole photo), resized to size x size as the "
+                    "network sees a photo when it paints; 0: the old square crops of the photo at 1.25x "
+                    "size on its short side",
     }
 
     photos: str = ""
@@ -197,6 +201,7 @@ class PainterConfig:
     threads: int = 0
     save_every: int = 250
     resume: bool = True
+    crop_min: float = 0.0
 
     def __post_init__(self):
         if not self.photos:
@@ -208,6 +213,8 @@ class PainterConfig:
             raise ValueError(f"loss_size must be 0 (the network's size) or 16-4096 px, got {self.loss_size!r}")
         if self.decoder not in DECODERS:
             raise ValueError(f"decoder must be one of {DECODERS}, got {self.decoder!r}")
+        if not (math.isfinite(self.crop_min) and 0 <= self.crop_min <= 1):
+            raise ValueError(f"crop_min must be in [0, 1], got {self.crop_min!r}")
         if not (math.isfinite(self.lr) and self.lr > 0):
             raise ValueError(f"lr must be > 0, got {self.lr!r}")
         from painting import BRUSHES
@@ -258,9 +265,16 @@ def cached_painter(path) -> tuple[PainterNet, dict]:
     return _PAINTER_CACHE[key]
 
 
-def _photo_batches(folder, size, batch, seed):
-    """Endless random batches of ``size`` x ``size`` crops (resized) of the photos in ``folder``
-    (several folders joined by ``os.pathsep``, e.g. ``bsds/images/train:cufs/train/photos``)."""
+def _photo_batches(folder, size, batch, seed, crop_min: float = 0.0):
+    """Endless random batches of ``size`` x ``size`` photos of the photos in ``folder``
+    (several folders joined by ``os.pathsep``, e.g. ``bsds/images/train:cufs/train/photos``),
+    with horizontal flips.
+
+    ``crop_min`` > 0: each crop covers a fraction in [crop_min, 1] of the photo's height and,
+    drawn apart, of its width, and is resized (area) to ``size`` x ``size``, as
+    :meth:`PainterNet.forward` resizes a whole photo; 1 gives the whole photo. ``crop_min`` = 0:
+    square ``size`` crops of the photo resized to 1.25 ``size`` on its short side (the first runs'
+    data: zoomed in, so less detailed than a whole photo)."""
     import os
 
     import cv2
@@ -270,10 +284,12 @@ def _photo_batches(folder, size, batch, seed):
     files = [f for d in str(folder).split(os.pathsep) if d for f in _images(d)]
     if not files:
         raise FileNotFoundError(f"no photos in {folder}")
+    # crop_min > 0 keeps twice the network's side, so a crop is downsampled, never blown up
+    short = size * (1.25 if crop_min <= 0 else 2.0)
     imgs = []
     for f in files:
         im = _load(f)
-        s = size * 1.25 / min(im.shape[:2])
+        s = short / min(im.shape[:2])
         imgs.append(cv2.resize(im, (max(size, round(im.shape[1] * s)), max(size, round(im.shape[0] * s))),
                                interpolation=cv2.INTER_AREA))
     rng = np.random.default_rng(seed)
@@ -281,8 +297,13 @@ def _photo_batches(folder, size, batch, seed):
         out = []
         for i in rng.integers(0, len(imgs), batch):
             im = imgs[i]
-            r, c = rng.integers(0, im.shape[0] - size + 1), rng.integers(0, im.shape[1] - size + 1)
-            crop = im[r : r + size, c : c + size]
+            if crop_min <= 0:
+                r, c = rng.integers(0, im.shape[0] - size + 1), rng.integers(0, im.shape[1] - size + 1)
+                crop = im[r : r + size, c : c + size]
+            else:
+                h, w = (max(1, round(n * rng.uniform(crop_min, 1.0))) for n in im.shape[:2])
+                r, c = rng.integers(0, im.shape[0] - h + 1), rng.integers(0, im.shape[1] - w + 1)
+                crop = cv2.resize(im[r : r + h, c : c + w], (size, size), interpolation=cv2.INTER_AREA)
             if rng.random() < 0.5:
                 crop = crop[:, ::-1]
             out.append(np.ascontiguousarray(crop.transpose(2, 0, 1)))
@@ -316,7 +337,7 @@ def train_painter(cfg: PainterConfig, loss_fn=None, progress: bool = True) -> di
     atomic_write_text(out / "config.json", json.dumps(dataclasses.asdict(cfg), indent=2) + "\n")
     torch.manual_seed(cfg.seed)
     net, opt, step = _start(cfg, out)
-    batches = _photo_batches(cfg.photos, cfg.size, cfg.batch, cfg.seed + step)
+    batches = _photo_batches(cfg.photos, cfg.size, cfg.batch, cfg.seed + step, cfg.crop_min)
     t0 = time.time()
     last, acc = {}, []
     with open(out / "log.jsonl", "a") as log, tqdm(total=cfg.steps, initial=step, desc="painter",

@@ -301,6 +301,10 @@ def test_grow_bad_arguments_and_train_start(tmp_path):
         assert torch.allclose(small(x)[-1], net(x)[-1], atol=1e-4)
     with pytest.raises(ValueError, match="dil"):
         _grown_start(EdgeTrainConfig(init=str(p), width=6, dil=8, conv="dense"))
+    # wider and one stage deeper in one start (width first, then the stage)
+    deep = _grown_start(EdgeTrainConfig(init=str(p), width=6, dil=4, conv="dense", stages=5)).eval()
+    with torch.no_grad():
+        assert deep.stages == 5 and torch.allclose(small(x)[-1], deep(x)[-1], atol=1e-4)
 
 
 def test_soft_bce_balances_and_ignores_invalid_pixels():
@@ -445,3 +449,81 @@ def test_train_tone_adds_the_synthetic_renders(tmp_path):
     assert run["n_pairs"] == len(_toy_pairs()) + 2
     with pytest.raises(ValueError, match="synth_n"):
         ToneTrainConfig(edges="x", out="y", synth_n=0)
+
+
+def test_eval_edges_ensemble_averages_the_models_maps(tmp_path, monkeypatch):
+    """python -m gan.eval_edges --model A B writes the mean of A's and B's maps (each at every
+    scale) and names both models in its summary."""
+    import json
+    from pathlib import Path
+
+    import cv2
+
+    from gan import eval_edges
+    from gan._edgetrain import write_val_maps
+
+    root = _write_bsds(tmp_path / "bsds")
+    torch.manual_seed(0)
+    a, b = PiDiNet(width=4, dil=4).eval(), PiDiNet(width=4, dil=4).eval()
+    with torch.no_grad():
+        b.fuse.bias.add_(2.0)  # a brighter map than a's, so the mean differs from both
+    pa, pb = save_edges(tmp_path / "a.pt", a), save_edges(tmp_path / "b.pt", b)
+    names = ["0", "1"]
+    for tag, nets in (("a", [a]), ("b", [b]), ("ab", [a, b])):
+        write_val_maps(nets, root, "val", names, tmp_path / tag, scales=(1.0, 0.5))
+    for n in names:
+        ma, mb, mab = (cv2.imread(str(tmp_path / t / f"{n}.png"), 0).astype(float) for t in ("a", "b", "ab"))
+        assert np.abs(mb - ma).mean() > 5  # the two models really differ
+        assert np.abs(mab - (ma + mb) / 2).max() <= 1.0  # 8-bit rounding of the mean
+    with pytest.raises(ValueError, match="at least one"):
+        write_val_maps([], root, "val", names, tmp_path / "none")
+    seen = {}
+    monkeypatch.setattr("gan._edgetrain.score_maps",
+                        lambda d, *args, **kw: seen.setdefault("maps", sorted(p.name for p in Path(d).glob("*.png")))
+                        and {"ODS": 0.5, "OIS": 0.5, "AP": 0.5, "n": 2, "thresholds": 2})
+    assert eval_edges.main(["--model", str(pa), str(pb), "--bsds", str(root), "--thresholds", "2", "--nproc", "1",
+                            "--threads", "1", "--out", str(tmp_path / "ev")]) == 0
+    assert seen["maps"] == ["0.png", "1.png"]
+    summary = json.loads((tmp_path / "ev" / "summary.json").read_text())
+    assert summary["model"] == [str(pa), str(pb)] and len(summary["step"]) == 2
+    write_val_maps([a, b], root, "val", names, tmp_path / "ab1")  # what the CLI should have written
+    for n in names:
+        got, want = (cv2.imread(str(tmp_path / d / f"{n}.png"), 0) for d in ("ev/maps", "ab1"))
+        assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("conv", ["depthwise", "dense"])
+def test_fifth_stage_grows_without_changing_the_map(tmp_path, conv):
+    """grow_pidinet(stages=5) adds a stride-16 stage whose side output starts with fusion
+    weight 0: the fused map is unchanged, there is one more side output, the new stage trains
+    (its parameters get gradients), folding still matches, and the checkpoint round-trips."""
+    from gan._edgenet import count_parameters, grow_pidinet
+
+    torch.manual_seed(0)
+    small = PiDiNet(width=4, dil=4, conv=conv).eval()
+    big = grow_pidinet(small, stages=5).eval()
+    x = torch.rand(1, 3, 48, 64)
+    with torch.no_grad():
+        a, b = small(x), big(x)
+    assert len(a) == 5 and len(b) == 6 and all(o.shape == (1, 1, 48, 64) for o in b)
+    assert torch.allclose(a[-1], b[-1], atol=1e-6)
+    assert count_parameters(big) > count_parameters(small)
+    assert float(b[4].abs().sum()) > 0  # the new side output is a real map
+    big.train()
+    sum(o.mean() for o in big(x)).backward()
+    assert float(big.blocks[-1].pw.weight.grad.abs().sum()) > 0 and float(big.fuse.weight.grad[0, 4].abs()) > 0
+    big.eval()
+    folded = copy.deepcopy(big).fold()
+    assert torch.allclose(folded(x)[-1], b[-1], atol=1e-5)
+    net, meta = load_edges(save_edges(tmp_path / "e.pt", big), fold=False)
+    assert net.stages == 5 and meta["arch"]["stages"] == 5 and torch.allclose(net(x)[-1], b[-1], atol=1e-6)
+    wide = grow_pidinet(big, width=6)  # a 5-stage network grows in width too
+    assert torch.allclose(wide.eval()(x)[-1], b[-1], atol=1e-5)
+    with pytest.raises(ValueError, match="stages"):
+        PiDiNet(width=4, stages=3)
+    with pytest.raises(ValueError, match="stages can only grow"):
+        grow_pidinet(big, stages=4)
+    with pytest.raises(ValueError, match="two calls"):
+        grow_pidinet(small, stages=5, width=6)
+    with pytest.raises(ValueError, match="stages"):
+        EdgeTrainConfig(bsds="x", stages=6)

@@ -103,3 +103,34 @@ def test_painter_photos_from_several_folders(tmp_path, photo):
     assert {round(float(m)) for m in means} == {0, 1}  # photos from both folders
     with pytest.raises(FileNotFoundError):
         next(_photo_batches(str(tmp_path / "missing"), 32, 2, 0))
+
+
+def test_painter_whole_photo_crops(tmp_path):
+    """crop_min=1 gives the whole photo resized to size x size (as the network sees a photo
+    when it paints); the old crops (crop_min=0) are zoomed-in squares of it."""
+    pytest.importorskip("torch")
+    import cv2
+
+    from gan import PainterConfig
+    from gan._painter import _photo_batches
+    from sketchcore import save_image
+
+    (tmp_path / "p").mkdir()
+    # a 60 x 90 photo: left third black, the rest a horizontal ramp
+    im = np.tile(np.linspace(0, 1, 90, dtype=np.float32), (60, 1))
+    im[:, :30] = 0
+    save_image(tmp_path / "p" / "a.png", np.dstack([im] * 3))
+    whole = next(_photo_batches(str(tmp_path / "p"), 32, 4, 0, crop_min=1.0)).numpy()
+    want = cv2.resize(cv2.resize(im, (96, 64), interpolation=cv2.INTER_AREA), (32, 32), interpolation=cv2.INTER_AREA)
+    for x in whole:  # every crop is the whole photo, maybe mirrored
+        g = x[0]
+        assert min(np.abs(g - want).max(), np.abs(g[:, ::-1] - want).max()) < 0.02
+    # partial crops: each side between 60% and 100% of the photo, so some columns stay black
+    # or some of the ramp is cut away; never all the same crop
+    part = next(_photo_batches(str(tmp_path / "p"), 32, 16, 1, crop_min=0.6)).numpy()
+    assert part.shape == (16, 3, 32, 32) and len({round(float(x.mean()), 3) for x in part}) > 4
+    old = next(_photo_batches(str(tmp_path / "p"), 32, 4, 0)).numpy()  # 32 px squares of a 40 x 60 photo
+    assert old.shape == (4, 3, 32, 32)
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="crop_min"):
+            PainterConfig(photos="x", crop_min=bad)
