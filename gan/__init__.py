@@ -17,7 +17,7 @@ _NAMES = {
     "CheckpointError": "_model", "save_translator": "_model", "load_translator": "_model",
     "Translator": "_model", "cached_translator": "_model", "DEFAULT_MODEL": "_model",
     "PainterNet": "_painter", "PainterConfig": "_painter", "train_painter": "_painter", "default_loss": "_painter",
-    "save_painter": "_painter", "load_painter": "_painter", "cached_painter": "_painter",
+    "save_painter": "_painter", "load_painter": "_painter", "cached_painter": "_painter", "grow_painter": "_painter",
     "read_checkpoint": "_model",
     "PiDiNet": "_edgenet", "PDCConv": "_edgenet", "pdc_kernel": "_edgenet", "save_edges": "_edgenet",
     "load_edges": "_edgenet", "EdgeTrainConfig": "_edgetrain", "train_edges": "_edgetrain",

@@ -26,7 +26,8 @@ import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["PainterNet", "PainterConfig", "train_painter", "default_loss", "save_painter", "load_painter"]
+__all__ = ["PainterNet", "PainterConfig", "train_painter", "default_loss", "save_painter", "load_painter",
+           "grow_painter"]
 
 
 class _Basic(nn.Module):
@@ -162,6 +163,81 @@ class PainterNet(nn.Module):
         return self(x)[0]
 
 
+@torch.no_grad()
+def grow_painter(net: PainterNet, width: int, *, noise: float = 0.0, seed: int = 0) -> PainterNet:
+    """A wider ``grid`` painter that paints the same strokes as ``net`` (Net2Net widening, Chen
+    et al. 2016, https://arxiv.org/abs/1511.05641), to go on training a converged network with
+    more encoder capacity instead of starting again.
+
+    Every encoder stage (``width``, 2, 4, 8 x ``width`` channels) gets its new channels as
+    copies of randomly chosen old ones (seeded): convolutions and batch norms copy the chosen
+    output channels, and the next layer divides the weights reading a copied channel by its
+    number of copies, so sums are unchanged. A stage has one channel map, so the identity
+    shortcuts of the residual blocks stay exact. Batch statistics of copied channels are copies,
+    so the function is the same in training mode too. ``noise`` > 0 adds Gaussian noise of that
+    fraction of each widened weight's std (breaks the copies' symmetry; 0 keeps the function).
+
+    Example:
+        >>> small = PainterNet(8, "grid", width=4).eval()
+        >>> big = grow_painter(small, 6).eval()
+        >>> x = torch.rand(1, 3, 64, 64)
+        >>> bool(torch.allclose(small(x), big(x), atol=1e-5))
+        True
+    """
+    if net.decoder != "grid":
+        raise ValueError(f"grow_painter widens grid painters, not {net.decoder!r} ones")
+    width = int(width)
+    if width < net.width:
+        raise ValueError(f"width can only grow: {net.width} -> {width}")
+    new = PainterNet(net.strokes, "grid", width, net.size, hidden=net.hidden, per_cell=net.per_cell, reach=net.reach)
+    gen = torch.Generator().manual_seed(int(seed))
+    maps, counts = [], []
+    for m in (1, 2, 4, 8):
+        c_old, c_new = m * net.width, m * width
+        g = torch.cat([torch.arange(c_old), torch.randint(0, c_old, (c_new - c_old,), generator=gen)])
+        maps.append(g)
+        counts.append(torch.bincount(g, minlength=c_old).float())
+
+    def noisy(w):
+        if noise > 0 and w.numel() > 1:
+            w = w + noise * float(w.std()) * torch.randn(w.shape, generator=gen)
+        return w
+
+    def conv(dst, src, s_in, s_out):  # weights (out, in, k, k): out channels copied, inputs split
+        w = src.weight
+        if s_out is not None:
+            w = w[maps[s_out]]
+        if s_in is not None:
+            w = w[:, maps[s_in]] / counts[s_in][maps[s_in]].view(1, -1, 1, 1)
+        dst.weight.copy_(noisy(w))
+        if src.bias is not None:
+            dst.bias.copy_(src.bias if s_out is None else src.bias[maps[s_out]])
+
+    def bn(dst, src, s):
+        for k in ("weight", "bias", "running_mean", "running_var"):
+            getattr(dst, k).copy_(getattr(src, k)[maps[s]])
+        dst.num_batches_tracked.copy_(src.num_batches_tracked)
+
+    conv(new.stem[0], net.stem[0], None, 0)
+    bn(new.stem[1], net.stem[1], 0)
+    s_in = 0
+    for i, (ob, nb) in enumerate(zip(net.layers, new.layers)):
+        s_out = i // 2  # two blocks per stage
+        conv(nb.c1, ob.c1, s_in, s_out)
+        bn(nb.b1, ob.b1, s_out)
+        conv(nb.c2, ob.c2, s_out, s_out)
+        bn(nb.b2, ob.b2, s_out)
+        if isinstance(ob.skip, nn.Sequential):
+            conv(nb.skip[0], ob.skip[0], s_in, s_out)
+            bn(nb.skip[1], ob.skip[1], s_out)
+        s_in = s_out
+    for lat_new, lat_old, s in zip(new.lat, net.lat, (1, 2, 3)):
+        conv(lat_new, lat_old, s, None)
+    new.mix.load_state_dict(net.mix.state_dict())
+    new.cell.load_state_dict(net.cell.state_dict())
+    return new
+
+
 @dataclass
 class PainterConfig:
     """Training settings of ``sketchify train-painter`` (saved as ``config.json``)."""
@@ -180,6 +256,8 @@ class PainterConfig:
                     "per side, so the aspect varies; 1: the whole photo), resized to size x size as the "
                     "network sees a photo when it paints; 0: the old square crops of the photo at 1.25x "
                     "size on its short side",
+        "init": "start a new run from this painter checkpoint, widened to --width (gan.grow_painter: the same "
+                "strokes, more encoder capacity; grid decoder only)",
     }
 
     photos: str = ""
@@ -202,6 +280,7 @@ class PainterConfig:
     save_every: int = 250
     resume: bool = True
     crop_min: float = 0.0
+    init: str = ""
 
     def __post_init__(self):
         if not self.photos:
@@ -373,6 +452,13 @@ def _start(cfg: PainterConfig, out: Path):
         for g in opt.param_groups:  # the resumed run's settings, not the saved ones (a run may lower lr)
             g["lr"], g["betas"] = cfg.lr, (cfg.beta1, cfg.beta2)
         step = int(blob["step"])
+    elif cfg.init and not (cfg.resume and (out / "painter.pt").exists()):
+        old, _ = load_painter(cfg.init)
+        if old.strokes != cfg.strokes or old.decoder != cfg.decoder or old.size != cfg.size:
+            raise ValueError(f"--init {cfg.init} is a {old.strokes}-stroke {old.decoder} network at {old.size} px; "
+                             f"this run asks for {cfg.strokes} / {cfg.decoder} / {cfg.size}")
+        net.load_state_dict(grow_painter(old, cfg.width, seed=cfg.seed).state_dict())
+        print(f"started from {cfg.init} (width {old.width}) widened to width {cfg.width}", flush=True)
     elif cfg.resume and (out / "painter.pt").exists():
         # a run folder committed without last.pt (Adam's moments triple its size): go on from the
         # weights and step of painter.pt, with fresh moments

@@ -171,3 +171,42 @@ def test_resumed_painter_run_uses_its_new_learning_rate(tmp_path, photo_file):
     assert all(torch.equal(a, b) for a, b in zip(net2.state_dict().values(), saved.state_dict().values()))
     with pytest.raises(ValueError, match="width"):
         _start(PainterConfig(**{**cfg.__dict__, "width": 8}), tmp_path / "run")
+
+
+def test_widened_painter_paints_the_same_strokes(tmp_path, photo_file):
+    """grow_painter widens the encoder without changing the strokes (eval and training mode,
+    after real batch statistics); a run started with --init from a narrower checkpoint begins
+    from that function, and bad --init checkpoints are refused."""
+    from gan import PainterConfig, PainterNet, grow_painter, save_painter
+    from gan._painter import _start
+
+    torch.manual_seed(0)
+    small = PainterNet(12, "grid", width=4, size=32)
+    small.train()
+    with torch.no_grad():
+        for _ in range(3):  # running statistics that are not the defaults
+            small(torch.rand(4, 3, 32, 32))
+    x = torch.rand(2, 3, 40, 30)
+    big = grow_painter(small, 6)
+    assert sum(p.numel() for p in big.parameters()) > sum(p.numel() for p in small.parameters())
+    with torch.no_grad():
+        for mode in (False, True):
+            small.train(mode), big.train(mode)
+            assert torch.allclose(small(x), big(x), atol=1e-5)
+        noisy = grow_painter(small.eval(), 6, noise=0.1).eval()
+        assert not torch.allclose(small(x), noisy(x), atol=1e-5)  # noise really perturbs it
+    with pytest.raises(ValueError, match="only grow"):
+        grow_painter(small, 3)
+    with pytest.raises(ValueError, match="grid"):
+        grow_painter(PainterNet(12, "fc", width=4, size=32), 6)
+    ck = save_painter(tmp_path / "small.pt", small.eval())
+    d = tmp_path / "photos"
+    d.mkdir()
+    (d / "0.png").write_bytes(photo_file.read_bytes())
+    cfg = PainterConfig(photos=str(d), out=str(tmp_path / "run"), strokes=12, decoder="grid", width=6, size=32,
+                        threads=1, init=str(ck))
+    net, opt, step = _start(cfg, tmp_path / "run")
+    with torch.no_grad():
+        assert step == 0 and net.width == 6 and torch.allclose(small(x), net.eval()(x), atol=1e-5)
+    with pytest.raises(ValueError, match="12-stroke"):
+        _start(PainterConfig(**{**cfg.__dict__, "strokes": 8}), tmp_path / "run")
