@@ -258,6 +258,8 @@ class PainterConfig:
                     "size on its short side",
         "init": "start a new run from this painter checkpoint, widened to --width (gan.grow_painter: the same "
                 "strokes, more encoder capacity; grid decoder only)",
+        "init_noise": "--init: Gaussian noise, as a fraction of each widened weight's std, that lets the copied "
+                      "channels learn apart (0: exact copies, which get equal gradients and stay copies)",
     }
 
     photos: str = ""
@@ -281,6 +283,7 @@ class PainterConfig:
     resume: bool = True
     crop_min: float = 0.0
     init: str = ""
+    init_noise: float = 0.01
 
     def __post_init__(self):
         if not self.photos:
@@ -292,6 +295,8 @@ class PainterConfig:
             raise ValueError(f"loss_size must be 0 (the network's size) or 16-4096 px, got {self.loss_size!r}")
         if self.decoder not in DECODERS:
             raise ValueError(f"decoder must be one of {DECODERS}, got {self.decoder!r}")
+        if not (math.isfinite(self.init_noise) and 0 <= self.init_noise <= 1):
+            raise ValueError(f"init_noise must be in [0, 1], got {self.init_noise!r}")
         if not (math.isfinite(self.crop_min) and 0 <= self.crop_min <= 1):
             raise ValueError(f"crop_min must be in [0, 1], got {self.crop_min!r}")
         if not (math.isfinite(self.lr) and self.lr > 0):
@@ -457,7 +462,7 @@ def _start(cfg: PainterConfig, out: Path):
         if old.strokes != cfg.strokes or old.decoder != cfg.decoder or old.size != cfg.size:
             raise ValueError(f"--init {cfg.init} is a {old.strokes}-stroke {old.decoder} network at {old.size} px; "
                              f"this run asks for {cfg.strokes} / {cfg.decoder} / {cfg.size}")
-        net.load_state_dict(grow_painter(old, cfg.width, seed=cfg.seed).state_dict())
+        net.load_state_dict(grow_painter(old, cfg.width, noise=cfg.init_noise, seed=cfg.seed).state_dict())
         print(f"started from {cfg.init} (width {old.width}) widened to width {cfg.width}", flush=True)
     elif cfg.resume and (out / "painter.pt").exists():
         # a run folder committed without last.pt (Adam's moments triple its size): go on from the

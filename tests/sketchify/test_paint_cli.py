@@ -204,9 +204,14 @@ def test_widened_painter_paints_the_same_strokes(tmp_path, photo_file):
     d.mkdir()
     (d / "0.png").write_bytes(photo_file.read_bytes())
     cfg = PainterConfig(photos=str(d), out=str(tmp_path / "run"), strokes=12, decoder="grid", width=6, size=32,
-                        threads=1, init=str(ck))
+                        threads=1, init=str(ck), init_noise=0.0)
     net, opt, step = _start(cfg, tmp_path / "run")
     with torch.no_grad():
         assert step == 0 and net.width == 6 and torch.allclose(small(x), net.eval()(x), atol=1e-5)
+        # the default noise moves the strokes a little (so the copies can learn apart), not a lot
+        moved = _start(PainterConfig(**{**cfg.__dict__, "init_noise": 0.01}), tmp_path / "run")[0].eval()(x)
+        assert 0 < float((moved - small(x)).abs().max()) < 0.1
     with pytest.raises(ValueError, match="12-stroke"):
         _start(PainterConfig(**{**cfg.__dict__, "strokes": 8}), tmp_path / "run")
+    with pytest.raises(ValueError, match="init_noise"):
+        PainterConfig(photos="x", init_noise=-1)
