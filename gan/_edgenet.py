@@ -366,10 +366,13 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
     if net.conv == "dense" and conv == "depthwise":
         raise ValueError("a dense network cannot become depthwise without changing its function")
     if stages > net.stages:  # a new stage: the old modules copied, the new side's fusion weight 0
-        torch.manual_seed(int(seed))  # the new stage's default initialisation
-        new = PiDiNet(width, net.dil, layout=net.layout, conv=net.conv, stages=stages)
+        with torch.random.fork_rng(devices=[]):  # the new stage's default initialisation, seeded
+            torch.manual_seed(int(seed))
+            new = PiDiNet(width, net.dil, layout=net.layout, conv=net.conv, stages=stages)
         state = new.state_dict()
         for k, v in net.state_dict().items():
+            if k.startswith("tone_head."):
+                continue  # not carried over (see above)
             if k == "fuse.weight":
                 state[k] = torch.cat([v, torch.zeros(1, stages - net.stages, 1, 1)], 1)
             else:

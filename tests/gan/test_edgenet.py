@@ -525,5 +525,13 @@ def test_fifth_stage_grows_without_changing_the_map(tmp_path, conv):
         grow_pidinet(big, stages=4)
     with pytest.raises(ValueError, match="two calls"):
         grow_pidinet(small, stages=5, width=6)
+    # a network with a tone head grows without it (the head reads the old encoder), and the
+    # seeded initialisation of the new stage leaves the global random stream alone
+    small.add_tone_head(4)
+    torch.manual_seed(5)
+    want = torch.rand(3)
+    torch.manual_seed(5)
+    toned = grow_pidinet(small, stages=5)
+    assert torch.equal(torch.rand(3), want) and toned.tone_head is None
     with pytest.raises(ValueError, match="stages"):
         EdgeTrainConfig(bsds="x", stages=6)
