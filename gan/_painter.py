@@ -189,7 +189,9 @@ def grow_painter(net: PainterNet, width: int, *, noise: float = 0.0, seed: int =
     width = int(width)
     if width < net.width:
         raise ValueError(f"width can only grow: {net.width} -> {width}")
-    new = PainterNet(net.strokes, "grid", width, net.size, hidden=net.hidden, per_cell=net.per_cell, reach=net.reach)
+    with torch.random.fork_rng(devices=[]):  # every weight is overwritten: leave the global stream alone
+        new = PainterNet(net.strokes, "grid", width, net.size, hidden=net.hidden, per_cell=net.per_cell,
+                         reach=net.reach)
     gen = torch.Generator().manual_seed(int(seed))
     maps, counts = [], []
     for m in (1, 2, 4, 8):
