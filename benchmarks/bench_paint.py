@@ -37,6 +37,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--bsds", required=True)
     ap.add_argument("--n", type=int, default=5)
+    ap.add_argument("--split", default="val", choices=["train", "val"],
+                    help="BSDS500 split of the photos (train: how well a network fits what it trained on)")
     ap.add_argument("--strokes", type=int, nargs="+", default=[300])
     ap.add_argument("--steps", type=int, nargs="+", default=[100, 300, 1000])
     ap.add_argument("--style", nargs="+", default=["medium"])
@@ -50,7 +52,7 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="write results JSON here")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
-    files = sorted((Path(a.bsds) / "images" / "val").glob("*.jpg"))[: a.n]
+    files = sorted((Path(a.bsds) / "images" / a.split).glob("*.jpg"))[: a.n]
     photos = [cv2.resize(load_image(f), (128, 128), interpolation=cv2.INTER_AREA) for f in files]
     rows = {}
     if a.backends:
@@ -92,7 +94,7 @@ def main() -> None:
         print(name, {k: rows[name][k] for k in ("l1", "seconds")}, flush=True)
         if a.out:  # after every row, so a long run that is stopped keeps what it measured
             Path(a.out).write_text(json.dumps({"args": vars(a), "rows": rows}, indent=2) + "\n")
-    print(f"\n{len(photos)} BSDS500 val photos at 128x128, {a.strokes} strokes, lr {a.lr}, relocation every "
+    print(f"\n{len(photos)} BSDS500 {a.split} photos at 128x128, {a.strokes} strokes, lr {a.lr}, relocation every "
           f"{a.relocate_every} steps; "
           f"{platform.machine()}, torch threads {a.threads}\n")
     print("| method | L1 | s/image |\n|---|---|---|")

@@ -354,6 +354,8 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
         >>> bool(torch.allclose(small(x)[-1], big(x)[-1], atol=1e-5))
         True
     """
+    from ._grow import add_noise, channel_maps
+
     width = net.width if width is None else int(width)
     conv = net.conv if conv is None else conv
     stages = net.stages if stages is None else int(stages)
@@ -381,20 +383,13 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
         return new if conv == net.conv else grow_pidinet(new, conv=conv, noise=noise, seed=seed)
     new = PiDiNet(width, net.dil, layout=net.layout, conv=conv, stages=net.stages)
     gen = torch.Generator().manual_seed(int(seed))
-    maps, counts = [], []
-    for m in (1, 2, 4, 4, 4)[: net.stages]:
-        c_old, c_new = m * net.width, m * width
-        g = torch.cat([torch.arange(c_old), torch.randint(0, c_old, (c_new - c_old,), generator=gen)])
-        maps.append(g)
-        counts.append(torch.bincount(g, minlength=c_old).float())
+    maps, counts = channel_maps(net.width, width, (1, 2, 4, 4, 4)[: net.stages], gen)
 
     def read(w, s):  # weights (out, in, ...) reading stage s's channels: widen the input dim
         return w[:, maps[s]] / counts[s][maps[s]].view(1, -1, *([1] * (w.ndim - 2)))
 
     def noisy(w):
-        if noise > 0 and w.numel() > 1:
-            w = w + noise * float(w.std()) * torch.randn(w.shape, generator=gen)
-        return w
+        return add_noise(w, noise, gen)
 
     new.stem.weight.copy_(noisy(net.stem.weight[maps[0]]))
     stage_in = 0

@@ -184,6 +184,8 @@ def grow_painter(net: PainterNet, width: int, *, noise: float = 0.0, seed: int =
         >>> bool(torch.allclose(small(x), big(x), atol=1e-5))
         True
     """
+    from ._grow import add_noise, channel_maps
+
     if net.decoder != "grid":
         raise ValueError(f"grow_painter widens grid painters, not {net.decoder!r} ones")
     width = int(width)
@@ -193,17 +195,10 @@ def grow_painter(net: PainterNet, width: int, *, noise: float = 0.0, seed: int =
         new = PainterNet(net.strokes, "grid", width, net.size, hidden=net.hidden, per_cell=net.per_cell,
                          reach=net.reach)
     gen = torch.Generator().manual_seed(int(seed))
-    maps, counts = [], []
-    for m in (1, 2, 4, 8):
-        c_old, c_new = m * net.width, m * width
-        g = torch.cat([torch.arange(c_old), torch.randint(0, c_old, (c_new - c_old,), generator=gen)])
-        maps.append(g)
-        counts.append(torch.bincount(g, minlength=c_old).float())
+    maps, counts = channel_maps(net.width, width, (1, 2, 4, 8), gen)
 
     def noisy(w):
-        if noise > 0 and w.numel() > 1:
-            w = w + noise * float(w.std()) * torch.randn(w.shape, generator=gen)
-        return w
+        return add_noise(w, noise, gen)
 
     def conv(dst, src, s_in, s_out):  # weights (out, in, k, k): out channels copied, inputs split
         w = src.weight
