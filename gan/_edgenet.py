@@ -310,7 +310,12 @@ class PiDiNet(nn.Module):
                 f = self.ctx[i](f)
             s = self.side[i](f)
             if s.shape[-2:] != (h, w):
-                s = F.interpolate(s, size=(h, w), mode="bilinear", align_corners=False)
+                # stage i's pixel k pools input pixels [k * 2^i, (k + 1) * 2^i) (ceil-mode max-pools):
+                # upsample by exactly 2^i and crop, so that a side output stays on its pixels when
+                # H or W is not a multiple of 2^i (resizing straight to (H, W) stretched it by up to
+                # 2^i - 1 px across the image, e.g. 7 px at the far edge of a 481 x 321 photo)
+                s = F.interpolate(s, scale_factor=float(2 ** i), mode="bilinear", align_corners=False)
+                s = s[..., :h, :w]
             outs.append(s)
         outs.append(self.fuse(torch.cat(outs, 1)))
         return outs

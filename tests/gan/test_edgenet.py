@@ -63,6 +63,22 @@ def test_side_outputs_have_the_input_size(shape):
     assert len(outs) == 5 and all(tuple(o.shape) == (shape[0], 1, *shape[2:]) for o in outs)
 
 
+@pytest.mark.parametrize("stages", [4, 5])
+def test_side_outputs_stay_on_their_pixels_at_any_size(stages):
+    # A side output's pixel k pools input pixels [k 2^i, (k+1) 2^i): cutting rows and columns off
+    # the bottom-right must not move the maps anywhere else. Resizing each side straight to
+    # (H, W) stretched it instead, by up to 2^i - 1 px across a photo whose size is not a
+    # multiple of 2^i (481 x 321 BSDS photos: 7 px at the far edge at stride 8).
+    torch.manual_seed(0)
+    net = PiDiNet(width=4, dil=0, stages=stages).eval()  # no context module: a short receptive field
+    x = torch.rand(1, 3, 256, 256)
+    with torch.no_grad():
+        full, cut = net(x), net(x[:, :, :251, :243])
+    assert all(tuple(o.shape[-2:]) == (251, 243) for o in cut)
+    for a, b in zip(full, cut):
+        assert torch.allclose(a[..., :32, :32], b[..., :32, :32], atol=1e-5)
+
+
 def test_bad_arguments():
     with pytest.raises(ValueError, match="width"):
         PiDiNet(width=0)
