@@ -199,8 +199,9 @@ class ToneDecoder(nn.Module):
     def forward(self, gray: torch.Tensor, feats) -> torch.Tensor:
         f1, f2, f3, f4 = feats
 
-        def up(x, f):
-            return F.interpolate(x, size=f.shape[-2:], mode="bilinear", align_corners=False)
+        def up(x, f):  # by exactly 2, then cropped: each coarse pixel stays on the 2 x 2 it pooled
+            x = F.interpolate(x, scale_factor=2.0, mode="bilinear", align_corners=False)
+            return x[..., : f.shape[-2], : f.shape[-1]]
 
         x = self.d4(f4)
         x = self.d3(torch.cat([up(x, f3), f3], 1))

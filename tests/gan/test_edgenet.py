@@ -77,6 +77,12 @@ def test_side_outputs_stay_on_their_pixels_at_any_size(stages):
     assert all(tuple(o.shape[-2:]) == (251, 243) for o in cut)
     for a, b in zip(full, cut):
         assert torch.allclose(a[..., :32, :32], b[..., :32, :32], atol=1e-5)
+    if stages == 4:  # the tone decoder's upsampling too
+        net.add_tone_head(width=4).eval()
+        with torch.no_grad():
+            (_, t_full), (_, t_cut) = net.sketch(x), net.sketch(x[:, :, :251, :243])
+        assert t_cut.shape[-2:] == (251, 243)
+        assert torch.allclose(t_full[..., :32, :32], t_cut[..., :32, :32], atol=1e-5)
 
 
 def test_bad_arguments():
