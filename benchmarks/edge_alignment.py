@@ -39,21 +39,21 @@ def main(argv=None) -> int:
     import torch
 
     from evaluation.bsds import list_bsds_images, score_bsds
-    from gan import load_edges, predict_edges
+    from gan import load_edges
 
     torch.set_num_threads(max(1, a.threads))
     net, _ = load_edges(a.model, fold=True)
     root, r = Path(a.bsds), a.radius
     names = [q.stem for q in list_bsds_images(a.bsds, a.split)][:a.n]
-    acc, photos = None, {}
+    acc, fused = None, {}  # fused: each photo's fused map, scored again below when rolled
     for nm in names:
         img = cv2.cvtColor(cv2.imread(str(root / "images" / a.split / f"{nm}.jpg")),
                            cv2.COLOR_BGR2RGB).astype(np.float32) / 255.0
-        photos[nm] = img
         gt = sio.loadmat(str(root / "groundTruth" / a.split / f"{nm}.mat"))["groundTruth"][0]
         b = np.mean([g[0, 0]["Boundaries"] for g in gt], 0).astype(np.float32)
         with torch.no_grad():
             outs = [torch.sigmoid(o)[0, 0].numpy() for o in net(torch.from_numpy(img).permute(2, 0, 1)[None])]
+        fused[nm] = outs[-1]
         m = 2 * r + 2  # score away from the borders, where the rolls wrap
         scores = []
         for o in outs:
@@ -75,8 +75,8 @@ def main(argv=None) -> int:
     for text in a.roll:
         dy, dx = (int(v) for v in text.split(","))
         with tempfile.TemporaryDirectory() as d:
-            for nm, img in photos.items():
-                e = np.roll(predict_edges(net, img), (dy, dx), (0, 1))
+            for nm, e in fused.items():
+                e = np.roll(e, (dy, dx), (0, 1))
                 cv2.imwrite(str(Path(d) / f"{nm}.png"), np.round(e * 255).astype(np.uint8))
             res = score_bsds(d, a.bsds, a.split, names=names, thresholds=a.thresholds, nproc=1)
         rolls.append({"dy": dy, "dx": dx, "ODS": res["ODS_f1"], "OIS": res["OIS_f1"], "AP": res["AP"]})
