@@ -46,6 +46,8 @@ def main() -> None:
     ap.add_argument("--painter", default=None, help="painter network checkpoint: adds its rows")
     ap.add_argument("--finetune", type=int, nargs="+", default=[100],
                     help="fine-tune steps from the painter network's strokes (one row each)")
+    ap.add_argument("--painter-colours", nargs="+", default=["solve", "network"], choices=["solve", "network"],
+                    help="painter rows with the least-squares colours of its shapes and/or its own colours")
     ap.add_argument("--relocate-every", type=int, default=25, help="0: the paper's plain optimisation")
     ap.add_argument("--lr", type=float, default=0.05, help="Adam learning rate on the stroke logits")
     ap.add_argument("--threads", type=int, default=2)
@@ -79,9 +81,11 @@ def main() -> None:
             for n in a.strokes for st in a.style for s in a.steps if s > 0]  # --steps 0: no direct rows
     if a.painter:
         n = a.strokes[0]
-        runs += [("painter network", dict(painter=a.painter, finetune_steps=0, brush=a.style[0], strokes=n))]
-        runs += [(f"painter + {k}-step fine-tune", dict(painter=a.painter, finetune_steps=k, brush=a.style[0],
-                                                         strokes=n)) for k in a.finetune if k > 0]
+        for pc in a.painter_colours:
+            tag = "" if pc == "network" else ", solved colours"
+            kw = dict(painter=a.painter, brush=a.style[0], strokes=n, painter_colours=pc)
+            runs += [(f"painter network{tag}", dict(kw, finetune_steps=0))]
+            runs += [(f"painter{tag} + {k}-step fine-tune", dict(kw, finetune_steps=k)) for k in a.finetune if k > 0]
     for name, kw in runs:
         l1s, ts = [], []
         for ph in photos:

@@ -22,6 +22,8 @@ Where things are:
 * :mod:`painting._guidance` — :func:`paint_guidance` (torch) and :func:`painter_loss`, the
   painter network's training loss; :mod:`painting._kernel` — its fused numba kernel;
 * :mod:`painting._optimize` — :func:`paint_optimize` (Adam) and stroke relocation;
+* :mod:`painting._colours` — :func:`solve_colours`: the least-squares colours of given stroke
+  shapes, in closed form (the final canvas is linear in the colours);
 * :mod:`painting._render` — :func:`render_painting`, process frames and GIF, :func:`painting_svg`;
 * :mod:`painting._api` — :func:`paint` and :func:`save_painting`;
 * :mod:`painting._texture` — oil-paint texture: procedural bitmaps, a texture file, the
@@ -50,6 +52,7 @@ _NAMES = {
     "resolve_texture": "_render",
     "TEXTURES": "_texture", "make_texture": "_texture", "load_texture": "_texture", "render_textured": "_texture",
     "stroke_frame": "_texture", "texture_frame": "_texture", "tps": "_texture",
+    "solve_colours": "_colours", "colour_weights": "_colours",
     "Painting": "_api", "paint": "_api", "save_painting": "_api",
 }
 

@@ -102,13 +102,15 @@ def _step_loss(p, tgt, w, h, params: PaintParams, every, perceptual, backend):
 
 def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, perceptual=None,
                    init: torch.Tensor | None = None, progress: bool = False, device=None,
-                   callback=None, backend: str = "auto") -> tuple[StrokeSet, dict]:
+                   callback=None, backend: str = "auto", colours: str = "given") -> tuple[StrokeSet, dict]:
     """Paint ``image`` (float32 RGB (H, W, 3) in [0, 1]) with ``params.strokes`` strokes.
 
     The photo is resized so that its longer side is ``params.size`` (aspect kept); the strokes
     are optimised there with Adam on the logits of their 13 parameters. ``init`` (T, 13) in
     [0, 1] replaces the grid initialisation (e.g. a painter network's output: then this is the
-    fine-tune). ``perceptual(pred, target)`` on (1, 3, h, w) tensors adds ``lam_perc`` times it.
+    fine-tune). ``colours="solve"`` first replaces the initial strokes' colours by their
+    least-squares colours on the canvas (:func:`painting.solve_colours`; ``"given"`` keeps
+    them). ``perceptual(pred, target)`` on (1, 3, h, w) tensors adds ``lam_perc`` times it.
     ``backend`` is that of :func:`painting.paint_guidance` (the fused numba kernel on CPU
     where numba is installed, else torch).
 
@@ -129,6 +131,12 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
     p0 = grid_init(tgt.cpu(), T, std=params.init_std, generator=gen) if init is None else torch.as_tensor(init)
     if p0.shape != (T, 13):
         raise ValueError(f"init must have shape ({T}, 13), got {tuple(p0.shape)}")
+    if colours not in ("given", "solve"):
+        raise ValueError(f"colours must be 'given' or 'solve', got {colours!r}")
+    if colours == "solve":
+        from ._colours import solve_colours
+
+        p0 = solve_colours(p0.to(torch.float32), tgt.cpu())
     z = logit(p0.to(dev, torch.float32)).clone().requires_grad_(True)
     noise = BRUSHES[params.brush].noise
     every = guidance_every(params.brush, T)

@@ -57,7 +57,8 @@ def _photo(image) -> np.ndarray:
 def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, steps: int = 300,
           lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
           finetune_steps: int = 100, seed: int = 0, progress: bool = False,
-          relocate_every: int = 25, backend: str = "auto", style: str | None = None):
+          relocate_every: int = 25, backend: str = "auto", style: str | None = None,
+          painter_colours: str = "solve"):
     """Paint a photo with ``strokes`` brush strokes.
 
     Every argument is checked before any work (a ValueError names it): ``image`` a path or a
@@ -79,6 +80,10 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         perceptual: ``"none"`` (guidance L1 only) or ``"vgg16"`` with ``vgg_weights`` (a
             torchvision state dict the user gives; nothing is downloaded).
         painter: a painter-network checkpoint of ``sketchify train-painter`` (optional).
+        painter_colours: ``"solve"`` (default): the network's strokes get the colours that
+            minimise the squared error for their shapes, in closed form
+            (:func:`painting.solve_colours`, one linear solve, no iteration); ``"network"``:
+            the colours the network predicts.
         relocate_every: re-seed strokes that barely show every this many steps (0: never;
             see :class:`painting.PaintParams`).
         backend: ``"auto"`` (the fused numba kernel on CPU when numba is installed), ``"numba"``
@@ -107,6 +112,7 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         seed = int(seed.integers(0, 2**63 - 1))
     check_in(perceptual, "perceptual", ("none", "vgg16"))
     check_in(backend, "backend", ("auto", "numba", "torch"))
+    check_in(painter_colours, "painter_colours", ("solve", "network"))
     finetune_steps = check_int(finetune_steps, "finetune_steps", 0, 100_000)
     progress = check_bool(progress, "progress")
     if painter is not None and not isinstance(painter, (str, os.PathLike)):
@@ -124,7 +130,8 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         init = net.paint(img)
         # the network decides the stroke count
         params = params.replace(strokes=net.strokes, steps=finetune_steps)
+    colours = "solve" if painter is not None and painter_colours == "solve" else "given"
     result = painting.paint(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
-                            progress=progress, backend=backend)
+                            progress=progress, backend=backend, colours=colours)
     result.info["seconds"] = time.perf_counter() - t0
     return result

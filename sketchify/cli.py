@@ -576,7 +576,7 @@ def cmd_paint(a) -> int:
         check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
         p = paint(img, strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, perceptual=a.perceptual,
                   vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
-                  progress=not quiet_bar)
+                  progress=not quiet_bar, painter_colours=a.painter_colours)
         anim = None
         if a.animation:
             anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
@@ -723,6 +723,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--perceptual", default="none", choices=["none", "vgg16"], help="extra perceptual loss")
     p.add_argument("--vgg-weights", default=None, help="torchvision VGG16 state dict for --perceptual vgg16")
     p.add_argument("--painter", default=None, help="painter network of 'sketchify train-painter' (+100-step fine-tune)")
+    p.add_argument("--painter-colours", default="solve", choices=["solve", "network"],
+                   help="with --painter: the least-squares colours of the network's stroke shapes (solve, "
+                        "default; one linear solve) or the colours it predicts (network)")
     p.add_argument("--texture", default="none", choices=["none", "oil", "impasto", "knife"],
                    help="paint texture mapped onto every stroke by a thin-plate spline (raster output; "
                         "default none: flat strokes)")

@@ -136,6 +136,7 @@ def test_max_side_is_checked(photo):
     (dict(perceptual="lpips"), "perceptual"), (dict(backend="cuda"), "backend"),
     (dict(finetune_steps=10**9), "finetune_steps"), (dict(relocate_every=-1), "relocate_every"),
     (dict(painter=3), "painter"), (dict(progress="yes"), "progress"),
+    (dict(painter_colours="lstsq"), "painter_colours"),
 ])
 def test_paint_arguments_are_checked_first(kw, name):
     # the photo is NaN too: the argument check comes before anything else

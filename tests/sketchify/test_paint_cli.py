@@ -123,6 +123,15 @@ def test_train_painter_then_paint_with_it(tmp_path, photo_file):
     assert net.strokes == 8 and meta["step"] == 3
     p = sketchify.paint(str(photo_file), painter=str(tmp_path / "run" / "painter.pt"), size=32, finetune_steps=2)
     assert len(p.strokes) == 8
+    # one pass: the network's own colours, and the least-squares colours of its shapes (default)
+    ckpt = str(tmp_path / "run" / "painter.pt")
+    own = sketchify.paint(str(photo_file), painter=ckpt, size=32, finetune_steps=0, painter_colours="network")
+    solved = sketchify.paint(str(photo_file), painter=ckpt, size=32, finetune_steps=0)
+    assert np.array_equal(own.strokes.control, solved.strokes.control)
+    assert solved.info["l1"] < own.info["l1"]
+    r = run("paint", str(photo_file), "-o", str(tmp_path / "p.png"), "--painter", ckpt, "--size", "32",
+            "--painter-colours", "network")
+    assert r.returncode == 0, r.stderr
     r = run("train-painter", "--out", str(tmp_path / "bad"))
     assert r.returncode == 2 and "photos" in r.stderr
 
