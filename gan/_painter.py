@@ -255,6 +255,9 @@ class PainterConfig:
                     "size on its short side",
         "init": "start a new run from this painter checkpoint, widened to --width (gan.grow_painter: the same "
                 "strokes, more encoder capacity; grid decoder only)",
+        "colours": "'network': the loss paints with the colours the network predicts; 'solve': with the "
+                   "least-squares colours of its stroke shapes (painting.solve_colours, held fixed in the "
+                   "backward pass), which is how sketchify.paint uses a painter by default",
         "init_noise": "--init: Gaussian noise, as a fraction of each widened weight's std, that lets the copied "
                       "channels learn apart (0: exact copies, which get equal gradients and stay copies)",
     }
@@ -281,6 +284,7 @@ class PainterConfig:
     crop_min: float = 0.0
     init: str = ""
     init_noise: float = 0.01
+    colours: str = "network"
 
     def __post_init__(self):
         if not self.photos:
@@ -298,6 +302,8 @@ class PainterConfig:
             raise ValueError(f"crop_min must be in [0, 1], got {self.crop_min!r}")
         if not (math.isfinite(self.lr) and self.lr > 0):
             raise ValueError(f"lr must be > 0, got {self.lr!r}")
+        if self.colours not in ("network", "solve"):
+            raise ValueError(f"colours must be 'network' or 'solve', got {self.colours!r}")
         from painting import BRUSHES
 
         if self.style not in BRUSHES:
@@ -391,12 +397,26 @@ def _photo_batches(folder, size, batch, seed, crop_min: float = 0.0):
         yield torch.from_numpy(np.stack(out))
 
 
+def with_solved_colours(params: torch.Tensor, photos: torch.Tensor) -> torch.Tensor:
+    """(B, T, 13) ``params`` with each photo's stroke colours replaced by the least-squares
+    colours of its stroke shapes on that photo's canvas (:func:`painting.solve_colours`),
+    held fixed: the gradient reaches the shapes only (at the squared-error optimum the
+    colours' own gradient is zero, the envelope theorem)."""
+    from painting import solve_colours
+
+    rgb = torch.stack([solve_colours(p.detach(), x)[:, 10:13] for p, x in zip(params, photos)])
+    return torch.cat([params[..., :10], rgb.to(params)], -1)
+
+
 def default_loss(cfg: PainterConfig):
     """The training loss of ``cfg``: :func:`painting.painter_loss` with the guidance schedule
-    of its brush (``cfg.style``) for ``cfg.strokes`` strokes."""
+    of its brush (``cfg.style``) for ``cfg.strokes`` strokes; with ``cfg.colours == "solve"``
+    on the strokes of :func:`with_solved_colours`."""
     from painting import guidance_every, painter_loss
 
     every = guidance_every(cfg.style, cfg.strokes)
+    if getattr(cfg, "colours", "network") == "solve":
+        return lambda params, photos: painter_loss(with_solved_colours(params, photos), photos, every=every)
     return lambda params, photos: painter_loss(params, photos, every=every)
 
 

@@ -6,20 +6,23 @@ A painting's final canvas is linear in the stroke colours: laid in order by
     C(p) = B(p) prod_k (1 - a_k(p)) + sum_k rgb_k a_k(p) prod_{j > k} (1 - a_j(p)),
 
 so for fixed shapes (points, radii, opacities) the colours that minimise the squared error to
-the photo solve one T x T linear system per channel (normal equations; ridge ``lam`` towards
-the given colours keeps strokes that do not show, and the system regular). The painter
-network predicts the shapes; :func:`solve_colours` gives them their least-squares colours in
-one step, with no iteration.
+the photo solve a T x T linear system per channel (normal equations; ridge ``lam`` towards
+the given colours keeps strokes that do not show, and the system regular), kept in [0, 1] by
+projected coordinate descent on that small system (a bounded least-squares problem, convex,
+solved exactly: no rendering, no learning rate). The painter network predicts the shapes;
+:func:`solve_colours` gives them their least-squares colours.
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 import torch
 
 from vectorize import coverage, near_pairs
 
-from ._guidance import _depth_layers
+from ._guidance import _depth_layers, _numba_available
 from ._params import params_to_strokes
 
 __all__ = ["solve_colours", "colour_weights"]
@@ -27,16 +30,17 @@ __all__ = ["solve_colours", "colour_weights"]
 
 @torch.no_grad()
 def colour_weights(params: torch.Tensor, width: int, height: int, *, softness: float = 0.5,
-                   reach: float = 8.0, tile: int = 8):
+                   reach: float = 8.0, tile: int = 8, dtype=torch.float64):
     """How much of each stroke's colour each pixel of the final canvas shows.
 
     Returns (W, w0): W a ``scipy.sparse`` CSR matrix (H * W pixels, T strokes) with
     ``a_k(p) prod_{j > k} (1 - a_j(p))``, and w0 (H * W,) numpy, the background's share
     ``prod_k (1 - a_k(p))``; the canvas is ``W @ rgb + w0[:, None] * background``.
+    ``dtype``: of the coverage computation (float32 is about twice as fast).
     """
     import scipy.sparse as sp
 
-    p = torch.as_tensor(params).detach().to(torch.float64).cpu()
+    p = torch.as_tensor(params).detach().to(dtype).cpu()
     T, n_pix = p.shape[0], width * height
     ctrl, rad, op, col = params_to_strokes(p, width, height)
     gy, gx, s_of, pix, t0 = near_pairs(ctrl, rad, height, width, tile, softness, reach)
@@ -55,17 +59,53 @@ def colour_weights(params: torch.Tensor, width: int, height: int, *, softness: f
     return W, w0
 
 
+def _box_cd(G, B, c, sweeps, tol):
+    """Minimise 0.5 c^T G c - B^T c per column of c over the box [0, 1] (G positive definite)
+    by projected coordinate descent from ``c`` (converges to the box-constrained optimum;
+    clipping the unconstrained solution does not: strokes that overlap almost alike get large
+    opposite colours, and clipping them paints nonsense)."""
+    n = G.shape[0]
+    for _ in range(sweeps):
+        change = 0.0
+        for i in range(n):
+            for ch in range(c.shape[1]):
+                g = B[i, ch]
+                for j in range(n):
+                    g -= G[i, j] * c[j, ch]
+                new = min(1.0, max(0.0, c[i, ch] + g / G[i, i]))
+                change = max(change, abs(new - c[i, ch]))
+                c[i, ch] = new
+        if change < tol:
+            break
+    return c
+
+
+@functools.cache
+def _box_descent():
+    """:func:`_box_cd`, compiled by numba when it is installed."""
+    if _numba_available():
+        import numba
+
+        return numba.njit(cache=True)(_box_cd)
+    return _box_cd
+
+
 @torch.no_grad()
 def solve_colours(params: torch.Tensor, target: torch.Tensor, *, lam: float = 0.01, background=None,
-                  softness: float = 0.5) -> torch.Tensor:
-    """``params`` (T, 13) in [0, 1] with each stroke's RGB replaced by the colours that
-    minimise the squared error of the final canvas to ``target`` (1, 3, H, W) or (3, H, W) in
-    [0, 1] (the canvas of :func:`painting.paint_optimize`), clipped to [0, 1].
+                  softness: float = 0.5, backend: str = "auto") -> torch.Tensor:
+    """``params`` (T, 13) in [0, 1] with each stroke's RGB replaced by the colours in [0, 1]
+    that minimise the squared error of the final canvas to ``target`` (1, 3, H, W) or
+    (3, H, W) in [0, 1] (the canvas of :func:`painting.paint_optimize`): the normal
+    equations, solved, and their solution moved into the box by projected coordinate descent
+    (exact for this convex problem; plain clipping is not).
 
     ``lam`` (pixels) pulls each colour towards its given value: a stroke that no pixel shows
     keeps it, and the system stays regular. The shapes are unchanged; the solve is one sparse
     product and one T x T solve per painting (about 0.1 s for 300 strokes at 128 px on a
-    CPU). ``background``: white (None) or an RGB triple."""
+    CPU). ``background``: white (None) or an RGB triple. ``backend``: ``"numba"`` builds the
+    normal equations in one pass over the pixels (``painting._kernel``, the coverages of the
+    paint kernel; about 20 ms for 300 strokes at 128 px), ``"torch"`` from
+    :func:`colour_weights` (sparse; about 10x slower); ``"auto"``: numba when installed."""
     if not lam > 0:
         raise ValueError(f"lam must be > 0, got {lam!r}")
     p = torch.as_tensor(params)
@@ -74,13 +114,25 @@ def solve_colours(params: torch.Tensor, target: torch.Tensor, *, lam: float = 0.
         tgt = tgt[0]
     if p.ndim != 2 or p.shape[1] != 13 or tgt.ndim != 3 or tgt.shape[0] != 3:
         raise ValueError(f"params must be (T, 13) and target (3, H, W); got {tuple(p.shape)} and {tuple(tgt.shape)}")
+    if backend not in ("auto", "torch", "numba"):
+        raise ValueError(f"backend must be 'auto', 'torch' or 'numba', got {backend!r}")
     height, width = int(tgt.shape[1]), int(tgt.shape[2])
-    W, w0 = colour_weights(p, width, height, softness=softness)
     bg = np.ones(3) if background is None else np.asarray(background, np.float64).reshape(3)
-    rhs = tgt.detach().cpu().double().numpy().reshape(3, -1).T - w0[:, None] * bg[None]
     given = p[:, 10:13].detach().cpu().double().numpy()
-    G = (W.T @ W).toarray() + lam * np.eye(p.shape[0])
-    rgb = np.linalg.solve(G, W.T @ rhs + lam * given).clip(0.0, 1.0)
+    if backend == "numba" or (backend == "auto" and _numba_available()):
+        from ._kernel import normal_equations
+
+        ctrl, rad, op, _ = params_to_strokes(p.detach().double().cpu(), width, height)
+        bgim = torch.from_numpy(np.broadcast_to(bg[:, None, None], (3, height, width)).copy())
+        G, rhs = normal_equations(ctrl, rad, op, tgt, bgim, softness, 8.0)
+    else:
+        W, w0 = colour_weights(p, width, height, softness=softness)
+        G = (W.T @ W).toarray()
+        rhs = W.T @ (tgt.detach().cpu().double().numpy().reshape(3, -1).T - w0[:, None] * bg[None])
+    G = G + lam * np.eye(p.shape[0])
+    rhs = rhs + lam * given
+    rgb = np.linalg.solve(G, rhs).clip(0.0, 1.0)
+    rgb = _box_descent()(np.ascontiguousarray(G), np.ascontiguousarray(rhs), np.ascontiguousarray(rgb), 200, 1e-7)
     out = p.clone()
     out[:, 10:13] = torch.from_numpy(rgb).to(p)
     return out

@@ -224,3 +224,26 @@ def test_widened_painter_paints_the_same_strokes(tmp_path, photo_file):
         _start(PainterConfig(**{**cfg.__dict__, "strokes": 8}), tmp_path / "run")
     with pytest.raises(ValueError, match="init_noise"):
         PainterConfig(photos="x", init_noise=-1)
+
+
+def test_painter_trained_on_solved_colours_gets_gradients_for_its_shapes_only():
+    """PainterConfig.colours='solve': the loss paints the least-squares colours of the network's
+    stroke shapes, which beat the untrained network's cell-mean colours; the gradient reaches
+    the shapes, not the colour outputs; a nonsense value is refused."""
+    from gan import PainterConfig, default_loss
+
+    torch.manual_seed(0)
+    net = PainterNet(strokes=12, decoder="grid", width=4, size=32, per_cell=3)
+    yy, xx = torch.meshgrid(torch.linspace(0, 1, 32), torch.linspace(0, 1, 32), indexing="ij")
+    photos = torch.stack([torch.stack([xx, yy, (xx > 0.5).float()]), torch.stack([yy, 1 - xx, xx * yy])])
+    base = dict(photos="x", strokes=12, decoder="grid", width=4, size=32, style="coarse")
+    own = default_loss(PainterConfig(**base))(net(photos), photos)
+    params = net(photos)
+    params.retain_grad()
+    solved = default_loss(PainterConfig(**base, colours="solve"))(params, photos)
+    solved.backward()
+    assert solved.detach().item() < 0.97 * own.detach().item()
+    assert float(params.grad[..., :10].abs().sum()) > 0
+    assert float(params.grad[..., 10:].abs().sum()) == 0
+    with pytest.raises(ValueError, match="colours"):
+        PainterConfig(photos="x", colours="lstsq")
