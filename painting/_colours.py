@@ -131,7 +131,8 @@ def solve_colours(params: torch.Tensor, target: torch.Tensor, *, lam: float = 0.
         rhs = W.T @ (tgt.detach().cpu().double().numpy().reshape(3, -1).T - w0[:, None] * bg[None])
     G = G + lam * np.eye(p.shape[0])
     rhs = rhs + lam * given
-    rgb = np.linalg.solve(G, rhs).clip(0.0, 1.0)
+    # torch's solver: it keeps to torch's thread count (NumPy's BLAS may spin up threads of its own)
+    rgb = torch.linalg.solve(torch.from_numpy(G), torch.from_numpy(rhs)).numpy().clip(0.0, 1.0)
     rgb = _box_descent()(np.ascontiguousarray(G), np.ascontiguousarray(rhs), np.ascontiguousarray(rgb), 200, 1e-7)
     out = p.clone()
     out[:, 10:13] = torch.from_numpy(rgb).to(p)

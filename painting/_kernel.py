@@ -359,49 +359,66 @@ def fused_paint_guidance(control, radius, opacity, color, target, bg, ck, softne
                                 float(softness), float(reach))
 
 
-@njit(cache=True)
-def _normal_kernel(ctrl, rad, op, tgt, bg, soft, reach, start, lst, lo, hi, tile, lmax):
+@njit(cache=True, parallel=True)
+def _normal_kernel(ctrl, rad, op, tgt, bg, soft, reach, start, lst, lo, hi, tile, lmax, nchunks):
     """The normal equations of the final canvas' squared error in the stroke colours: G (n, n)
     = W^T W and B (n, 3) = W^T (target - w0 bg), with W[p, k] = a_k(p) prod_{j > k} (1 - a_j(p))
-    (see :mod:`painting._colours`); the same coverages as :func:`_kernel`."""
+    (see :mod:`painting._colours`); the same coverages as :func:`_kernel`, and the same
+    row-interleaved chunks (one buffer each, summed in order)."""
     n = ctrl.shape[0]
     H, W = tgt.shape[1], tgt.shape[2]
     tx = (W + tile - 1) // tile
-    G = np.zeros((n, n))
-    B = np.zeros((n, 3))
-    sid = np.empty(lmax, np.int64)
-    aa = np.empty(lmax)
-    tt = np.empty(lmax)
-    w = np.empty(lmax)
-    for y in range(H):
-        for x in range(W):
-            m = _pixel_strokes(ctrl, rad, op, lo, hi, start, lst, tile, tx, x, y, soft, reach, sid, aa, tt)
-            if m == 0:
-                continue
-            through = 1.0  # prod of (1 - a) of the strokes laid after depth k
-            for k in range(m - 1, -1, -1):
-                w[k] = aa[k] * through
-                through *= 1 - aa[k]
-            r0 = tgt[0, y, x] - through * bg[0, y, x]
-            r1 = tgt[1, y, x] - through * bg[1, y, x]
-            r2 = tgt[2, y, x] - through * bg[2, y, x]
-            for i in range(m):
-                si, wi = sid[i], w[i]
-                B[si, 0] += wi * r0
-                B[si, 1] += wi * r1
-                B[si, 2] += wi * r2
-                for j in range(m):
-                    G[si, sid[j]] += wi * w[j]
+    Gs = np.zeros((nchunks, n, n))
+    Bs = np.zeros((nchunks, n, 3))
+    for c in prange(nchunks):
+        G, B = Gs[c], Bs[c]
+        sid = np.empty(lmax, np.int64)
+        aa = np.empty(lmax)
+        tt = np.empty(lmax)
+        w = np.empty(lmax)
+        for y in range(c, H, nchunks):
+            for x in range(W):
+                m = _pixel_strokes(ctrl, rad, op, lo, hi, start, lst, tile, tx, x, y, soft, reach, sid, aa, tt)
+                if m == 0:
+                    continue
+                through = 1.0  # prod of (1 - a) of the strokes laid after depth k
+                for k in range(m - 1, -1, -1):
+                    w[k] = aa[k] * through
+                    through *= 1 - aa[k]
+                r0 = tgt[0, y, x] - through * bg[0, y, x]
+                r1 = tgt[1, y, x] - through * bg[1, y, x]
+                r2 = tgt[2, y, x] - through * bg[2, y, x]
+                for i in range(m):
+                    si, wi = sid[i], w[i]
+                    B[si, 0] += wi * r0
+                    B[si, 1] += wi * r1
+                    B[si, 2] += wi * r2
+                    for j in range(m):
+                        G[si, sid[j]] += wi * w[j]
+    G, B = Gs[0].copy(), Bs[0].copy()
+    for c in range(1, nchunks):
+        G += Gs[c]
+        B += Bs[c]
     return G, B
 
 
 def normal_equations(control, radius, opacity, target, bg, softness, reach):
     """(G (n, n), B (n, 3)) numpy of :func:`_normal_kernel` for torch strokes in pixels,
-    ``target`` and ``bg`` (3, H, W)."""
+    ``target`` and ``bg`` (3, H, W); on as many numba threads as torch may use (torch's
+    thread count is left as it was, see :func:`_run_kernel`)."""
     c = control.detach().cpu().double().numpy()
     r = radius.detach().cpu().double().numpy()
     o = opacity.detach().cpu().double().numpy()
     tg = np.ascontiguousarray(target.detach().cpu().double().numpy())
     b = np.ascontiguousarray(bg.detach().cpu().double().numpy())
-    lo, hi, start, lst, lmax = _prepare(c, r, softness, reach, tg.shape[1], tg.shape[2], _TILE)
-    return _normal_kernel(c, r, o, tg, b, float(softness), float(reach), start, lst, lo, hi, _TILE, lmax)
+    H = tg.shape[1]
+    lo, hi, start, lst, lmax = _prepare(c, r, softness, reach, H, tg.shape[2], _TILE)
+    nchunks = max(1, min(torch.get_num_threads(), numba.config.NUMBA_NUM_THREADS, H))
+    keep = torch.get_num_threads()
+    try:
+        numba.set_num_threads(nchunks)
+        return _normal_kernel(c, r, o, tg, b, float(softness), float(reach), start, lst, lo, hi, _TILE, lmax,
+                              nchunks)
+    finally:
+        if torch.get_num_threads() != keep:
+            torch.set_num_threads(keep)
