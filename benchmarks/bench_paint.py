@@ -86,6 +86,10 @@ def main() -> None:
             kw = dict(painter=a.painter, brush=a.style[0], strokes=n, painter_colours=pc)
             runs += [(f"painter network{tag}", dict(kw, finetune_steps=0))]
             runs += [(f"painter{tag} + {k}-step fine-tune", dict(kw, finetune_steps=k)) for k in a.finetune if k > 0]
+    # warm-up, untimed: numba loads (or first compiles) its kernels, the painter is read once
+    paint(photos[0], size=32, strokes=8, steps=2)
+    if a.painter:
+        paint(photos[0], size=128, painter=a.painter, finetune_steps=1, painter_colours="solve")
     for name, kw in runs:
         l1s, ts = [], []
         for ph in photos:

@@ -18,6 +18,7 @@ _NAMES = {
     "Translator": "_model", "cached_translator": "_model", "DEFAULT_MODEL": "_model",
     "PainterNet": "_painter", "PainterConfig": "_painter", "train_painter": "_painter", "default_loss": "_painter",
     "save_painter": "_painter", "load_painter": "_painter", "cached_painter": "_painter", "grow_painter": "_painter",
+    "DEFAULT_PAINTER": "_painter",
     "read_checkpoint": "_model",
     "PiDiNet": "_edgenet", "PDCConv": "_edgenet", "pdc_kernel": "_edgenet", "save_edges": "_edgenet",
     "load_edges": "_edgenet", "EdgeTrainConfig": "_edgetrain", "train_edges": "_edgetrain",

@@ -26,7 +26,10 @@ import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["PainterNet", "PainterConfig", "train_painter", "default_loss", "save_painter", "load_painter",
+#: the painter network shipped with the package (see gan/weights/MODEL_CARD_painter.md)
+DEFAULT_PAINTER = Path(__file__).resolve().parent / "weights" / "painter.pt"
+
+__all__ = ["PainterNet", "PainterConfig", "train_painter", "default_loss", "save_painter", "load_painter", "DEFAULT_PAINTER",
            "grow_painter"]
 
 

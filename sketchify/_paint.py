@@ -54,6 +54,16 @@ def _photo(image) -> np.ndarray:
     return img[..., :3]
 
 
+def resolve_painter(painter):
+    """The checkpoint path of a ``painter`` argument: ``"default"`` is the network shipped with
+    the package (``gan.DEFAULT_PAINTER``); anything else is a path."""
+    if isinstance(painter, str) and painter == "default":
+        from gan import DEFAULT_PAINTER
+
+        return DEFAULT_PAINTER
+    return painter
+
+
 def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, steps: int = 300,
           lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
           finetune_steps: int = 100, seed: int = 0, progress: bool = False,
@@ -79,7 +89,9 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
             ``painter``, which runs ``finetune_steps`` from the network's strokes instead).
         perceptual: ``"none"`` (guidance L1 only) or ``"vgg16"`` with ``vgg_weights`` (a
             torchvision state dict the user gives; nothing is downloaded).
-        painter: a painter-network checkpoint of ``sketchify train-painter`` (optional).
+        painter: a painter-network checkpoint of ``sketchify train-painter``, or
+            ``"default"``: the one shipped with the package (``gan/weights/painter.pt``, see its
+            model card); optional.
         painter_colours: ``"solve"`` (default): the network's strokes get the colours that
             minimise the squared error for their shapes, in closed form
             (:func:`painting.solve_colours`, one linear solve, no iteration); ``"network"``:
@@ -126,7 +138,7 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
     if painter is not None:
         from gan import cached_painter
 
-        net, _ = cached_painter(painter)
+        net, _ = cached_painter(resolve_painter(painter))
         init = net.paint(img)
         # the network decides the stroke count
         params = params.replace(strokes=net.strokes, steps=finetune_steps)

@@ -549,7 +549,9 @@ def cmd_paint(a) -> int:
         if a.painter:
             from gan import cached_painter
 
-            cached_painter(a.painter)  # loaded once: every photo reuses it
+            from sketchify._paint import resolve_painter
+
+            cached_painter(resolve_painter(a.painter))  # loaded once: every photo reuses it
         if a.animation is not None and Path(a.animation).suffix.lower() != ".gif":
             raise UsageError(f"--animation must name a .gif file, got {a.animation!r}")
         check_number("--texture-strength", a.texture_strength, lo=0, hi=1)
@@ -722,7 +724,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", default="png", choices=["png", "jpg", "svg"], help="format when writing a folder")
     p.add_argument("--perceptual", default="none", choices=["none", "vgg16"], help="extra perceptual loss")
     p.add_argument("--vgg-weights", default=None, help="torchvision VGG16 state dict for --perceptual vgg16")
-    p.add_argument("--painter", default=None, help="painter network of 'sketchify train-painter' (+100-step fine-tune)")
+    p.add_argument("--painter", default=None,
+                   help="painter network of 'sketchify train-painter', or 'default' for the shipped one "
+                        "(its strokes, then a 100-step fine-tune)")
     p.add_argument("--painter-colours", default="solve", choices=["solve", "network"],
                    help="with --painter: the least-squares colours of the network's stroke shapes (solve, "
                         "default; one linear solve) or the colours it predicts (network)")
