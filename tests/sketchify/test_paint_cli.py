@@ -247,3 +247,16 @@ def test_painter_trained_on_solved_colours_gets_gradients_for_its_shapes_only():
     assert float(params.grad[..., 10:].abs().sum()) == 0
     with pytest.raises(ValueError, match="colours"):
         PainterConfig(photos="x", colours="lstsq")
+
+
+def test_shipped_painter_paints_300_strokes_in_one_pass(photo):
+    """``painter="default"`` is the network in gan/weights (see its model card): 300 strokes of
+    13 parameters in [0, 1] from one forward pass, with their least-squares colours."""
+    from gan import DEFAULT_PAINTER
+
+    net, meta = load_painter(DEFAULT_PAINTER)
+    assert net.strokes == 300 and net.decoder == "grid" and meta["step"] > 0
+    out = net.paint(photo)
+    assert out.shape == (300, 13) and float(out.min()) >= 0 and float(out.max()) <= 1
+    p = sketchify.paint(photo, painter="default", finetune_steps=0)
+    assert len(p.strokes) == 300 and p.info["l1"] < 0.2
