@@ -66,3 +66,16 @@ def test_solve_rejects_bad_shapes_and_ridge():
         solve_colours(p, torch.rand(8, 8))
     with pytest.raises(ValueError, match="lam"):
         solve_colours(p, torch.rand(3, 8, 8), lam=0)
+
+
+def test_numba_and_torch_paths_solve_alike():
+    pytest.importorskip("numba")
+    p, w, h = _params(seed=2), 30, 26
+    g = torch.Generator().manual_seed(3)
+    photo = torch.rand(1, 3, h, w, generator=g, dtype=torch.float64)
+    a = solve_colours(p, photo, backend="numba")
+    b = solve_colours(p, photo, backend="torch")
+    assert not torch.allclose(a, p)
+    assert torch.allclose(a, b, atol=1e-6)
+    with pytest.raises(ValueError, match="backend"):
+        solve_colours(p, photo, backend="cuda")
