@@ -100,12 +100,12 @@ def solve_colours(params: torch.Tensor, target: torch.Tensor, *, lam: float = 0.
     (exact for this convex problem; plain clipping is not).
 
     ``lam`` (pixels) pulls each colour towards its given value: a stroke that no pixel shows
-    keeps it, and the system stays regular. The shapes are unchanged; the solve is one sparse
-    product and one T x T solve per painting (about 0.1 s for 300 strokes at 128 px on a
-    CPU). ``background``: white (None) or an RGB triple. ``backend``: ``"numba"`` builds the
-    normal equations in one pass over the pixels (``painting._kernel``, the coverages of the
-    paint kernel; about 20 ms for 300 strokes at 128 px), ``"torch"`` from
-    :func:`colour_weights` (sparse; about 10x slower); ``"auto"``: numba when installed."""
+    keeps it, and the system stays regular. The shapes are unchanged. ``background``: white
+    (None) or an RGB triple. ``backend``: ``"numba"`` builds the normal equations in one pass
+    over the pixels (``painting._kernel``, the coverages of the paint kernel; about 0.07 s in
+    all for 300 strokes at 128 px on one loaded CPU thread, measured in session 12),
+    ``"torch"`` from :func:`colour_weights` (sparse; about 0.6 s there); ``"auto"``: numba
+    when installed."""
     if not lam > 0:
         raise ValueError(f"lam must be > 0, got {lam!r}")
     p = torch.as_tensor(params)
