@@ -418,7 +418,7 @@ def default_loss(cfg: PainterConfig):
     from painting import guidance_every, painter_loss
 
     every = guidance_every(cfg.style, cfg.strokes)
-    if getattr(cfg, "colours", "network") == "solve":
+    if cfg.colours == "solve":
         return lambda params, photos: painter_loss(with_solved_colours(params, photos), photos, every=every)
     return lambda params, photos: painter_loss(params, photos, every=every)
 

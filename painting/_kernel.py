@@ -282,19 +282,30 @@ def _kernel(ctrl, rad, op, col, tgt, bg, cnt_le, soft, reach, start, lst, lo, hi
     return canvas, losses.sum(), gc, gr, go, gk
 
 
-def _run_kernel(nchunks, *args):
-    """:func:`_kernel` on ``nchunks`` numba threads, leaving torch's thread count as it was:
-    numba's OpenMP threading layer shares the process's OpenMP runtime with torch, and setting
-    its thread count (or starting its pool) resets the count torch reads, so a process that
-    asked torch for 1 thread went on with one per core (badly oversubscribed beside another job:
-    a textured render after a painting took 68 s instead of 3.7 s)."""
+def _on_numba_threads(fn, nchunks, *args):
+    """``fn(*args, nchunks)`` on ``nchunks`` numba threads, leaving torch's thread count as it
+    was: numba's OpenMP threading layer shares the process's OpenMP runtime with torch, and
+    setting its thread count (or starting its pool) resets the count torch reads, so a process
+    that asked torch for 1 thread went on with one per core (badly oversubscribed beside
+    another job: a textured render after a painting took 68 s instead of 3.7 s)."""
     keep = torch.get_num_threads()
     try:
         numba.set_num_threads(nchunks)
-        return _kernel(*args, nchunks)
+        return fn(*args, nchunks)
     finally:
         if torch.get_num_threads() != keep:
             torch.set_num_threads(keep)
+
+
+def _run_kernel(nchunks, *args):
+    """:func:`_kernel` on ``nchunks`` numba threads (see :func:`_on_numba_threads`)."""
+    return _on_numba_threads(_kernel, nchunks, *args)
+
+
+def _chunks(H):
+    """Row chunks of an H-row canvas: as many as torch may use threads (numba's pool is capped
+    to the same number)."""
+    return max(1, min(torch.get_num_threads(), numba.config.NUMBA_NUM_THREADS, H))
 
 
 def _prepare(ctrl, rad, soft, reach, H, W, tile):
@@ -319,8 +330,7 @@ class _FusedGuidance(torch.autograd.Function):
         tg = target.detach().reshape(3, H, W).cpu().double().numpy()
         b = bg.detach().reshape(3, H, W).cpu().double().numpy()
         lo, hi, start, lst, lmax = _prepare(c, r, softness, reach, H, W, _TILE)
-        # as many chunks as torch may use threads (numba's pool is capped to the same number)
-        nchunks = max(1, min(torch.get_num_threads(), numba.config.NUMBA_NUM_THREADS, H))
+        nchunks = _chunks(H)
         norm = 1.0 / (M * 3 * H * W)
         want = any(ctx.needs_input_grad[:4])
         canvas, loss, gc, gr, go, gk = _run_kernel(nchunks, c, r, o, k, tg, b, cnt_le, softness, reach, start,
@@ -405,7 +415,7 @@ def _normal_kernel(ctrl, rad, op, tgt, bg, soft, reach, start, lst, lo, hi, tile
 def normal_equations(control, radius, opacity, target, bg, softness, reach):
     """(G (n, n), B (n, 3)) numpy of :func:`_normal_kernel` for torch strokes in pixels,
     ``target`` and ``bg`` (3, H, W); on as many numba threads as torch may use (torch's
-    thread count is left as it was, see :func:`_run_kernel`)."""
+    thread count is left as it was, see :func:`_on_numba_threads`)."""
     c = control.detach().cpu().double().numpy()
     r = radius.detach().cpu().double().numpy()
     o = opacity.detach().cpu().double().numpy()
@@ -413,12 +423,5 @@ def normal_equations(control, radius, opacity, target, bg, softness, reach):
     b = np.ascontiguousarray(bg.detach().cpu().double().numpy())
     H = tg.shape[1]
     lo, hi, start, lst, lmax = _prepare(c, r, softness, reach, H, tg.shape[2], _TILE)
-    nchunks = max(1, min(torch.get_num_threads(), numba.config.NUMBA_NUM_THREADS, H))
-    keep = torch.get_num_threads()
-    try:
-        numba.set_num_threads(nchunks)
-        return _normal_kernel(c, r, o, tg, b, float(softness), float(reach), start, lst, lo, hi, _TILE, lmax,
-                              nchunks)
-    finally:
-        if torch.get_num_threads() != keep:
-            torch.set_num_threads(keep)
+    return _on_numba_threads(_normal_kernel, _chunks(H), c, r, o, tg, b, float(softness), float(reach), start,
+                             lst, lo, hi, _TILE, lmax)

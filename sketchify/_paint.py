@@ -92,10 +92,11 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         painter: a painter-network checkpoint of ``sketchify train-painter``, or
             ``"default"``: the one shipped with the package (``gan/weights/painter.pt``, see its
             model card); optional.
-        painter_colours: ``"solve"`` (default): the network's strokes get the colours that
-            minimise the squared error for their shapes, in closed form
-            (:func:`painting.solve_colours`, one linear solve, no iteration); ``"network"``:
-            the colours the network predicts.
+        painter_colours: ``"solve"`` (default): the network's strokes get the colours in
+            [0, 1] that minimise the squared error for their shapes
+            (:func:`painting.solve_colours`: a bounded least-squares problem of one unknown
+            per stroke and channel, no rendering); ``"network"``: the colours the network
+            predicts.
         relocate_every: re-seed strokes that barely show every this many steps (0: never;
             see :class:`painting.PaintParams`).
         backend: ``"auto"`` (the fused numba kernel on CPU when numba is installed), ``"numba"``

@@ -729,7 +729,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(its strokes, then a 100-step fine-tune)")
     p.add_argument("--painter-colours", default="solve", choices=["solve", "network"],
                    help="with --painter: the least-squares colours of the network's stroke shapes (solve, "
-                        "default; one linear solve) or the colours it predicts (network)")
+                        "default; a bounded least-squares solve, no rendering) or the colours it predicts (network)")
     p.add_argument("--texture", default="none", choices=["none", "oil", "impasto", "knife"],
                    help="paint texture mapped onto every stroke by a thin-plate spline (raster output; "
                         "default none: flat strokes)")
