@@ -26,6 +26,8 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=None, help="only the first N photos (default all)")
     ap.add_argument("--styles", nargs="+", default=["ink", "learned"])
     ap.add_argument("--refine-steps", type=int, default=None, help="override the styles' default refinement")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a style parameter for every style, e.g. --set line_low=0.35 --set nms=gradient")
     ap.add_argument("--nproc", type=int, default=2)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default="results/drawings")
@@ -40,6 +42,13 @@ def main(argv=None) -> int:
     from evaluation.bsds import list_bsds_images, score_bsds
     from sketchcore import load_image
 
+    overrides = {}
+    for kv in a.set:
+        k, _, v = kv.partition("=")
+        try:
+            overrides[k] = float(v)
+        except ValueError:
+            overrides[k] = v
     torch.set_num_threads(a.threads)
     cv2.setNumThreads(a.threads)
     images = list_bsds_images(a.bsds, a.split)[: a.n]
@@ -54,7 +63,7 @@ def main(argv=None) -> int:
         for p in images:
             img = load_image(p)
             t0 = time.perf_counter()
-            strokes, ink = sketchify.vectorize(img, style=style, refine_steps=a.refine_steps)
+            strokes, ink = sketchify.vectorize(img, style=style, refine_steps=a.refine_steps, **overrides)
             svg, _ = vectorize.to_svg(strokes, ink.shape[1], ink.shape[0])
             t_total += time.perf_counter() - t0
             mask = render_svg(svg, ink.shape[1], ink.shape[0])
@@ -71,7 +80,7 @@ def main(argv=None) -> int:
                           "F_raster": res_ras["ODS_f1"], "paths_per_photo": float(np.mean(paths)),
                           "mean_path_length_px": float(np.mean(lengths)) if lengths else 0.0,
                           "svg_seconds_per_photo": t_total / len(images), "n": len(images),
-                          "refine_steps": a.refine_steps}
+                          "refine_steps": a.refine_steps, "set": overrides}
         print(style, json.dumps(results[style]), flush=True)
     (out / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
     print(f"| style | F (SVG) | P | R | F (raster) | paths/photo | mean path length (px) | s/photo (SVG) |")

@@ -9,7 +9,7 @@ import numpy as np
 from sketchcore.checks import as_gray, check_image, check_range
 from ._gauss import gaussian
 
-__all__ = ["thin_edges", "dog_line_offset", "dog_edge_strength", "recenter_edges"]
+__all__ = ["thin_edges", "ridge_orientation", "nms_ridge", "dog_line_offset", "dog_edge_strength", "recenter_edges"]
 
 
 def _blurred_gradient(image: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray]:
@@ -54,6 +54,70 @@ def thin_edges(strength: np.ndarray, *, sigma: float = 1.0) -> np.ndarray:
                              (67.5, 112.5, (1, 0)), (112.5, 157.5, (1, -1))):
         sel = (ang >= lo) & (ang < hi)
         keep |= sel & (s >= at(dy, dx)) & (s >= at(-dy, -dx))
+    return np.where(keep, s, 0.0).astype(np.float32)
+
+
+def ridge_orientation(strength: np.ndarray, *, radius: int = 4) -> np.ndarray:
+    """Normal direction (radians in [0, pi)) of the ridges of a soft boundary map.
+
+    The orientation of Dollar & Zitnick's structured edges NMS (``edgesNms`` with
+    ``edgeOrient``, the NMS that BSDS benchmark code such as pyEdgeEval runs on soft maps): from
+    the *second* derivatives of the map smoothed with a triangle filter of ``radius``. The
+    gradient of the map itself (Canny's direction, :func:`thin_edges`) turns along the line
+    where the ridge dips, so a weak stretch of an outline loses its pixels to the suppression
+    and the line breaks; the curvature across the ridge does not turn there.
+
+    Args:
+        strength: float32 (H, W) in [0, 1].
+        radius: triangle filter radius (px), in [1, 32].
+
+    Returns:
+        float32 (H, W): angle of the normal, ``(cos, sin)`` = ``(x, y)`` direction.
+    """
+    s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
+    r = int(check_range(radius, "radius", 1, 32))
+    k = np.concatenate([np.arange(1, r + 2), np.arange(r, 0, -1)]).astype(np.float32)
+    k /= k.sum()
+    e = cv2.sepFilter2D(s, -1, k, k, borderType=cv2.BORDER_REFLECT)
+    oy, ox = np.gradient(e)
+    oxx = np.gradient(ox, axis=1)
+    oyy, oxy = np.gradient(oy)
+    return np.mod(np.arctan(oyy * np.sign(-oxy) / (oxx + 1e-5)), np.pi).astype(np.float32)
+
+
+def nms_ridge(strength: np.ndarray, *, radius: int = 4, margin: float = 1.01) -> np.ndarray:
+    """Non-maximum suppression across the ridge normal of :func:`ridge_orientation`.
+
+    A pixel is kept where ``margin * s`` is at least the map linearly interpolated one pixel
+    either way along the normal (``edgesNms`` with ``r=1``; the border is not suppressed).
+    Lines can come out two pixels wide where they run diagonally; thin them after
+    thresholding (:func:`draw_lines` does, with ``skimage.morphology.thin``).
+
+    Args:
+        strength: float32 (H, W) in [0, 1].
+        radius: smoothing radius of the orientation (px).
+        margin: >= 1; a little above 1 keeps flat-topped ridges.
+
+    Returns:
+        float32 (H, W): ``strength`` where it is a maximum across the ridge, else 0.
+
+    Example:
+        >>> import numpy as np
+        >>> from filters import nms_ridge
+        >>> s = np.zeros((9, 9), np.float32); s[:, 3:6] = [0.5, 1.0, 0.5]
+        >>> nms_ridge(s)[4, 2:7].tolist()
+        [0.0, 0.0, 1.0, 0.0, 0.0]
+    """
+    s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
+    margin = check_range(margin, "margin", 1.0, 2.0)
+    o = ridge_orientation(s, radius=radius)
+    ux, uy = np.cos(o), np.sin(o)
+    h, w = s.shape
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    keep = np.ones((h, w), bool)
+    for d in (1.0, -1.0):
+        nb = cv2.remap(s, xx + d * ux, yy + d * uy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        keep &= s * margin >= nb
     return np.where(keep, s, 0.0).astype(np.float32)
 
 

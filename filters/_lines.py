@@ -3,9 +3,11 @@
 What a person expects from an edge network's output drawn as ink: whole strokes, not dashes.
 The steps (each a function of its own):
 
-1. :func:`thin_edges` — non-maximum suppression across the edge (Canny's step), on the map
-   blurred a little for a stable direction;
-2. hysteresis between ``low`` and ``high`` (weak pixels survive where they touch strong ones);
+1. non-maximum suppression across the line: by default :func:`nms_ridge` (the structured
+   edges NMS, its direction from the ridge's curvature, so a weak stretch of an outline keeps
+   its pixels), or :func:`thin_edges` (Canny's, from the map's gradient; ``nms="gradient"``);
+2. hysteresis between ``low`` and ``high`` (weak pixels survive where they touch strong ones),
+   then one-pixel lines (``skimage.morphology.thin``) where the suppression left two;
 3. :func:`link_gaps` — from each line end, look ahead along the line's own tangent (a cone of
    +-``cone`` degrees, up to ``gap`` px) for another line and bridge the gap with a straight
    segment;
@@ -23,7 +25,7 @@ import numpy as np
 
 from sketchcore.checks import check_image, check_int, check_range
 
-from ._edgemaps import thin_edges
+from ._edgemaps import nms_ridge, thin_edges
 
 __all__ = ["link_gaps", "drop_short", "draw_lines"]
 
@@ -117,7 +119,8 @@ def drop_short(lines: np.ndarray, *, min_length: float = 8.0) -> np.ndarray:
 
 
 def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap: float = 6.0,
-               min_length: float = 10.0, width: float = 1.5, sigma: float = 1.0) -> np.ndarray:
+               min_length: float = 10.0, width: float = 1.5, sigma: float = 1.0,
+               nms: str = "ridge") -> np.ndarray:
     """A soft boundary map drawn as whole pen strokes (see the module docstring).
 
     Args:
@@ -126,7 +129,11 @@ def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap
         gap: bridge gaps up to this many px along a line's tangent (0: no linking).
         min_length: drop pieces shorter than this (px; 0 keeps all).
         width: stroke radius in px at full confidence, in [0, 8] (0: one-pixel lines).
-        sigma: the blur (px) behind the thinning direction.
+        sigma: the blur (px) behind the thinning direction of ``nms="gradient"``.
+        nms: ``"ridge"`` (:func:`nms_ridge`, the default since session 15: the default
+            `learned` drawing of a dark disc came out open with :func:`thin_edges`, whose
+            direction turns along the line where the ridge dips) or ``"gradient"``
+            (:func:`thin_edges`, the drawing before).
 
     Returns:
         ink float32 (H, W) in [0, 1].
@@ -147,8 +154,14 @@ def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap
     if not low < high:
         raise ValueError(f"need low < high, got low={low!r}, high={high!r}")
     width = check_range(width, "width", 0, 8)
-    thin = thin_edges(s, sigma=sigma)
-    keep = apply_hysteresis_threshold(thin, low, high)
+    if nms == "ridge":
+        from skimage.morphology import thin as thin_binary
+
+        keep = thin_binary(apply_hysteresis_threshold(nms_ridge(s), low, high))
+    elif nms == "gradient":
+        keep = apply_hysteresis_threshold(thin_edges(s, sigma=sigma), low, high)
+    else:
+        raise ValueError(f"nms must be 'ridge' or 'gradient', got {nms!r}")
     keep = link_gaps(keep, gap=gap)
     keep = drop_short(keep, min_length=min_length)
     conf = np.where(keep, np.maximum(s, low), 0).astype(np.float32)

@@ -43,7 +43,7 @@ def prepare_learned(p: dict) -> None:
 
 
 def learned_render(img, *, model, edges, line_low, line_high, gap, min_length, line_width,
-                   multiscale, tone_weight):
+                   multiscale, tone_weight, nms="ridge"):
     """Ink (H, W) of the learned style for a float32 RGB photo in [0, 1]."""
     from filters import draw_lines
 
@@ -58,7 +58,8 @@ def learned_render(img, *, model, edges, line_low, line_high, gap, min_length, l
             tone = gan.cached_translator(model)(img)["tone"] if tone_weight > 0 else None
     except gan.CheckpointError as e:
         raise ValueError(str(e)) from e
-    lines = draw_lines(prob, low=line_low, high=line_high, gap=gap, min_length=min_length, width=line_width)
+    lines = draw_lines(prob, low=line_low, high=line_high, gap=gap, min_length=min_length, width=line_width,
+                       nms=nms)
     if tone is None:
         return lines
     return (1.0 - (1.0 - lines) * (1.0 - tone_weight * tone)).astype(np.float32)

@@ -99,7 +99,8 @@ _TONE = dict(tone_levels=Param("int", 0, 256, unit="(0 = no quantisation, else >
              tone_weight=_real(0, 1), tone_gamma=_real(0, 100, lo_open=True))
 _LEARNED = dict(model=Param("model"), edges=Param("model"), line_low=_real(0, 1), line_high=_real(0, 1),
                 gap=_real(0, 64, "px"), min_length=_real(0, 10000, "px"), line_width=_real(0, 8, "px"),
-                multiscale=Param("option", options=("off", "on")), tone_weight=_real(0, 1))
+                multiscale=Param("option", options=("off", "on")), tone_weight=_real(0, 1),
+                nms=Param("option", options=("ridge", "gradient")))
 
 
 def _check_tone(p):
@@ -250,19 +251,22 @@ STYLES: dict[str, Style] = {
             "boundaries) drawn as whole strokes: gaps linked along the line, crumbs dropped, "
             "weight from the network's confidence",
             dict(model=None, edges=None, line_low=0.3, line_high=0.6, gap=6.0, min_length=10.0,
-                 line_width=1.0, multiscale="off", tone_weight=0.0),
+                 line_width=1.0, multiscale="off", tone_weight=0.0, nms="ridge"),
             learned_render,
             "object outlines without texture clutter; photos of scenes, things and faces; vector output",
             _LEARNED,
             _check_learned,
             prepare_learned,
         ),
+        # nms: "ridge" draws the outlines more whole (BSDS train drawing F 0.738 against 0.687,
+        # CUFS edge F 0.513 against 0.447), but under the pencil tone it lowers the SSIM to the
+        # artists' sketches (CUFS train 0.623 against 0.632), which is what learned-pencil is for
         Style(
             "learned-pencil",
             "the v2 outlines over a learned pencil tone (a decoder on the same encoder, trained on "
             "artist sketches)",
             dict(model=None, edges=None, line_low=0.3, line_high=0.6, gap=6.0, min_length=10.0,
-                 line_width=0.5, multiscale="off", tone_weight=0.9),
+                 line_width=0.5, multiscale="off", tone_weight=0.9, nms="gradient"),
             learned_render,
             "portraits and faces: the closest to an artist's pencil sketch on CUFS (SSIM)",
             _LEARNED,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from filters import draw_lines, drop_short, link_gaps, thin_edges
+from filters import draw_lines, drop_short, link_gaps, nms_ridge, thin_edges
 
 
 def _ring(h=64, w=64, r=20, width=3.0, gaps=()):
@@ -16,6 +16,43 @@ def _ring(h=64, w=64, r=20, width=3.0, gaps=()):
     for a0, a1 in gaps:
         m[(ang >= a0) & (ang < a1)] = 0.0
     return m
+
+
+def _ring_with_a_dip(at, h=96, w=96, r=30, width=3.0, dip=0.42, span=25.0):
+    """A soft ring whose strength dips to ``dip`` around the angle ``at`` (degrees): the weak
+    stretch of an outline that an edge network gives where the photo's contrast drops."""
+    y, x = np.mgrid[0:h, 0:w].astype(np.float32)
+    d = np.hypot(y - h / 2, x - w / 2)
+    ang = np.rad2deg(np.arctan2(y - h / 2, x - w / 2)) % 360
+    a = np.abs((ang - at + 180) % 360 - 180)
+    amp = 1 - (1 - dip) * np.exp(-4 * (a / span) ** 2)
+    return (amp * np.exp(-((d - r) ** 2) / (2 * (width / 2) ** 2))).astype(np.float32)
+
+
+@pytest.mark.parametrize("at", [0, 30, 90, 160, 200, 250])
+def test_ridge_nms_keeps_a_weak_stretch_that_gradient_nms_breaks(at):
+    from skimage.filters import apply_hysteresis_threshold
+    from skimage.measure import label
+
+    m = _ring_with_a_dip(at)
+    pieces = {f.__name__: label(apply_hysteresis_threshold(f(m), 0.3, 0.6), connectivity=2).max()
+              for f in (thin_edges, nms_ridge)}
+    assert pieces["nms_ridge"] == 1, pieces
+    assert pieces["thin_edges"] >= 2, pieces  # the failure the ridge direction fixes
+    ink = draw_lines(m, gap=0, min_length=0, width=0)  # the default nms="ridge", no linking
+    assert label(ink > 0.5, connectivity=2).max() == 1
+    assert label(draw_lines(m, gap=0, min_length=0, width=0, nms="gradient") > 0.5, connectivity=2).max() >= 2
+
+
+def test_ridge_nms_lines_are_one_pixel_wide():
+    m = _ring_with_a_dip(45)
+    line = draw_lines(m, gap=0, min_length=0, width=0) > 0.5
+    blocks = line[:-1, :-1] & line[1:, :-1] & line[:-1, 1:] & line[1:, 1:]
+    assert line.sum() > 150 and not blocks.any()  # thinned: no 2x2 block of ink
+    s = np.zeros((20, 30), np.float32)
+    s[:, 10:15] = [0.2, 0.6, 1.0, 0.6, 0.2]
+    t = nms_ridge(s)
+    assert np.all(t[2:-2, 12] == 1.0) and not t[2:-2, [10, 11, 13, 14]].any()
 
 
 def test_thin_edges_gives_one_pixel_lines():
@@ -71,7 +108,8 @@ def test_line_weight_follows_confidence():
 
 
 @pytest.mark.parametrize("kw,needle", [({"low": 0.7, "high": 0.5}, "low < high"), ({"width": 99}, "width"),
-                                        ({"gap": -1}, "gap"), ({"min_length": float("nan")}, "min_length")])
+                                        ({"gap": -1}, "gap"), ({"min_length": float("nan")}, "min_length"),
+                                        ({"nms": "canny"}, "nms")])
 def test_bad_parameters(kw, needle):
     with pytest.raises(ValueError, match=needle):
         draw_lines(np.zeros((8, 8), np.float32), **kw)

@@ -145,3 +145,13 @@ def test_default_style_follows_the_measurement():
 
     assert sketchify.default_style() == "ink"
     assert inspect.signature(sketchify.sketch).parameters["style"].default == sketchify.default_style()
+
+
+def test_learned_nms_option(photo, tiny_edges):
+    """``nms`` picks the thinning of the drawn outline; a wrong name is a clear error."""
+    a = sketchify.sketch(photo, style="learned", edges=str(tiny_edges), line_low=0.05, line_high=0.1).ink
+    b = sketchify.sketch(photo, style="learned", edges=str(tiny_edges), line_low=0.05, line_high=0.1,
+                         nms="gradient").ink
+    assert a.shape == b.shape == photo.shape[:2] and not np.array_equal(a, b)
+    with pytest.raises(ValueError, match="nms"):
+        sketchify.sketch(photo, style="learned", edges=str(tiny_edges), nms="canny")
