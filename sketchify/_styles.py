@@ -250,7 +250,10 @@ STYLES: dict[str, Style] = {
             "Stage B v2: a pixel-difference edge network (PiDiNet-style, trained on BSDS500 human "
             "boundaries) drawn as whole strokes: gaps linked along the line, crumbs dropped, "
             "weight from the network's confidence",
-            dict(model=None, edges=None, line_low=0.3, line_high=0.6, gap=6.0, min_length=10.0,
+            # line_low / line_high chosen on BSDS train and the CUFS training pairs (session 15):
+            # 0.2 / 0.5 keeps more of a face (CUFS edge F 0.542 against 0.513) at the same BSDS
+            # drawing F (0.737 against 0.738); docs/results.md, "Session 15"
+            dict(model=None, edges=None, line_low=0.2, line_high=0.5, gap=6.0, min_length=10.0,
                  line_width=1.0, multiscale="off", tone_weight=0.0, nms="ridge"),
             learned_render,
             "object outlines without texture clutter; photos of scenes, things and faces; vector output",

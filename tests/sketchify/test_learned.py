@@ -34,7 +34,9 @@ def test_learned_style_draws_with_given_models(photo, tiny_model, tiny_edges):
     assert ink.dtype == np.float32 and 0 <= ink.min() and ink.max() <= 1
     np.testing.assert_allclose(rendered, 1 - ink)
     ink2 = sketchify.sketch(photo, style="learned-pencil", edges=str(tiny_edges), model=str(tiny_model)).ink
-    assert ink2.shape == photo.shape[:2] and ink2.mean() > ink.mean()  # the tone adds graphite
+    lines2 = sketchify.sketch(photo, style="learned-pencil", edges=str(tiny_edges), model=str(tiny_model),
+                              tone_weight=0.0).ink
+    assert ink2.shape == photo.shape[:2] and ink2.mean() > lines2.mean()  # the tone adds graphite
 
 
 def test_learned_pencil_takes_the_tone_from_the_shared_encoder(photo, tmp_path, monkeypatch):
