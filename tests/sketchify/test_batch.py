@@ -162,7 +162,7 @@ def test_a_killed_worker_does_not_stop_the_job(tmp_path, client):
     assert rep.retried >= 1  # the task it was running started again on a worker
     assert len(list(out.glob("*.png"))) == 16
     _valid(out)
-    client.wait_for_workers(2, timeout=300)  # a deadline for a loaded machine, not a speed check  # the nanny restarted it
+    client.wait_for_workers(2, timeout=300)  # the nanny restarted it (a deadline, not a speed check)
 
 
 def test_a_photo_over_the_time_limit_fails_alone(tmp_path, client):
