@@ -42,13 +42,7 @@ def main(argv=None) -> int:
     from evaluation.bsds import list_bsds_images, score_bsds
     from sketchcore import load_image
 
-    overrides = {}
-    for kv in a.set:
-        k, _, v = kv.partition("=")
-        try:
-            overrides[k] = float(v)
-        except ValueError:
-            overrides[k] = v
+    overrides = sketchify.parse_overrides(a.set)
     torch.set_num_threads(a.threads)
     cv2.setNumThreads(a.threads)
     images = list_bsds_images(a.bsds, a.split)[: a.n]

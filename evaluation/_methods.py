@@ -135,11 +135,12 @@ def _gray(img):
     return as_gray(img).astype(np.float32)
 
 
-def _style_drawing(name):
+def _style_drawing(name, **overrides):
     def drawing(photo):
         import sketchify
 
-        return sketchify.sketch(photo, style=name).rendered
+        return sketchify.sketch(photo, style=name, **overrides).rendered
+    drawing.style = name  # evaluation.cufs --set rebuilds it with the overrides
     return drawing
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from sketchcore import atomic_write_text
 
-from ._methods import SKETCH_METHODS, learned_tone
+from ._methods import SKETCH_METHODS, _style_drawing, learned_tone
 
 __all__ = ["SKETCH_METHODS", "ssim", "edge_f", "score_pairs", "load_pairs"]
 
@@ -82,6 +82,8 @@ def main(argv=None) -> int:
     ap.add_argument("--methods", nargs="+", default=list(SKETCH_METHODS))
     ap.add_argument("--model", default=None, help="translator checkpoint for 'learned' (default: shipped)")
     ap.add_argument("--part", default="val", choices=["val", "train"])
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a style parameter for the style-backed methods, e.g. --set nms=gradient")
     ap.add_argument("--out", default=None, help="write the results as JSON here")
     a = ap.parse_args(argv)
     bad = [m for m in a.methods if m not in SKETCH_METHODS]
@@ -90,12 +92,18 @@ def main(argv=None) -> int:
     methods = {m: SKETCH_METHODS[m] for m in a.methods}
     if "learned" in methods:
         methods["learned"] = lambda img: learned_tone(img, a.model)
+    if a.set:
+        import sketchify
+
+        overrides = sketchify.parse_overrides(a.set)
+        methods = {m: _style_drawing(fn.style, **overrides) if hasattr(fn, "style") else fn
+                   for m, fn in methods.items()}
     res = score_pairs(methods, load_pairs(a.cufs, a.part))
     print("| method | SSIM | edge F (2 px) | s/image |\n|---|---|---|---|")
     for m, r in res.items():
         print(f"| {m} | {r['ssim']:.3f} | {r['edge_f']:.3f} | {r['seconds_per_image']:.3f} |")
     if a.out:
-        atomic_write_text(a.out, json.dumps({"part": a.part, "model": a.model, "results": res}, indent=2) + "\n")
+        atomic_write_text(a.out, json.dumps({"part": a.part, "model": a.model, "set": a.set, "results": res}, indent=2) + "\n")
     return 0
 
 

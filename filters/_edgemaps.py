@@ -6,7 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from sketchcore.checks import as_gray, check_image, check_range
+from sketchcore.checks import as_gray, check_image, check_int, check_range
 from ._gauss import gaussian
 
 __all__ = ["thin_edges", "ridge_orientation", "nms_ridge", "dog_line_offset", "dog_edge_strength", "recenter_edges"]
@@ -75,7 +75,7 @@ def ridge_orientation(strength: np.ndarray, *, radius: int = 4) -> np.ndarray:
         float32 (H, W): angle of the normal, ``(cos, sin)`` = ``(x, y)`` direction.
     """
     s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
-    r = int(check_range(radius, "radius", 1, 32))
+    r = check_int(radius, "radius", 1, 32)
     k = np.concatenate([np.arange(1, r + 2), np.arange(r, 0, -1)]).astype(np.float32)
     k /= k.sum()
     e = cv2.sepFilter2D(s, -1, k, k, borderType=cv2.BORDER_REFLECT)

@@ -43,7 +43,7 @@ def prepare_learned(p: dict) -> None:
 
 
 def learned_render(img, *, model, edges, line_low, line_high, gap, min_length, line_width,
-                   multiscale, tone_weight, nms="ridge"):
+                   multiscale, tone_weight, nms):
     """Ink (H, W) of the learned style for a float32 RGB photo in [0, 1]."""
     from filters import draw_lines
 

@@ -14,7 +14,7 @@ from ._learned import learned_render, prepare_learned
 from sketchcore.checks import (SIGMA_MAX, check_in, check_int, check_range, check_seed,
                              check_weights)
 
-__all__ = ["Style", "Param", "STYLES", "get_style", "DEFAULT_REFINE_STEPS", "default_style"]
+__all__ = ["Style", "Param", "STYLES", "get_style", "DEFAULT_REFINE_STEPS", "default_style", "parse_overrides"]
 
 
 @dataclass(frozen=True)
@@ -313,3 +313,27 @@ def _params_doc() -> str:
 
 
 __doc__ = (__doc__ or "") + "\n" + _params_doc()
+
+
+def parse_overrides(items) -> dict:
+    """``["KEY=VALUE", ...]`` (the CLI's ``--set``) -> style parameters: values parsed as JSON
+    (numbers, lists, true/false/null), anything else kept as a string; ``-`` in keys becomes
+    ``_``. Raises ValueError for an item without ``=`` or a key.
+
+    Example:
+        >>> parse_overrides(["line_low=0.2", "nms=gradient"])
+        {'line_low': 0.2, 'nms': 'gradient'}
+    """
+    import json
+
+    out = {}
+    for kv in items:
+        key, sep, val = kv.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set expects KEY=VALUE, got {kv!r}")
+        try:
+            value = json.loads(val.strip())
+        except json.JSONDecodeError:
+            value = val.strip()
+        out[key.strip().replace("-", "_")] = value
+    return out

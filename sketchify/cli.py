@@ -23,6 +23,7 @@ from pathlib import Path
 from . import __version__
 from sketchcore.errors import SketchifyError
 from sketchcore.io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
+from ._styles import parse_overrides
 
 SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "batch", "train", "train-painter", "serve")
 #: file-name endings that make ``-o`` a single output file (anything else is a folder)
@@ -37,22 +38,11 @@ class UsageError(SketchifyError):
     """A bad option or path, found before any work (exit status 2)."""
 
 
-def _parse_value(text: str):
-    """Parse a --set value: JSON numbers, lists, true/false/null; anything else is a string."""
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
-
-
 def _parse_overrides(items) -> dict:
-    out = {}
-    for kv in items:
-        key, sep, val = kv.partition("=")
-        if not sep or not key.strip():
-            raise UsageError(f"--set expects KEY=VALUE, got {kv!r}")
-        out[key.strip().replace("-", "_")] = _parse_value(val.strip())
-    return out
+    try:
+        return parse_overrides(items)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
 
 
 def check_number(flag: str, value, *, lo=None, hi=None, lo_open=False, integer=False, allow_none=True):
