@@ -451,7 +451,15 @@ def batch(inputs, out, *, style: str = "ink", kind: str = "sketch", fmt: str = "
     own_cluster = None
     try:
         if jobs:
-            with dask.config.set({"distributed.scheduler.allowed-failures": int(retries)}):
+            # a LocalCluster forgets a worker that has not come back ``lost-worker-timeout`` (15 s) after
+            # it left, and closes its nanny for good; a restart after the time limit (or a killed worker)
+            # can take longer than that on a loaded machine, and the cluster then runs one worker short
+            from dask.utils import parse_timedelta
+
+            lost = max(parse_timedelta(dask.config.get("distributed.deploy.lost-worker-timeout", "15s")),
+                       _LOST_WORKER_GRACE)
+            with dask.config.set({"distributed.scheduler.allowed-failures": int(retries),
+                                  "distributed.deploy.lost-worker-timeout": f"{lost}s"}):
                 if client is None and scheduler is not None:
                     client = own_client = Client(scheduler, timeout="20s")
                 elif client is None:
@@ -484,6 +492,9 @@ def batch(inputs, out, *, style: str = "ink", kind: str = "sketch", fmt: str = "
     report.retried = sum(1 for k, v in after.items() if v - before.get(k, 0) > 1)
     report.seconds = time.perf_counter() - t_start
     return report
+
+
+_LOST_WORKER_GRACE = 600.0  # seconds a restarting worker may take before its cluster gives it up
 
 
 def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, progress, out):
