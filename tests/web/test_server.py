@@ -337,9 +337,10 @@ def test_full_queue_is_429_and_previews_stay_responsive(client, photo_id, wait_j
         assert_error(r, 429, "busy")
         queued = client.get(f"/api/jobs/{held[-1].id}").json()
         assert queued["state"] == "queued" and queued["queue_position"] >= 0
-        t0 = time.perf_counter()
         r = client.post("/api/sketch", json={"photo": photo_id, "style": "xdog", "max_side": 64})
-        assert r.status_code == 200 and time.perf_counter() - t0 < 5
+        assert r.status_code == 200
+        # it did not wait behind the queue: the last queued job is still waiting (no timed bound)
+        assert client.get(f"/api/jobs/{held[-1].id}").json()["state"] == "queued"
         # cancelling a queued job
         assert client.delete(f"/api/jobs/{held[-1].id}").status_code == 200
     finally:
