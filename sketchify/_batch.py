@@ -46,6 +46,9 @@ from pathlib import Path
 from sketchcore.errors import SketchifyError
 from sketchcore.io import DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS
 
+#: seconds a restarting worker may take, while a batch runs, before its LocalCluster gives it up
+_LOST_WORKER_GRACE = 600.0
+
 __all__ = ["batch", "BatchReport", "plan_outputs", "BATCH_DIR", "KINDS"]
 
 BATCH_DIR = ".sketchify-batch"
@@ -492,9 +495,6 @@ def batch(inputs, out, *, style: str = "ink", kind: str = "sketch", fmt: str = "
     report.retried = sum(1 for k, v in after.items() if v - before.get(k, 0) > 1)
     report.seconds = time.perf_counter() - t_start
     return report
-
-
-_LOST_WORKER_GRACE = 600.0  # seconds a restarting worker may take before its cluster gives it up
 
 
 def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, progress, out):
