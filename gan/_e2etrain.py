@@ -414,8 +414,8 @@ def train_lines_e2e(cfg: E2ETrainConfig, *, progress: bool = True, faces=None) -
             g["lr"] = _lr_at(cfg, step)
         x, t, v = data.batch(cfg.batch, rng)
         with torch.no_grad():
-            feats = enc.stage_features(x)
-        logit = head(x.mean(1, keepdim=True), feats[:4])
+            feats = enc.line_features(enc.stage_features(x))  # the line stages, if any, stay frozen here
+        logit = head(x.mean(1, keepdim=True), feats)
         losses = line_loss(logit, t, v, cfg)
         if cfg.uses_rasterizer:
             terms = e2e_terms(logit, t, v, cfg)

@@ -272,6 +272,8 @@ class PiDiNet(nn.Module):
         nn.init.constant_(self.fuse.bias, 0.0)
         self.tone_head: ToneDecoder | None = None
         self.line_head: ToneDecoder | None = None
+        #: the line head's own copies of the encoder's last stages (``add_line_stages``), or None
+        self.line_stages: nn.ModuleList | None = None
 
     def add_line_head(self, width: int = 24) -> ToneDecoder:
         """Attach a new line head over this network's stage features (returns it): a
@@ -282,19 +284,48 @@ class PiDiNet(nn.Module):
         self.line_head = ToneDecoder((w, 2 * w, 4 * w, 4 * w), width)
         return self.line_head
 
+    def add_line_stages(self, n: int = 2) -> nn.ModuleList:
+        """Give the line head its own copy of the encoder's last ``n`` of stages 3-4 (1 or 2;
+        returns the copied blocks): ``python -m gan.train_lines --line-stages N`` fine-tunes
+        them with the head on artists' sketches while the boundary and tone heads keep the
+        shared encoder unchanged. Fresh copies compute exactly what the shared stages do."""
+        import copy
+
+        n = int(n)
+        if n not in (1, 2):
+            raise ValueError(f"line stages must be 1 or 2, got {n!r}")
+        first = 4 * (4 - n) - 1  # stage s (1-based, s >= 2) is blocks [4(s-1)-1, 4s-1)
+        self.line_stages = nn.ModuleList(copy.deepcopy(b) for b in self.blocks[first:15])
+        return self.line_stages
+
+    def line_features(self, feats) -> list[torch.Tensor]:
+        """The four stage features the line head reads: the shared ones, the last stages
+        recomputed by the line head's own copies where it has them (:meth:`add_line_stages`)."""
+        if self.line_stages is None:
+            return list(feats[:4])
+        n = len(self.line_stages) // 4
+        x, out = feats[3 - n], list(feats[: 4 - n])
+        for i, blk in enumerate(self.line_stages):
+            x = blk(x)
+            if i % 4 == 3:
+                out.append(x)
+        return out
+
     def heads(self, x: torch.Tensor, want=("boundary", "lines", "tone")) -> dict:
         """Logits (B, 1, H, W) of the heads in ``want`` from one pass of the encoder:
         ``"boundary"`` (the fused outline map), and ``"lines"`` / ``"tone"`` where the network
         has those heads (a head it lacks is left out)."""
         if x.ndim != 4 or x.shape[1] != 3:
             raise ValueError(f"expected input (B, 3, H, W), got {tuple(x.shape)}")
-        feats = self.stage_features(x)
+        shared_only_for_lines = self.line_stages is not None and not ({"boundary", "tone"} & set(want))
+        upto = 4 - len(self.line_stages) // 4 if shared_only_for_lines else None
+        feats = self.stage_features(x, upto)
         gray = x.mean(1, keepdim=True)
         out = {}
         if "boundary" in want:
             out["boundary"] = self._outline(feats, x.shape[-2:])[-1]
         if "lines" in want and self.line_head is not None:
-            out["lines"] = self.line_head(gray, feats[:4])
+            out["lines"] = self.line_head(gray, self.line_features(feats))
         if "tone" in want and self.tone_head is not None:
             out["tone"] = self.tone_head(gray, feats[:4])
         return out
@@ -315,7 +346,8 @@ class PiDiNet(nn.Module):
         feats = self.stage_features(x)
         return self._outline(feats, x.shape[-2:])[-1], self.tone_head(x.mean(1, keepdim=True), feats[:4])
 
-    def stage_features(self, x: torch.Tensor) -> list[torch.Tensor]:
+    def stage_features(self, x: torch.Tensor, upto: int | None = None) -> list[torch.Tensor]:
+        """The features at the end of each stage (the first ``upto`` stages only, if given)."""
         x = (x - self.mean) / self.std
         x = self.stem(x)
         feats = []
@@ -323,6 +355,8 @@ class PiDiNet(nn.Module):
             x = blk(x)
             if i % 4 == 2:  # last block of each stage (2, 6, 10, 14, 18)
                 feats.append(x)
+                if upto is not None and len(feats) >= upto:
+                    break
         return feats
 
     def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
@@ -481,6 +515,8 @@ def save_edges(path, net: PiDiNet, *, extra: dict | None = None) -> "Path":
         arch["tone_width"] = net.tone_head.width
     if net.line_head is not None:
         arch["line_width"] = net.line_head.width
+    if net.line_stages is not None:
+        arch["line_stages"] = len(net.line_stages) // 4
     blob = {"format": _FORMAT, "version": 1, "arch": arch,
             "model": {k: v.cpu() for k, v in net.state_dict().items()},
             "extra": json.loads(json.dumps(extra or {}, default=str))}
@@ -511,6 +547,8 @@ def load_edges(path, *, fold: bool = True) -> tuple[PiDiNet, dict]:
             net.add_tone_head(int(arch["tone_width"]))
         if arch.get("line_width"):
             net.add_line_head(int(arch["line_width"]))
+        if arch.get("line_stages"):
+            net.add_line_stages(int(arch["line_stages"]))
         net.load_state_dict(blob["model"])
     except (KeyError, RuntimeError, TypeError, ValueError) as e:
         raise CheckpointError(f"{p}: checkpoint does not match the outline network ({e})") from e

@@ -26,6 +26,10 @@ Recipe:
 * **Loss**: class-balanced soft BCE plus ``w_dice`` x a soft Dice term, on the line head's map.
 * **Frozen encoder**: the outline (boundary) head and the tone head stay bit for bit the same,
   so the BSDS500 numbers of the boundary head do not move; one encoder pass gives all heads.
+  ``--line-stages 1`` or ``2`` gives the line head its own copy of the encoder's last stage(s)
+  (:meth:`PiDiNet.add_line_stages`, about 35k parameters a stage), fine-tuned with it at
+  ``stage_lr`` x the learning rate; the shared encoder, and so the other heads, still do not
+  move. ``--init edges`` starts from the line head (and stages) of ``--edges``.
 * **Held apart**: a seeded fifth of each CUFS subset (:func:`gan.cufs_split`, seed 0; for the
   CUHK student subset the same 18 pairs as the tone head's) is never trained on; every
   ``--eval-every`` steps the line map, drawn by :func:`filters.draw_lines`, is scored by
@@ -84,6 +88,9 @@ class LineTrainConfig:
     eval_every: int = 500
     eval_low: float = 0.2
     eval_high: float = 0.5
+    line_stages: int = 0    # 1 or 2: fine-tune the line head's own copy of the encoder's last stage(s)
+    stage_lr: float = 0.25  # the copied stages' learning rate, a fraction of lr
+    init: str = "new"       # "new" head, or "edges": start from the line head (and stages) of --edges
 
     def __post_init__(self):
         for k in ("steps", "batch", "crop", "width", "threads", "save_every", "eval_every"):
@@ -99,6 +106,12 @@ class LineTrainConfig:
             v = float(getattr(self, k))
             if not (0 <= v <= 1):
                 raise ValueError(f"{k} must be in [0, 1], got {v!r}")
+        if int(self.line_stages) not in (0, 1, 2):
+            raise ValueError(f"line_stages must be 0, 1 or 2, got {self.line_stages!r}")
+        if self.init not in ("new", "edges"):
+            raise ValueError(f"init must be 'new' or 'edges', got {self.init!r}")
+        if not (math.isfinite(float(self.stage_lr)) and float(self.stage_lr) > 0):
+            raise ValueError(f"stage_lr must be > 0, got {self.stage_lr!r}")
         if self.face_min > self.face_max:
             raise ValueError(f"face_min must be <= face_max, got {self.face_min} > {self.face_max}")
 
@@ -313,19 +326,40 @@ def train_lines(cfg: LineTrainConfig, *, progress: bool = True, faces=None, bsds
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     net, meta = load_edges(cfg.edges, fold=False)
+    own = cfg.init == "edges" and net.line_head is not None and net.line_head.width == cfg.width
+    if cfg.init == "edges" and not own:
+        raise ValueError(f"init='edges' needs a line head of width {cfg.width} in {cfg.edges}")
+    kept_stages = net.line_stages if own else None
+    net.line_stages = None
     for p in net.parameters():
         p.requires_grad_(False)
-    head = net.add_line_head(cfg.width)
+    head = net.line_head if own else net.add_line_head(cfg.width)
+    stages = None
+    if cfg.line_stages:
+        if kept_stages is not None and len(kept_stages) == 4 * cfg.line_stages:
+            net.line_stages = stages = kept_stages
+        else:
+            stages = net.add_line_stages(cfg.line_stages)
+    trainable = list(head.parameters()) + (list(stages.parameters()) if stages is not None else [])
+    for p in trainable:
+        p.requires_grad_(True)
     # the frozen encoder runs folded (every PDC a plain convolution: the same function, about 2x
     # faster); the unfolded one is what is saved, so that training can go on from the file
-    enc = copy.deepcopy(net).fold()
-    enc.line_head = head
-    opt = torch.optim.AdamW(head.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    enc = copy.deepcopy(net)
+    enc.line_head, enc.line_stages = None, None
+    enc.fold()
+    enc.line_head, enc.line_stages = head, stages
+    groups = [{"params": list(head.parameters()), "scale": 1.0}]
+    if stages is not None:
+        groups.append({"params": list(stages.parameters()), "scale": float(cfg.stage_lr)})
+    opt = torch.optim.AdamW(groups, lr=cfg.lr, weight_decay=cfg.weight_decay)
     step, best = 0, -1.0
     last = out / "last.pt"
     if last.exists():
         blob = torch.load(last, map_location="cpu", weights_only=False)
         head.load_state_dict(blob["head"])
+        if stages is not None:
+            stages.load_state_dict(blob["stages"])
         opt.load_state_dict(blob["opt"])
         step, best = int(blob["step"]), float(blob.get("best", -1.0))
         rng.bit_generator.state = blob["rng"]
@@ -345,21 +379,24 @@ def train_lines(cfg: LineTrainConfig, *, progress: bool = True, faces=None, bsds
     net.eval()
     enc.eval()
     head.train()
+    if stages is not None:
+        stages.train()
     log = open(out / "log.jsonl", "a")
     t0, seen, acc, rec = time.perf_counter(), 0, {}, {}
 
     def checkpoint(path):
         blob = {"format": "sketchify-lines-train", "head": head.state_dict(), "opt": opt.state_dict(),
+                "stages": stages.state_dict() if stages is not None else None,
                 "step": step, "best": best, "rng": rng.bit_generator.state, "config": dataclasses.asdict(cfg)}
         atomic_write(path, lambda fh: torch.save(blob, fh))
 
     while step < cfg.steps:
         for g in opt.param_groups:
-            g["lr"] = _lr_at(cfg, step)
+            g["lr"] = _lr_at(cfg, step) * g.get("scale", 1.0)
         x, t, v = aug.batch(cfg.batch, rng)
         with torch.no_grad():
-            feats = enc.stage_features(x)
-        logit = head(x.mean(1, keepdim=True), feats[:4])
+            feats = enc.stage_features(x, 4 - cfg.line_stages)
+        logit = head(x.mean(1, keepdim=True), enc.line_features(feats))
         losses = line_loss(logit, t, v, cfg)
         opt.zero_grad(set_to_none=True)
         losses["loss"].backward()
@@ -375,7 +412,7 @@ def train_lines(cfg: LineTrainConfig, *, progress: bool = True, faces=None, bsds
             if held and (step % cfg.eval_every == 0 or step == cfg.steps):
                 head.eval()
                 rec["held_apart_edge_f"] = score_held_apart(enc, held, low=cfg.eval_low, high=cfg.eval_high)
-                head.train()
+                head.train()  # (the blocks have no dropout or norm: train/eval only matters to the head)
                 if rec["held_apart_edge_f"]["mean"] > best:
                     best = rec["held_apart_edge_f"]["mean"]
                     checkpoint(out / "best.pt")
@@ -405,7 +442,10 @@ def export_lines(train_ckpt, out, *, edges: str | None = None) -> Path:
     blob = read_checkpoint(Path(train_ckpt), ("sketchify-lines-train",), "line-head training")
     cfg = blob["config"]
     net, meta = load_edges(edges or cfg["edges"], fold=False)
+    net.line_stages = None
     net.add_line_head(int(cfg["width"])).load_state_dict(blob["head"])
+    if blob.get("stages") is not None:
+        net.add_line_stages(int(cfg["line_stages"])).load_state_dict(blob["stages"])
     extra = {k: v for k, v in meta.items() if k not in ("arch",)}
     extra["lines"] = {"config": cfg, "step": int(blob["step"]), "from": str(train_ckpt)}
     return save_edges(out, net.eval(), extra=extra)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["learned_render", "learned_parts", "prepare_learned", "MULTISCALE", "FACE_WIDTH"]
+__all__ = ["learned_render", "learned_parts", "prepare_learned", "MULTISCALE", "FACE_WIDTH", "DETAIL_SIGMA"]
 
 #: the scales of ``multiscale="on"`` (the maps are averaged)
 MULTISCALE = (0.5, 1.0, 1.5)
@@ -41,6 +41,25 @@ def prepare_learned(p: dict) -> None:
             gan.cached_translator(p.get("model"))
     except gan.CheckpointError as e:
         raise ValueError(str(e)) from e
+
+
+#: the blur (a fraction of the photo's shorter side) under which ``photo_detail`` takes the
+#: photo's own detail: 8 px on the 200 x 250 CUFS faces
+DETAIL_SIGMA = 0.04
+
+
+def _with_detail(tone, img, amount: float):
+    """The learned tone plus ``amount`` x the photo's detail layer (its grey, blurred by
+    :data:`DETAIL_SIGMA` of the shorter side, minus itself: darker than its surroundings is
+    more ink). The tone head is smooth; the detail gives back the hair, the eyes, the glasses."""
+    if amount <= 0:
+        return tone
+    import cv2
+    from sketchcore.checks import as_gray
+
+    g = as_gray(img).astype(np.float32)
+    sigma = max(0.5, DETAIL_SIGMA * min(g.shape))
+    return np.clip(tone + amount * (cv2.GaussianBlur(g, (0, 0), sigma) - g), 0, 1).astype(np.float32)
 
 
 #: the face box width (px) at which the face regions are drawn (``faces="auto"``): the line
@@ -111,13 +130,16 @@ def _faces_drawn(det, img, ink, lines, draw_args):
 
 def learned_parts(img, *, model, edges, line_low, line_high, gap, min_length, line_width,
                   multiscale, tone_weight, nms, lines="boundary", faces="off", render="disc",
-                  texture="flat", face_low=None, face_high=None):
+                  texture="flat", face_low=None, face_high=None, line_weight=1.0, photo_detail=0.0,
+                  texture_strength=1.0):
     """(line ink, tone ink or None), each (H, W) float32 in [0, 1], of the learned styles: the
     parts that :func:`learned_render` composes and that the vector output traces and hatches
     (so raster and SVG use the same tone). The tone is the network's tone head (the same
     encoder pass as the lines) unless ``model`` names a v1 translator or the outline checkpoint
-    has no tone head; None when ``tone_weight`` is 0. The tone is flat (``texture`` is applied
-    by :func:`learned_render`, on the raster only). See :func:`learned_render`."""
+    has no tone head; None when ``tone_weight`` is 0, plus ``photo_detail`` x the photo's own
+    detail layer. The tone is flat (``texture`` is applied by :func:`learned_render`, on the
+    raster only), the lines at full ink (``line_weight`` is applied by the composition). See
+    :func:`learned_render`."""
     gan = _gan()
     draw_args = dict(line_low=line_low, line_high=line_high, gap=gap, min_length=min_length,
                      line_width=line_width, nms=nms, render=render)
@@ -136,12 +158,15 @@ def learned_parts(img, *, model, edges, line_low, line_high, gap, min_length, li
     except gan.CheckpointError as e:
         raise ValueError(str(e)) from e
     tone = None if tone is None or tone_weight <= 0 else np.clip(np.asarray(tone, np.float32), 0, 1)
+    if tone is not None:
+        tone = _with_detail(tone, img, photo_detail)
     return np.clip(ink, 0, 1).astype(np.float32), tone
 
 
-def learned_render(img, *, tone_weight, texture="flat", **params):
-    """Ink (H, W) of the learned style for a float32 RGB photo in [0, 1]: the lines over
-    ``tone_weight`` x the tone, ``1 - (1 - lines) (1 - tone_weight * tone)``.
+def learned_render(img, *, tone_weight, texture="flat", line_weight=1.0, texture_strength=1.0, **params):
+    """Ink (H, W) of the learned style for a float32 RGB photo in [0, 1]: ``line_weight`` x the
+    lines over ``tone_weight`` x the tone,
+    ``1 - (1 - line_weight * lines) (1 - tone_weight * tone)``.
 
     ``lines``: which map is drawn: ``"artist"`` (the line head trained on artists' sketches; the
     boundary head where the checkpoint has no line head), ``"boundary"`` (the BSDS500 object
@@ -154,12 +179,15 @@ def learned_render(img, *, tone_weight, texture="flat", **params):
     ``line_high``. ``render``: ``"pen"``
     (anti-aliased, weighted, tapered strokes) or ``"disc"``. ``texture="graphite"`` draws the
     tone as pencil strokes on paper grain (:func:`filters.graphite`, Lu et al. 2012's texture
-    rendering, seeded: the same photo gives the same drawing); ``"flat"`` as a smooth grey."""
+    rendering, seeded: the same photo gives the same drawing), mixed ``texture_strength`` :
+    ``1 - texture_strength`` with the smooth tone; ``"flat"`` as a smooth grey. ``photo_detail``
+    adds the photo's own detail layer to the learned tone (:data:`DETAIL_SIGMA`)."""
     ink, tone = learned_parts(img, tone_weight=tone_weight, **params)
+    ink = line_weight * ink
     if tone is None:
-        return ink
-    if texture == "graphite":
+        return ink.astype(np.float32)
+    if texture == "graphite" and texture_strength > 0:
         from filters import graphite
 
-        tone = graphite(tone)
+        tone = (1.0 - texture_strength) * tone + texture_strength * graphite(tone)
     return (1.0 - (1.0 - ink) * (1.0 - tone_weight * tone)).astype(np.float32)

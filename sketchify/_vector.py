@@ -88,7 +88,7 @@ def _style_parts(image, style, params):
         # sketch() draws, not a second network's
         lines, tone = learned_parts(image, **params)
         tone = params["tone_weight"] * tone if tone is not None else np.zeros_like(lines)
-        ink = 1.0 - (1.0 - lines) * (1.0 - tone)
+        ink = 1.0 - (1.0 - params.get("line_weight", 1.0) * lines) * (1.0 - tone)  # lines traced at full ink
     else:  # xdog and any other: the fills are the tone
         from ._styles import get_style
 

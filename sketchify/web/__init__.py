@@ -17,11 +17,11 @@ import argparse
 import socket
 import sys
 
-__all__ = ["main", "create_app", "Limits", "build_parser"]
+__all__ = ["main", "create_app", "Limits", "KEY_PARAMS", "build_parser"]
 
 
 def __getattr__(name):  # FastAPI is imported only when the app is built
-    if name in ("create_app", "Limits"):
+    if name in ("create_app", "Limits", "KEY_PARAMS"):
         from . import _server
 
         return getattr(_server, name)

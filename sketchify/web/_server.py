@@ -61,8 +61,8 @@ KEY_PARAMS = {
     "shaded": ["sigma_c", "phi", "tone_levels", "tone_weight", "tone_gamma"],
     "pencil": ["kernel_fraction", "line_width", "stroke_gamma", "texture_lambda", "texture_angle"],
     "xdog": ["sigma", "k", "p", "epsilon", "phi"],
-    "learned": ["line_low", "line_high", "line_width", "line_blur", "tone_weight"],
-    "learned-pencil": ["line_low", "line_high", "line_width", "line_blur", "tone_weight"],
+    "learned": ["line_low", "line_high", "line_width", "face_low", "face_high"],
+    "learned-pencil": ["line_low", "line_high", "line_weight", "tone_weight", "photo_detail", "texture_strength"],
 }
 
 #: the brush styles of :func:`sketchify.paint`, with a line each for the page

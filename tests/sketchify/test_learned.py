@@ -50,13 +50,14 @@ def test_learned_pencil_takes_the_tone_from_the_shared_encoder(photo, tmp_path, 
     with torch.no_grad():
         head.out.bias.fill_(2.0)  # a dark tone: sigmoid(2) = 0.88 ink, far from any line map
     p = save_edges(tmp_path / "edges_tone.pt", net)
-    lines = sketchify.sketch(photo, style="learned-pencil", edges=str(p), tone_weight=0.0, texture="flat").ink
+    plain = dict(texture="flat", photo_detail=0.0, line_weight=1.0)  # the tone head's own tone, full lines
+    lines = sketchify.sketch(photo, style="learned-pencil", edges=str(p), tone_weight=0.0, **plain).ink
 
     def no_translator(*a, **k):
         raise AssertionError("the translator must not be loaded")
 
     monkeypatch.setattr(gan, "cached_translator", no_translator)
-    ink = sketchify.sketch(photo, style="learned-pencil", edges=str(p), texture="flat").ink
+    ink = sketchify.sketch(photo, style="learned-pencil", edges=str(p), **plain).ink
     det = gan.cached_edge_detector(str(p))
     _, tone = det.sketch(photo)
     want = 1.0 - (1.0 - lines) * (1.0 - 0.9 * tone)

@@ -111,3 +111,23 @@ def test_web_svg_sends_style_parameters_apart_from_the_tracer(monkeypatch):
     with pytest.raises(Stop):
         _server.svg_work(Job(), Photo(), sketchify.get_style("learned"), {"min_length": 5.0}, "medium")
     assert seen["params"] == {"min_length": 5.0} and "min_length" not in seen
+
+
+def test_learned_pencil_line_weight_scales_the_lines_and_photo_detail_darkens_the_features():
+    from sketchify._learned import learned_parts
+    from sketchify._styles import get_style
+
+    img = synthetic_face(120)
+    full = sketchify.sketch(img, style="learned-pencil", tone_weight=0.0, line_weight=1.0).ink
+    light = sketchify.sketch(img, style="learned-pencil", tone_weight=0.0, line_weight=0.35).ink
+    assert full.max() > 0.5
+    np.testing.assert_allclose(light, 0.35 * full, atol=1e-6)
+    params = dict(get_style("learned-pencil").params)
+    for k in ("line_weight", "texture_strength", "texture"):
+        params.pop(k)
+    _, smooth = learned_parts(img, **{**params, "photo_detail": 0.0})
+    _, detailed = learned_parts(img, **{**params, "photo_detail": 1.0})
+    s = 120 / 100.0
+    eye = _window(detailed, 33, 60, 4, s).mean() - _window(smooth, 33, 60, 4, s).mean()
+    cheek = abs(_window(detailed, 30, 80, 3, s).mean() - _window(smooth, 30, 80, 3, s).mean())
+    assert eye > 0.05 and eye > 4 * cheek, (eye, cheek)

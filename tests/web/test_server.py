@@ -82,6 +82,14 @@ def test_info_lists_every_style_with_description_and_slider_ranges(client):
     assert info["limits"]["max_upload_bytes"] == 2_000_000
 
 
+def test_every_slider_names_a_parameter_of_its_style():
+    from sketchify.web import KEY_PARAMS
+
+    for style, names in KEY_PARAMS.items():
+        missing = [n for n in names if n not in sketchify.STYLES[style].params]
+        assert not missing, f"{style}: sliders for parameters it does not have: {missing}"
+
+
 # ---- uploads -----------------------------------------------------------------------------
 
 def test_upload_returns_an_id_and_sizes(client, small_jpeg):
