@@ -39,38 +39,53 @@ def _endpoints(skel: np.ndarray) -> np.ndarray:
     return np.argwhere(skel & (n == 2))  # itself + one neighbour
 
 
-def _tangent(skel: np.ndarray, y: int, x: int, steps: int) -> np.ndarray | None:
-    """Unit direction pointing *out* of the line at end (y, x), from the last ``steps`` pixels."""
+#: the 8 neighbours in the order the tangent walk tries them (row by row)
+_NEIGHBOURS = np.array([(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx])
+
+
+def _tangents(skel: np.ndarray, ends: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """(unit directions (N, 2) pointing *out* of the line at each end, bool (N,) where one
+    exists): from each end, up to ``steps`` pixels walked along the line (each step the first
+    unvisited line neighbour, row by row), the direction from the walk's last pixel to the end;
+    none where the walk has fewer than 3 pixels. All ends walk at once."""
     h, w = skel.shape
-    path = [(y, x)]
-    seen = {(y, x)}
-    cy, cx = y, x
-    for _ in range(steps):
-        nxt = None
-        for dy in (-1, 0, 1):
-            for dx in (-1, 0, 1):
-                q = (cy + dy, cx + dx)
-                if q not in seen and 0 <= q[0] < h and 0 <= q[1] < w and skel[q]:
-                    nxt = q
-                    break
-            if nxt:
-                break
-        if nxt is None:
+    n = len(ends)
+    path = np.empty((n, steps + 1, 2), np.int64)
+    path[:, 0] = ends
+    length = np.ones(n, np.int64)
+    cur = ends.astype(np.int64).copy()
+    active = np.ones(n, bool)
+    for k in range(steps):
+        if not active.any():
             break
-        seen.add(nxt)
-        path.append(nxt)
-        cy, cx = nxt
-    if len(path) < 3:
-        return None
-    d = np.array(path[0], float) - np.array(path[-1], float)
-    n = np.hypot(*d)
-    return d / n if n > 0 else None
+        cand = cur[:, None, :] + _NEIGHBOURS[None]  # (N, 8, 2)
+        inside = (cand[..., 0] >= 0) & (cand[..., 0] < h) & (cand[..., 1] >= 0) & (cand[..., 1] < w)
+        cy, cx = np.clip(cand[..., 0], 0, h - 1), np.clip(cand[..., 1], 0, w - 1)
+        ok = inside & skel[cy, cx]
+        seen = (cand[:, :, None, :] == path[:, None, : k + 1, :]).all(-1).any(-1)  # (N, 8)
+        ok &= ~seen & active[:, None]
+        found = ok.any(1)
+        first = np.argmax(ok, 1)
+        nxt = cand[np.arange(n), first]
+        path[found, k + 1] = nxt[found]
+        cur[found] = nxt[found]
+        length[found] += 1
+        active &= found
+    last = path[np.arange(n), length - 1]
+    d = (path[:, 0] - last).astype(float)
+    norm = np.hypot(d[:, 0], d[:, 1])
+    valid = (length >= 3) & (norm > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = d / norm[:, None]
+    return t, valid
 
 
 def link_gaps(lines: np.ndarray, *, gap: float = 6.0, cone: float = 30.0, steps: int = 6) -> np.ndarray:
     """Bridge gaps between line pieces: from each end of a one-pixel line, the nearest pixel
     of *another* piece within ``gap`` px and ``cone`` degrees of the end's tangent is joined
-    to it by a straight segment. ``lines`` bool (H, W) (thin); returns bool (H, W)."""
+    to it by a straight segment (ties: the first in row order). ``lines`` bool (H, W) (thin);
+    returns bool (H, W). Every end is searched at once (numpy), against the pieces as they were
+    before any bridge, so the order of the ends does not matter."""
     import cv2
     from skimage.measure import label
 
@@ -82,27 +97,33 @@ def link_gaps(lines: np.ndarray, *, gap: float = 6.0, cone: float = 30.0, steps:
         return skel
     lab = label(skel, connectivity=2)
     out = skel.astype(np.uint8)
+    ends = _endpoints(skel)
+    if not len(ends):
+        return skel
+    t, valid = _tangents(skel, ends, steps)
+    ends, t = ends[valid], t[valid]
     r = int(np.ceil(gap))
     yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
-    dist = np.hypot(yy, xx)
+    dist = np.hypot(yy, xx).ravel()
+    keep = (dist > 0) & (dist <= gap)
+    # candidate offsets nearest first, ties in row order (what an argmin over the window picks)
+    order = np.lexsort((xx.ravel()[keep], yy.ravel()[keep], dist[keep]))
+    off = np.stack([yy.ravel()[keep][order], xx.ravel()[keep][order]], 1)
+    d = dist[keep][order]
     cos_min = np.cos(np.deg2rad(cone))
     h, w = skel.shape
-    for y, x in _endpoints(skel):
-        t = _tangent(skel, int(y), int(x), steps)
-        if t is None:
-            continue
-        y0, y1, x0, x1 = max(0, y - r), min(h, y + r + 1), max(0, x - r), min(w, x + r + 1)
-        win = lab[y0:y1, x0:x1]
-        dy, dx = yy[y0 - y + r: y1 - y + r, x0 - x + r: x1 - x + r], xx[y0 - y + r: y1 - y + r, x0 - x + r: x1 - x + r]
-        d = dist[y0 - y + r: y1 - y + r, x0 - x + r: x1 - x + r]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cos = (dy * t[0] + dx * t[1]) / d
-        ok = (win > 0) & (win != lab[y, x]) & (d <= gap) & (d > 0) & (cos >= cos_min)
-        if not ok.any():
-            continue
-        k = np.argmin(np.where(ok, d, np.inf))
-        ty, tx = np.unravel_index(k, ok.shape)
-        cv2.line(out, (int(x), int(y)), (int(x0 + tx), int(y0 + ty)), 1, 1)
+    chunk = max(1, 2_000_000 // max(1, len(off)))
+    for i in range(0, len(ends), chunk):
+        e, te = ends[i:i + chunk], t[i:i + chunk]
+        q = e[:, None, :] + off[None]  # (n, M, 2)
+        inside = (q[..., 0] >= 0) & (q[..., 0] < h) & (q[..., 1] >= 0) & (q[..., 1] < w)
+        lq = lab[np.clip(q[..., 0], 0, h - 1), np.clip(q[..., 1], 0, w - 1)]
+        cos = (off[None, :, 0] * te[:, None, 0] + off[None, :, 1] * te[:, None, 1]) / d[None]
+        ok = inside & (lq > 0) & (lq != lab[e[:, 0], e[:, 1]][:, None]) & (cos >= cos_min)
+        hit = ok.any(1)
+        first = np.argmax(ok, 1)
+        for (y, x), (ty, tx) in zip(e[hit], q[hit, first[hit]]):
+            cv2.line(out, (int(x), int(y)), (int(tx), int(ty)), 1, 1)
     return out.astype(bool)
 
 

@@ -180,3 +180,56 @@ def test_draw_lines_pen_and_disc_keep_the_same_centerline():
     disc = draw_lines(m, min_length=4, render="disc")
     assert (pen[24, 12:52] > 0.9).all() and (disc[24, 12:52] > 0.9).all()
     assert pen[10].max() == 0 and disc[10].max() == 0
+
+
+def _link_gaps_reference(lines, gap=6.0, cone=30.0, steps=6):
+    """The one-end-at-a-time loop that link_gaps replaced (kept to check it bit for bit)."""
+    import cv2
+    from skimage.measure import label
+
+    skel = np.asarray(lines, bool).copy()
+    lab = label(skel, connectivity=2)
+    out = skel.astype(np.uint8)
+    r = int(np.ceil(gap))
+    yy, xx = np.mgrid[-r:r + 1, -r:r + 1]
+    dist = np.hypot(yy, xx)
+    h, w = skel.shape
+    n = cv2.filter2D(skel.astype(np.uint8), -1, np.ones((3, 3), np.float32), borderType=cv2.BORDER_CONSTANT)
+    for y, x in np.argwhere(skel & (n == 2)):
+        path, seen, cy, cx = [(y, x)], {(y, x)}, y, x
+        for _ in range(steps):
+            nxt = next(((cy + a, cx + b) for a in (-1, 0, 1) for b in (-1, 0, 1)
+                        if (cy + a, cx + b) not in seen and 0 <= cy + a < h and 0 <= cx + b < w
+                        and skel[cy + a, cx + b]), None)
+            if nxt is None:
+                break
+            seen.add(nxt)
+            path.append(nxt)
+            cy, cx = nxt
+        d = np.array(path[0], float) - np.array(path[-1], float)
+        if len(path) < 3 or np.hypot(*d) == 0:
+            continue
+        t = d / np.hypot(*d)
+        y0, y1, x0, x1 = max(0, y - r), min(h, y + r + 1), max(0, x - r), min(w, x + r + 1)
+        sl = (slice(y0 - y + r, y1 - y + r), slice(x0 - x + r, x1 - x + r))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = (yy[sl] * t[0] + xx[sl] * t[1]) / dist[sl]
+        win = lab[y0:y1, x0:x1]
+        ok = (win > 0) & (win != lab[y, x]) & (dist[sl] <= gap) & (dist[sl] > 0) & (cos >= np.cos(np.deg2rad(cone)))
+        if ok.any():
+            ty, tx = np.unravel_index(np.argmin(np.where(ok, dist[sl], np.inf)), ok.shape)
+            cv2.line(out, (int(x), int(y)), (int(x0 + tx), int(y0 + ty)), 1, 1)
+    return out.astype(bool)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_link_gaps_matches_the_one_end_at_a_time_loop(seed):
+    from skimage.morphology import skeletonize
+
+    from scipy import ndimage as ndi
+
+    rng = np.random.default_rng(seed)
+    smooth = ndi.gaussian_filter(rng.random((90, 110)), 2.0)
+    ridges = skeletonize(smooth > np.quantile(smooth, 0.6)) & (rng.random((90, 110)) > 0.08)  # broken lines
+    for gap, cone in [(6.0, 30.0), (10.0, 60.0), (2.5, 10.0)]:
+        np.testing.assert_array_equal(link_gaps(ridges, gap=gap, cone=cone), _link_gaps_reference(ridges, gap, cone))
