@@ -676,14 +676,10 @@ class EdgeDetector:
 
     @staticmethod
     def _photo(image):
-        import numpy as np
+        """The photo as every entry point prepares it (:func:`sketchcore.prepare_image`, RGB)."""
+        from sketchcore.photo import prepare_image
 
-        a = np.asarray(image, np.float32)
-        if a.ndim == 2:
-            a = np.repeat(a[..., None], 3, axis=2)
-        if a.ndim != 3 or a.shape[2] != 3:
-            raise ValueError(f"image must be (H, W) or (H, W, 3), got shape {a.shape}")
-        return a[..., :3]
+        return prepare_image(image, mode="rgb").image
 
     def __call__(self, image, *, scales=(1.0,)):
         return predict_edges(self.net, self._photo(image), scales=tuple(scales))

@@ -5,6 +5,8 @@
 * :mod:`sketchcore.checks` — the guard clauses (ranges, ints, options, seeds, images) whose
   messages name the parameter, the expected range and the value;
 * :mod:`sketchcore.errors` — one family of exceptions (:class:`SketchifyError`);
+* :mod:`sketchcore.photo` — the one image preparation (path or array in, the working photo
+  out: validated, composited on white, resized, its memory checked) every entry point uses;
 * :mod:`sketchcore.memory` — the memory model (bytes a stage needs per pixel, measured) and the
   check against the memory the machine can give;
 * :mod:`sketchcore.metrics` — scores several layers need (the CUFS edge F);
@@ -19,10 +21,12 @@ from .errors import (ImageReadError, ImageTooLargeError, ImageWriteError, Memory
 from .io import (DEFAULT_MAX_PIXELS, IMAGE_EXTENSIONS, atomic_write, atomic_write_bytes, atomic_write_text,
                  input_byte_limit, load_image, refuse_protected, resize_max_side, save_image)
 from .memory import MEMORY_MODEL, available_memory, check_memory, estimate_bytes
+from .photo import Prepared, check_image_array, check_stage_memory, composite_on_white, prepare_image
 from .sheets import contact_sheet, stack_rows
 
 __all__ = ["SketchifyError", "ImageReadError", "ImageTooLargeError", "ImageWriteError", "MultiFrameWarning",
            "MemoryLimitError", "MEMORY_MODEL", "available_memory", "check_memory", "estimate_bytes",
            "DEFAULT_MAX_PIXELS", "IMAGE_EXTENSIONS", "load_image", "save_image", "resize_max_side",
            "input_byte_limit", "atomic_write", "atomic_write_bytes", "atomic_write_text", "refuse_protected",
-           "contact_sheet", "stack_rows"]
+           "contact_sheet", "stack_rows", "prepare_image", "Prepared", "check_image_array",
+           "check_stage_memory", "composite_on_white"]

@@ -2,51 +2,20 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
-from sketchcore.checks import check_image
-from sketchcore.io import load_image, resize_max_side
+from sketchcore.photo import check_image_array, check_stage_memory, prepare_image
 from ._styles import get_style
 
 __all__ = ["Sketch", "sketch", "check_image_arg", "check_style_memory"]
 
 
-def check_style_memory(stage: str, image: np.ndarray, *, path=None) -> int:
-    """Refuse, before the work, a ``stage`` (a style name or ``"trace"``) on ``image``
-    (H, W[, C]) whose estimated memory (:data:`sketchcore.memory.MEMORY_MODEL`) is more than
-    the machine can give; returns the estimate (bytes).
-
-    Raises:
-        MemoryLimitError: the message names ``path`` (or says "not enough memory"), the
-            estimate, the available memory and ``--max-side`` / ``max_side=``.
-    """
-    from sketchcore.memory import check_stage
-
-    h, w = image.shape[:2]
-    what = f"style {stage!r} at {w}x{h}" if stage != "trace" else f"tracing {w}x{h}"
-    return check_stage(stage, h * w, what=what, path=path)
-
-
-def check_image_arg(image, *, name: str = "image", rgb: bool = False) -> np.ndarray:
-    """Validate an image given to the public API as an array and return it as float32.
-
-    Accepts a float array (H, W), (H, W, 1), (H, W, 3) or (H, W, 4) (RGBA) with finite values
-    in [0, 1] (``rgb=True``: gray is repeated to RGB; RGBA keeps its alpha channel, the
-    caller composites or drops it). A wrong type or dtype is a TypeError, a wrong shape, NaN,
-    infinity or a value outside [0, 1] a ValueError; each message names ``name``.
-    """
-    if not isinstance(image, np.ndarray):
-        raise TypeError(f"{name} must be a path or a numpy array, got {type(image).__name__}")
-    if not np.issubdtype(image.dtype, np.floating):
-        raise TypeError(f"{name} array must be float in [0, 1], got dtype {image.dtype}; "
-                        "use sketchify.load_image() for files")
-    image = check_image(image, name=name, channels=(1, 3, 4))
-    if rgb and image.ndim == 2:
-        image = np.repeat(image[..., None], 3, axis=2)
-    return image
+#: the memory check of a style (or ``"trace"``) at a working size: :func:`sketchcore.check_stage_memory`
+check_style_memory = check_stage_memory
+#: the checks of an image array: :func:`sketchcore.check_image_array`
+check_image_arg = check_image_array
 
 
 class Sketch(NamedTuple):
@@ -106,20 +75,7 @@ def sketch(image, *, style: str | None = None, max_side: int | None = None, **ov
         raise ValueError(f"style must be a style name (str), got {style!r}")
     st = get_style(style)
     params = st.check(overrides)  # every parameter, before any work on the image
-    if max_side is not None:
-        from sketchcore.checks import check_int
-
-        max_side = check_int(max_side, "max_side", 1, 65536)
-    path = image if isinstance(image, (str, Path)) else None
-    if path is not None:  # the decode and the style's memory checked from the header
-        image = load_image(path, max_side=max_side, stage=st.name)
-    else:
-        image = check_image_arg(image)
-    if image.ndim == 3 and image.shape[2] == 4:
-        image = image[..., :3] * image[..., 3:] + (1.0 - image[..., 3:])
-    image = image.astype(np.float32, copy=False)
-    if max_side is not None:
-        image = resize_max_side(image, max_side)
-    check_style_memory(st.name, image, path=path)
+    # the decode and the style's memory checked from a file's header, again at the working size
+    image, _ = prepare_image(image, max_side=max_side, stage=st.name)
     ink = np.clip(st.render(image, **params), 0.0, 1.0).astype(np.float32)
     return Sketch(ink, (1.0 - ink).astype(np.float32), st.name, params)

@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 
 from painting import Painting
-from sketchcore.io import load_image
 
 __all__ = ["Painting", "paint", "save_painting", "PAINT_MEMORY_HINT", "RENDER_MEMORY_HINT", "check_paint_memory",
            "check_render_memory"]
@@ -120,16 +119,11 @@ def _brush_argument(brush, style) -> str:
 
 
 def _photo(image) -> np.ndarray:
-    """A path or an array as float32 RGB (H, W, 3) in [0, 1] (gray repeated, alpha dropped)."""
-    from ._api import check_image_arg
+    """A path or an array as float32 RGB (H, W, 3) in [0, 1] (:func:`sketchcore.prepare_image`:
+    gray repeated, transparency composited on white paper, as for the sketch styles)."""
+    from sketchcore.photo import prepare_image
 
-    if isinstance(image, (str, Path)):
-        img = load_image(image)
-        if img.ndim == 2:
-            img = np.repeat(img[..., None], 3, axis=2)
-    else:
-        img = check_image_arg(image, rgb=True)
-    return img[..., :3]
+    return prepare_image(image, mode="rgb").image
 
 
 def resolve_painter(painter):

@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 
 from ._api import sketch
-from sketchcore.io import load_image, resize_max_side
 
 __all__ = ["vectorize", "trace", "save_svg", "HATCH_STYLES", "HATCHING_MODES", "style_parts", "prepare_image",
            "hatch_tone"]
@@ -44,25 +43,14 @@ def _fill_split(ink: np.ndarray, radius: int = FILL_RADIUS):
 
 
 def _prepare(image, style, max_side, overrides):
-    """The photo as sketch() sees it (RGB float32, resized) and the style's checked params."""
-    from sketchcore.checks import check_int
+    """The photo as sketch() sees it (:func:`sketchcore.prepare_image`) and the style's checked params."""
+    from sketchcore.photo import prepare_image
 
-    from ._api import check_image_arg, check_style_memory
     from ._styles import get_style
 
     st = get_style(style)
     params = st.check(overrides)
-    if max_side is not None:
-        max_side = check_int(max_side, "max_side", 1, 65536)
-    path = image if isinstance(image, (str, Path)) else None
-    image = load_image(path, max_side=max_side, stage=st.name) if path is not None else check_image_arg(image)
-    if image.ndim == 3 and image.shape[2] == 4:
-        image = image[..., :3] * image[..., 3:] + (1.0 - image[..., 3:])
-    image = image.astype(np.float32, copy=False)
-    if max_side is not None:
-        image = resize_max_side(image, max_side)
-    check_style_memory(st.name, image, path=path)
-    return image, params
+    return prepare_image(image, max_side=max_side, stage=st.name).image, params
 
 
 def _style_parts(image, style, params):
@@ -146,25 +134,12 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
             ``max_side``) is more than the machine can give (from a file's header, before
             decoding).
     """
+    from sketchcore.photo import prepare_image
     from vectorize import vectorize_ink
 
-    from ._api import check_style_memory
-
-    path = drawing if isinstance(drawing, (str, Path)) else None
-    if path is not None:  # the decode and the tracing's memory checked from the header
-        img = load_image(path, mode="gray", max_side=max_side, stage="trace")
-    else:
-        from sketchcore.checks import as_gray
-
-        from ._api import check_image_arg
-
-        img = check_image_arg(drawing, name="drawing")
-        if img.ndim == 3:
-            img = as_gray(img[..., :3]) if img.shape[2] >= 3 else img[..., 0]
-    if max_side is not None:
-        img = resize_max_side(img, max_side)
     _check_hatch(hatching, hatch_spacing, hatch_direction)
-    check_style_memory("trace", img, path=path)
+    # the decode and the tracing's memory checked from a file's header, again at the working size
+    img, path = prepare_image(drawing, max_side=max_side, stage="trace", mode="gray", name="drawing")
     ink = np.clip(1.0 - img, 0, 1).astype(np.float32)
     fit = _fit_params(tolerance, lam_len, lam_curv, lam_count, detail)
     lines, tone = _fill_split(ink) if hatching == "on" else (ink, None)
