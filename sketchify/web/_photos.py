@@ -10,10 +10,9 @@ import shutil
 import tempfile
 import unicodedata
 
-import numpy as np
 from fastapi import APIRouter, Request
 
-import sketchify
+from sketchcore.photo import prepare_image
 
 from ._errors import WebError
 from ._state import Limits, State
@@ -53,7 +52,7 @@ def upload_limit_hint(limits: Limits) -> str:
 
 
 def load_upload(data: bytes, limits: Limits) -> tuple:
-    """Decode uploaded bytes with :func:`sketchify.load_image` from a private temporary folder
+    """Decode uploaded bytes with :func:`sketchcore.prepare_image` from a private temporary folder
     (mode 0700) that is removed before this returns. Returns (image, (width, height))."""
     tmp = tempfile.mkdtemp(prefix="sketchify-web-")
     try:
@@ -67,13 +66,11 @@ def load_upload(data: bytes, limits: Limits) -> tuple:
                 original = im.size
         except Exception:
             original = None
-        img = sketchify.load_image(path, max_pixels=limits.max_pixels, max_side=limits.work_side,
-                                   limit_hint=upload_limit_hint(limits), memory_hint=UPLOAD_MEMORY_HINT)
+        # the one image preparation of every entry point (sketchcore.prepare_image), as RGB
+        img = prepare_image(path, mode="rgb", max_side=limits.work_side, max_pixels=limits.max_pixels,
+                            limit_hint=upload_limit_hint(limits), memory_hint=UPLOAD_MEMORY_HINT).image
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    if img.ndim == 2:
-        img = np.repeat(img[..., None], 3, axis=2)
-    img = np.ascontiguousarray(img[..., :3], dtype=np.float32)
     return img, original or (img.shape[1], img.shape[0])
 
 
