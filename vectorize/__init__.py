@@ -3,7 +3,9 @@
 Tracing, fitting and SVG need only NumPy/SciPy/scikit-image/nlopt; the rasterizer and the
 refinement need torch (imported lazily). :mod:`vectorize.bezier` holds the curve geometry
 (evaluation, derivative, closest point, length, curvature) that fitting, refinement, the
-rasterizer and ``painting`` share.
+rasterizer and ``painting`` share. SVG: :mod:`vectorize._svg_write` writes it (:func:`to_svg`),
+:mod:`vectorize._svg_read` reads it strictly (:func:`read_svg`; its value grammars and curve
+geometry in :mod:`vectorize._svg_geometry`), :mod:`vectorize._order` orders chains for the pen.
 """
 
 from . import bezier
@@ -12,8 +14,10 @@ from ._fit import FitParams, fit_path, fit_paths
 from ._hatch import HATCH_ANGLES, hatch, line_thresholds, pen_px, pen_spacing
 from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
-from ._svg import (DEFAULT_PEN_WIDTH_MM, LAYER_COLORS, LAYER_NAMES, PAPER_SIZES_MM, WIDTH_MODES, SVGReadError,
-                   DETAIL_FRACTION, assign_layers, chain_ends, order_chains, parse_layers, pen_travel, read_svg, to_svg, write_svg)
+from ._order import chain_ends, order_chains, pen_travel
+from ._svg_read import SVGReadError, read_svg
+from ._svg_write import (DEFAULT_PEN_WIDTH_MM, DETAIL_FRACTION, LAYER_COLORS, LAYER_NAMES, PAPER_SIZES_MM, WIDTH_MODES,
+                         assign_layers, parse_layers, to_svg, write_svg)
 from ._vpype import to_line_collection, to_vpype_document
 from ._trace import TracedPath, binarize, trace_paths
 

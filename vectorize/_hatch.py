@@ -39,7 +39,7 @@ def pen_px(width: int, height: int, *, paper: str | None = "a4", paper_size_mm=N
            margin_mm: float = 10.0, pen_width_mm: float = 0.3) -> float:
     """The pen's width in source pixels when a ``width`` x ``height`` drawing is fitted on the
     paper as :func:`vectorize.to_svg` fits it (inside the margins, portrait or landscape)."""
-    from ._svg import PAPER_SIZES_MM
+    from ._svg_write import PAPER_SIZES_MM
 
     if not (pen_width_mm > 0 and math.isfinite(pen_width_mm)):
         raise ValueError(f"pen_width_mm must be a finite number > 0, got {pen_width_mm!r}")

@@ -20,6 +20,10 @@ scored: a count of work, not a clock, so the same strokes always give the same o
 The kernels are plain Python written for numba: with numba installed they are compiled (cached
 on disk) for drawings of ``PYTHON_BELOW`` chains or more; otherwise the same code runs on Python
 lists, slower, with the same arithmetic (no fast-math) and so the same order.
+
+The stroke-set side comes first in this file: :func:`order_chains` (greedy nearest end,
+:func:`_greedy`, then :func:`local_search`, then the strokes permuted by :func:`_reordered`),
+:func:`pen_travel` and :func:`chain_ends`; the kernels follow.
 """
 
 from __future__ import annotations
@@ -27,6 +31,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from ._strokes import StrokeSet
+
+__all__ = ["order_chains", "pen_travel", "chain_ends", "local_search"]
 
 if __name__.endswith("._order_jit"):  # this file loaded a second time, by _compiled(): numba
     from numba import njit as _njit
@@ -38,6 +46,115 @@ else:
 
 #: below this many chains the plain-Python kernels run (numba's import and cache load cost more)
 PYTHON_BELOW = 150
+
+
+# --------------------------------------------------------------------------------------------
+# stroke sets: chain ends, pen travel, the order
+# --------------------------------------------------------------------------------------------
+
+def chain_ends(s: StrokeSet):
+    """(chains, (n, 2) start points, (n, 2) end points) of the chains of ``s``."""
+    chains = s.chains()
+    starts = np.array([s.control[c[0], 0] for c in chains]) if chains else np.zeros((0, 2))
+    ends = np.array([s.control[c[-1], 2] for c in chains]) if chains else np.zeros((0, 2))
+    return chains, starts, ends
+
+
+def pen_travel(strokes: StrokeSet, order=None, reverse=None, start=(0.0, 0.0)) -> float:
+    """Total pen-up distance (px) drawing the chains in ``order`` (default: as stored)."""
+    chains, starts, ends = chain_ends(strokes)
+    if not chains:
+        return 0.0
+    order = np.arange(len(chains)) if order is None else np.asarray(order)
+    rev = np.zeros(len(order), bool) if reverse is None else np.asarray(reverse, bool)
+    down = np.where(rev[:, None], ends[order], starts[order])
+    up = np.where(rev[:, None], starts[order], ends[order])
+    prev = np.vstack([np.asarray(start, np.float64)[None], up[:-1]])
+    d = down - prev
+    return float(np.hypot(d[..., 0], d[..., 1]).sum())
+
+
+def order_chains(strokes: StrokeSet, *, start=(0.0, 0.0), two_opt: bool = True, or_opt: bool = True,
+                 max_evals: int = 30_000_000) -> tuple[StrokeSet, dict]:
+    """Reorder (and reverse) chains to shorten pen-up travel from ``start`` (where a plotter's
+    pen waits): greedy nearest end, then a local search over the whole drawing to a local
+    optimum (:func:`local_search`): 2-opt with path reversal (every run scored up to 1 000
+    chains, neighbour lists of the 40 nearest chain ends above) alternating with Or-opt (a run
+    of 1-8 chains moved, reversed or not, next to one of its ends' 40 nearest chain ends).
+
+    ``two_opt=False`` keeps the greedy order; ``or_opt=False`` runs 2-opt alone. ``max_evals``
+    bounds the candidate moves scored (a count of work, not a clock: the same strokes give the
+    same order on any machine, with or without numba, so the SVG stays byte-stable).
+
+    Returns:
+        (reordered strokes, {"travel_before": px, "travel_after": px, "evaluations": n}).
+    """
+    chains, starts, ends = chain_ends(strokes)
+    before = pen_travel(strokes, start=start)
+    if len(chains) < 2:
+        return strokes, {"travel_before": before, "travel_after": before, "evaluations": 0}
+    order, rev = _greedy(starts, ends, np.asarray(start, np.float64))
+    evals = 0
+    if two_opt:
+        order, rev, evals = local_search(order, rev, starts, ends, start, max_evals=int(max_evals),
+                                         max_len=8 if or_opt else 0)
+    out = _reordered(strokes, chains, order, rev)
+    return out, {"travel_before": before, "travel_after": pen_travel(out, start=start), "evaluations": evals}
+
+
+def _reordered(strokes: StrokeSet, chains, order, rev) -> StrokeSet:
+    """The strokes in one permutation: chains in ``order``, reversed chains backwards (their
+    strokes in reverse and each stroke's ends swapped); chain ``g`` of the order is group ``g``."""
+    perm, flip, grp = [], [], []
+    for g, (i, r) in enumerate(zip(order, rev)):
+        idx = np.asarray(chains[i])
+        perm.append(idx[::-1] if r else idx)
+        flip.append(np.full(len(idx), bool(r)))
+        grp.append(np.full(len(idx), g, np.int64))
+    perm, flip = np.concatenate(perm), np.concatenate(flip)
+    ctrl = strokes.control[perm].copy()
+    ctrl[flip] = ctrl[flip][:, ::-1]
+    rad, opa = strokes.radius[perm].copy(), strokes.opacity[perm].copy()
+    rad[flip], opa[flip] = rad[flip][:, ::-1], opa[flip][:, ::-1]
+    return StrokeSet(ctrl, rad, opa, strokes.color[perm], np.concatenate(grp), dict(strokes.meta),
+                     strokes.layer[perm])
+
+
+def _greedy(starts, ends, pos):
+    """Nearest free chain end next (a k-d tree over all ends; ties: the lower chain, starts first)."""
+    from scipy.spatial import cKDTree
+
+    n = len(starts)
+    pts = np.concatenate([starts, ends])
+    tree = cKDTree(pts)
+    left = np.ones(n, bool)
+    order, rev = [], []
+    for _ in range(n):
+        k = 16
+        while True:
+            kk = min(k, 2 * n)
+            d, e = tree.query(pos, kk)
+            d, e = np.atleast_1d(d), np.atleast_1d(e)
+            ok = left[e % n]
+            if ok.any() or kk == 2 * n:
+                break
+            k *= 4
+        d, e = d[ok], e[ok]
+        best = d.min()
+        cand = e[d <= best + 1e-9]
+        # deterministic tie-break: lowest chain, its start before its end
+        c = int(min(cand, key=lambda x: (x % n, x >= n)))
+        i, r = c % n, c >= n
+        order.append(i)
+        rev.append(bool(r))
+        left[i] = False
+        pos = starts[i] if r else ends[i]
+    return order, rev
+
+
+# --------------------------------------------------------------------------------------------
+# the kernels
+# --------------------------------------------------------------------------------------------
 
 
 def have_numba() -> bool:

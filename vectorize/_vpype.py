@@ -49,7 +49,7 @@ def to_vpype_document(strokes: StrokeSet, width: int, height: int, *, quantizati
     """A vpype ``Document``: one layer per plotter layer (1 outlines, 2 detail, 3 hatching,
     :func:`vectorize.assign_layers`), named as in the SVG, page size = the image (px)."""
     vp = _vpype()
-    from ._svg import DETAIL_FRACTION, LAYER_NAMES, assign_layers
+    from ._svg_write import DETAIL_FRACTION, LAYER_NAMES, assign_layers
 
     doc = vp.Document()
     dl = DETAIL_FRACTION * max(width, height) if detail_length is None else detail_length

@@ -84,7 +84,7 @@ def test_byte_stable_and_warns_about_blobs():
     a = to_svg(s, 100, 80, paper="a4")[0]
     assert a == to_svg(StrokeSet.concat([s]), 100, 80, paper="a4")[0]
     assert a.encode() == to_svg(_strokes(), 100, 80, paper="a4")[0].encode()
-    vectorize._svg._WARNED.discard("style 'xdog'")
+    vectorize._svg_write._WARNED.discard("style 'xdog'")
     fat = StrokeSet(s.control, np.full((len(s), 2), 6.0, np.float32), group=s.group, layer=s.layer, meta={"style": "xdog"})
     with pytest.warns(UserWarning, match="xdog.*wider than the 0.3 mm pen"):
         _, rep = to_svg(fat, 100, 80, paper="a4")

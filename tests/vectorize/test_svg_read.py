@@ -108,7 +108,7 @@ def test_cubics_and_arcs_within_tolerance(tol):
     t = np.linspace(0, 1, 20001)[:, None]
     P = np.array([[10, 20], [60, -40], [90, 120], [140, 20]], float)
     cub = (1 - t) ** 3 * P[0] + 3 * (1 - t) ** 2 * t * P[1] + 3 * (1 - t) * t**2 * P[2] + t**3 * P[3]
-    from vectorize._svg import _arc_center, _transform  # the centre form is checked by its endpoints below
+    from vectorize._svg_geometry import _arc_center, _transform  # the centre form is checked by its endpoints below
 
     arcs = []
     for p0, args, p1 in [((140, 20), (40, 15, 30, 1, 0), (60, 80)), ((60, 80), (25, 25, 0, 0, 1), (30, 50))]:
