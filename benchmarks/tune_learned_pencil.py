@@ -1,8 +1,8 @@
 """The grid behind learned-pencil's ``photo_detail``, ``line_weight`` and ``texture_strength``:
 SSIM and Scoot to the artists' sketches of the CUFS *training* pairs (never the held-apart
 ones), at full and half size, for every combination, beside the grey photo. The network runs
-once per photo; each combination only recomposes its parts (the same composition as
-:func:`sketchify._learned.learned_render`).
+once per photo and detail value; each combination only recomposes the style's parts
+(:func:`sketchify.style_parts`; the same composition as the style's raster).
 
     python benchmarks/tune_learned_pencil.py --cufs ../shared/data/cufs_student \\
         ../shared/data/cufs_more/ar ../shared/data/cufs_more/xm2vts \\
@@ -31,18 +31,15 @@ def main(argv=None) -> int:
     import numpy as np
     import torch
 
+    import sketchify
     from evaluation.cufs import load_pairs, ssim
     from evaluation.scoot import scoot
     from filters import graphite
     from sketchcore.checks import as_gray
-    from sketchify._learned import _with_detail, learned_parts
-    from sketchify._styles import get_style
 
     torch.set_num_threads(a.threads)
-    p = dict(get_style("learned-pencil").params)
-    tw = p.pop("tone_weight")
-    for k in ("texture", "line_weight", "texture_strength", "photo_detail"):
-        p.pop(k)
+    base = dict(sketchify.get_style("learned-pencil").params)
+    tw = base["tone_weight"]
     grid = list(itertools.product(a.photo_detail, a.line_weight, a.texture_strength))
     res = {}
     for root in a.cufs:
@@ -50,12 +47,14 @@ def main(argv=None) -> int:
             key = f"{Path(root).name}@{sc:g}"
             acc = {}
             for _, photo, sk in load_pairs(root, "train", scale=sc)[: a.limit]:
-                ink, tone = learned_parts(photo, tone_weight=tw, photo_detail=0.0, **p)
                 rows = {"gray photo": as_gray(photo)}
-                for d, k, m in grid:
-                    t = _with_detail(tone, photo, d)
-                    t = (1 - m) * t + m * graphite(t)
-                    rows[f"detail {d:g}, lines {k:g}, texture {m:g}"] = (1 - k * ink) * (1 - tw * t)
+                for d in a.photo_detail:  # the style's own parts: lines at full ink, tone x tone_weight
+                    _, lines, tone = sketchify.style_parts(photo, "learned-pencil", {**base, "photo_detail": d})
+                    t = tone / tw
+                    for dd, k, m in grid:
+                        if dd == d:
+                            tex = (1 - m) * t + m * graphite(t)
+                            rows[f"detail {d:g}, lines {k:g}, texture {m:g}"] = (1 - k * lines) * (1 - tw * tex)
                 for name, r in rows.items():
                     r = np.clip(r, 0, 1).astype(np.float32)
                     acc.setdefault(name, []).append((ssim(r, sk), scoot(r, sk, allow_constant=True)))
