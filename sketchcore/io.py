@@ -303,20 +303,47 @@ def load_image(path, *, mode: str = "rgb", max_pixels: int | None = DEFAULT_MAX_
     Example:
         >>> img = load_image("photo.jpg", max_side=1024)  # doctest: +SKIP
     """
-    from PIL import Image, UnidentifiedImageError
-
-    if mode not in ("rgb", "gray"):
-        raise ValueError(f"mode must be 'rgb' or 'gray', got {mode!r}")
+    _check_load_args(mode, stage)
     max_pixels = _check_positive("max_pixels", max_pixels)
     max_side = _check_positive("max_side", max_side)
+    limit_hint = limit_hint or PIXEL_LIMIT_HINT
+    p = Path(path)
+    data = _read_input(p, max_pixels, limit_hint)
+    arr, orientation, full, reduced, n_frames, fmt = _decode(p, data, mode, max_pixels, max_side, stage,
+                                                             limit_hint, memory_hint)
+    if n_frames > 1 and fmt != "MPO":  # MPO: a camera JPEG with preview / depth images
+        warnings.warn(f"{str(p)!r} has {n_frames} frames (pages); only the first one is used",
+                      MultiFrameWarning, stacklevel=2)
+    arr = _in_contract(_apply_orientation(arr, orientation), mode)
+    if max_side is not None and reduced != full:  # reduced: area resize to the full image's size
+        import cv2
+
+        fw, fh = full if orientation < 5 else full[::-1]
+        size = _out_size(fw, fh, max_side)
+        if size != (arr.shape[1], arr.shape[0]):
+            arr = cv2.resize(arr, size, interpolation=cv2.INTER_AREA).astype(np.float32, copy=False)
+    elif max_side is not None:
+        arr = resize_max_side(arr, max_side)
+    return arr
+
+
+def _check_load_args(mode, stage) -> None:
+    if mode not in ("rgb", "gray"):
+        raise ValueError(f"mode must be 'rgb' or 'gray', got {mode!r}")
     if stage is not None:
         from .memory import MEMORY_MODEL
 
         if stage not in MEMORY_MODEL:
             raise ValueError(f"stage must be None or one of {', '.join(map(repr, MEMORY_MODEL))}, got {stage!r}")
-    limit_hint = limit_hint or PIXEL_LIMIT_HINT
-    p = Path(path)
-    data = _read_input(p, max_pixels, limit_hint)
+
+
+def _decode(p: Path, data: bytes, mode, max_pixels, max_side, stage, limit_hint, memory_hint):
+    """Decode the first frame of ``data`` within the pixel and memory limits (checked from the
+    header first), reduced for ``max_side`` while decoding. Returns (float array, EXIF
+    orientation, full size, decoded size, frame count, format); every decoder failure is an
+    :class:`ImageReadError` or :class:`ImageTooLargeError` naming ``p``."""
+    from PIL import Image, UnidentifiedImageError
+
     try:
         with _pillow_limit(max_pixels) as limit:
             im = Image.open(io.BytesIO(data))
@@ -333,7 +360,7 @@ def load_image(path, *, mode: str = "rgb", max_pixels: int | None = DEFAULT_MAX_
             orientation = _orientation(im)
             full = im.size
             im = _reduce_for(im, max_side, data)
-        arr = _to_float(im, data, p)
+        return _to_float(im, data, p), orientation, full, im.size, n_frames, im.format
     except ImageReadError:
         raise
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
@@ -346,11 +373,10 @@ def load_image(path, *, mode: str = "rgb", max_pixels: int | None = DEFAULT_MAX_
         raise
     except Exception as exc:  # any decoder failure on untrusted bytes is a bad file
         raise _corrupt(p, exc) from exc
-    if n_frames > 1 and im.format != "MPO":  # MPO: a camera JPEG with preview / depth images
-        warnings.warn(f"{str(p)!r} has {n_frames} frames (pages); only the first one is used",
-                      MultiFrameWarning, stacklevel=2)
 
-    arr = _apply_orientation(arr, orientation)
+
+def _in_contract(arr: np.ndarray, mode: str) -> np.ndarray:
+    """float32 in [0, 1], (H, W, 3) for ``"rgb"`` or (H, W) for ``"gray"``, C-contiguous."""
     if arr.ndim == 2 and mode == "rgb":
         arr = np.repeat(arr[..., None], 3, axis=2)
     elif arr.ndim == 3 and mode == "gray":
@@ -360,15 +386,6 @@ def load_image(path, *, mode: str = "rgb", max_pixels: int | None = DEFAULT_MAX_
         np.clip(arr, 0.0, 1.0, out=arr)
     else:
         arr = np.clip(arr, 0.0, 1.0)
-    if max_side is not None and im.size != full:  # reduced: area resize to the full image's size
-        import cv2
-
-        fw, fh = full if orientation < 5 else full[::-1]
-        size = _out_size(fw, fh, max_side)
-        if size != (arr.shape[1], arr.shape[0]):
-            arr = cv2.resize(arr, size, interpolation=cv2.INTER_AREA).astype(np.float32, copy=False)
-    elif max_side is not None:
-        arr = resize_max_side(arr, max_side)
     return arr
 
 
