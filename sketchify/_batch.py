@@ -184,6 +184,21 @@ def _sha256_file(p: Path) -> str | None:
     return h.hexdigest()
 
 
+def _vector_options(options, paper, vector, svg) -> tuple[dict, dict]:
+    """(vectorize keywords, save_svg keywords) of the records (or the older dicts)."""
+    from ._options import PaperOptions, TraceOptions
+
+    if (options is not None or paper is not None) and (vector or svg):
+        raise ValueError("give options= / paper= or the older vector= / svg= dicts, not both")
+    if options is None and paper is None:
+        return dict(vector or {}), dict(svg or {})
+    options = TraceOptions() if options is None else options
+    paper = PaperOptions() if paper is None else paper
+    if not isinstance(options, TraceOptions) or not isinstance(paper, PaperOptions):
+        raise TypeError("options must be a sketchify.TraceOptions and paper a sketchify.PaperOptions")
+    return {**options.kwargs(), **paper.hatch_kwargs()}, paper.svg_kwargs()
+
+
 def _params(kind, style, fmt, overrides, max_side, max_pixels, vector, svg, paint) -> dict:
     """Everything that decides an output's bytes, with the model files' hashes."""
     from . import __version__
@@ -494,8 +509,9 @@ def _sigint_blocked():
 
 
 def batch(inputs, out, *, style: str | None = None, kind: str = "sketch", fmt: str = "png", overrides: dict | None = None,
-          max_side: int | None = None, max_pixels: int = DEFAULT_MAX_PIXELS, vector: dict | None = None,
-          svg: dict | None = None, paint: dict | None = None, client=None, scheduler: str | None = None,
+          max_side: int | None = None, max_pixels: int = DEFAULT_MAX_PIXELS, options=None, paper=None,
+          vector: dict | None = None, svg: dict | None = None, paint: dict | None = None, client=None,
+          scheduler: str | None = None,
           workers: int | None = None, threads_per_worker: int = 1, memory_limit: str | None = "auto",
           retries: int = 2, task_timeout: float | None = None, progress: bool = True,
           dashboard: bool = False, log=None) -> BatchReport:
@@ -505,6 +521,9 @@ def batch(inputs, out, *, style: str | None = None, kind: str = "sketch", fmt: s
         inputs: image files and folders (folders recursively).
         out: the output folder (created); its ``.sketchify-batch/`` holds the manifest.
         style, overrides, max_side, max_pixels: as for :func:`sketchify.sketch`.
+        options, paper: for ``kind="svg"``, a :class:`sketchify.TraceOptions` and a
+            :class:`sketchify.PaperOptions` (the same records as :func:`sketchify.vectorize`
+            takes); ``vector`` / ``svg`` are the older keyword-dict form of the same.
         kind: ``"sketch"`` (raster ``fmt``), ``"svg"`` (with ``vector`` = :func:`sketchify.vectorize`
             options and ``svg`` = :func:`sketchify.save_svg` options) or ``"paint"`` (``paint`` =
             :func:`sketchify.paint` options and ``width``).
@@ -556,7 +575,8 @@ def batch(inputs, out, *, style: str | None = None, kind: str = "sketch", fmt: s
         from ._styles import get_style
 
         get_style(style).ready(overrides)  # every parameter checked, the model loaded: before any work
-    params = _params(kind, style, fmt, overrides, max_side, max_pixels, vector or {}, svg or {}, paint or {})
+    vector, svg = _vector_options(options, paper, vector, svg)
+    params = _params(kind, style, fmt, overrides, max_side, max_pixels, vector, svg, paint or {})
     p_sha = _params_hash(params)
     out.mkdir(parents=True, exist_ok=True)
     manifest = Manifest(out)

@@ -7,14 +7,13 @@ from pathlib import Path
 import numpy as np
 
 from ._api import sketch
+from ._options import HATCH_DIRECTIONS, HATCHING_MODES, PaperOptions, TraceOptions
 
 __all__ = ["vectorize", "trace", "save_svg", "HATCH_STYLES", "HATCHING_MODES", "style_parts", "prepare_image",
            "hatch_tone"]
 
 #: styles whose vector form draws their tone (or fills) as hatching by default
 HATCH_STYLES = ("pencil", "shaded", "learned-pencil", "xdog")
-HATCHING_MODES = ("auto", "on", "off")
-HATCH_DIRECTIONS = ("fixed", "flow")
 #: filled areas wider than this (px) become hatching in the fill split (xdog, trace)
 FILL_RADIUS = 2
 
@@ -159,28 +158,50 @@ def _with_hatching(strokes, hatching):
     return out
 
 
-def vectorize(image, *, style: str | None = None, detail: str = "medium", min_length: float | None = None,
-              tolerance: float | None = None, lam_len: float | None = None,
-              lam_curv: float | None = None, lam_count: float | None = None,
-              refine_steps: int | None = None, max_side: int | None = None, hatching: str = "auto",
-              hatch_spacing: float | None = None, hatch_direction: str = "fixed", paper: str | None = None,
-              margin_mm: float = 10.0, pen_width_mm: float | None = None, params: dict | None = None,
-              **overrides):
+def _read_options(options, paper, overrides):
+    """(TraceOptions, PaperOptions, style parameters) of a :func:`vectorize` call (the keyword
+    forms folded into the records; a setting given both ways is refused)."""
+    picked, rest = TraceOptions.split(overrides)
+    named = [k for k in TraceOptions.fields() if k in overrides]
+    if options is None:
+        options = picked
+    elif named:
+        raise ValueError(f"give the tracing options either in options= or as keywords, not both: {named}")
+    elif not isinstance(options, TraceOptions):
+        raise TypeError(f"options must be a sketchify.TraceOptions, got {type(options).__name__}")
+    paper_kw = {k: rest.pop(k) for k in ("margin_mm", "pen_width_mm") if k in rest}
+    if paper is None or isinstance(paper, str):
+        paper = PaperOptions(paper=paper, **paper_kw)
+    elif not isinstance(paper, PaperOptions):
+        raise TypeError(f"paper must be a paper name or a sketchify.PaperOptions, got {type(paper).__name__}")
+    elif paper_kw:
+        raise ValueError(f"give margin_mm / pen_width_mm in paper=PaperOptions(...), not both: {list(paper_kw)}")
+    return options, paper, rest
+
+
+def vectorize(image, *, style: str | None = None, options: TraceOptions | None = None,
+              paper: PaperOptions | str | None = None, params: dict | None = None,
+              max_side: int | None = None, **overrides):
     """Photo -> line drawing (``style``) -> strokes.
 
-    ``params``: the style's parameters (as ``sketch(image, style=..., **params)`` takes them),
-    kept apart from the tracing options: the ``learned`` styles' ``min_length`` (the shortest
-    drawn line) and the tracer's ``min_length`` (the shortest traced stroke) are different
-    settings. Other keyword arguments that are not tracing options are style parameters too.
+    Three kinds of settings, each in its own place (:mod:`sketchify._options`):
 
-    ``paper`` (with ``margin_mm`` and ``pen_width_mm``, default 0.3 mm): the paper the SVG will
-    be plotted on; without an explicit ``hatch_spacing`` the hatching is then spaced from the
-    pen width on that paper (:func:`vectorize.pen_px`), so that its ink covers the paper like
-    the tone (docs/plotter.md: tone error 0.028 against 0.049 with the pixel spacing).
+    * ``params``: the style's parameters (as ``sketch(image, style=..., **params)`` takes them);
+    * ``options``: a :class:`TraceOptions`, how the drawing is traced and hatched;
+    * ``paper``: a :class:`PaperOptions` (or a paper name), the paper and pen the SVG is for;
+      without an explicit ``hatch_spacing`` the hatching is spaced from the pen width on that
+      paper (:func:`vectorize.pen_px`), so that its ink covers the paper like the tone
+      (docs/plotter.md: tone error 0.028 against 0.049 with the pixel spacing).
+
+    Keyword calls keep working: a keyword that is a :class:`TraceOptions` field (``detail=``,
+    ``min_length=``, ``hatching=``, ...) is a tracing option, ``margin_mm=`` /
+    ``pen_width_mm=`` are paper options, any other keyword is a style parameter. The
+    ``learned`` styles' ``min_length`` (the shortest drawn line) therefore goes in ``params``,
+    the tracer's in ``options``: different settings.
 
     ``refine_steps=None`` takes the style's default (:data:`sketchify.DEFAULT_REFINE_STEPS`:
-    the ``learned`` style refines its strokes against the network's outline through the soft
-    rasterizer; the classical styles do not).
+    0 for every style today; refinement against the drawing through the soft rasterizer is
+    there on request).
 
     Tone as hatching (``hatching="auto"``: on for :data:`HATCH_STYLES`, ``pencil``, ``shaded``,
     ``learned-pencil`` and ``xdog``): the style's line part is traced into strokes and its tone
@@ -214,29 +235,30 @@ def vectorize(image, *, style: str | None = None, detail: str = "medium", min_le
         from ._styles import default_style
 
         style = default_style()
-    _check_hatch(hatching, hatch_spacing, hatch_direction)
+    opts, paper, overrides = _read_options(options, paper, overrides)
     overrides = {**(params or {}), **overrides}
-    if refine_steps is None:
-        refine_steps = DEFAULT_REFINE_STEPS.get(style, 0)
-    fit = _fit_params(tolerance, lam_len, lam_curv, lam_count, detail)
-    if hatching == "on" or (hatching == "auto" and style in HATCH_STYLES):
+    refine_steps = DEFAULT_REFINE_STEPS.get(style, 0) if opts.refine_steps is None else opts.refine_steps
+    fit = _fit_params(opts.tolerance, opts.lam_len, opts.lam_curv, opts.lam_count, opts.detail)
+    trace_kw = dict(detail=opts.detail, min_length=opts.min_length, fit=fit, refine_steps=refine_steps)
+    path = image if isinstance(image, (str, Path)) else None
+    if opts.hatching == "on" or (opts.hatching == "auto" and style in HATCH_STYLES):
         img, params = _prepare(image, style, max_side, overrides)
         ink, lines, tone = _style_parts(img, style, params)
-        check_style_memory("trace", lines, path=image if isinstance(image, (str, Path)) else None)
-        strokes = vectorize_ink(lines, detail=detail, min_length=min_length, fit=fit, refine_steps=refine_steps)
+        check_style_memory("trace", lines, path=path)
+        strokes = vectorize_ink(lines, **trace_kw)
         pen = None
-        if paper is not None and hatch_spacing is None:
+        if paper.hatches_for_the_pen and opts.hatch_spacing is None:
             from vectorize import DEFAULT_PEN_WIDTH_MM, pen_px
 
-            pen = pen_px(tone.shape[1], tone.shape[0], paper=paper, margin_mm=margin_mm,
-                         pen_width_mm=DEFAULT_PEN_WIDTH_MM if pen_width_mm is None else pen_width_mm)
-        strokes = _with_hatching(strokes, _hatch(tone, img, spacing=hatch_spacing, direction=hatch_direction,
-                                                 pen=pen))
+            pen = pen_px(tone.shape[1], tone.shape[0], paper=paper.paper, margin_mm=paper.margin_mm,
+                         pen_width_mm=DEFAULT_PEN_WIDTH_MM if paper.pen_width_mm is None else paper.pen_width_mm)
+        strokes = _with_hatching(strokes, _hatch(tone, img, spacing=opts.hatch_spacing,
+                                                 direction=opts.hatch_direction, pen=pen))
     else:
         res = sketch(image, style=style, max_side=max_side, **overrides)
         ink = res.ink
-        check_style_memory("trace", ink, path=image if isinstance(image, (str, Path)) else None)
-        strokes = vectorize_ink(ink, detail=detail, min_length=min_length, fit=fit, refine_steps=refine_steps)
+        check_style_memory("trace", ink, path=path)
+        strokes = vectorize_ink(ink, **trace_kw)
     strokes.meta["style"] = style
     return strokes, ink
 

@@ -298,26 +298,23 @@ def _vector_options(ap, title: str) -> None:
                         "hatching, comma-separated (default: all with --paper, else one)")
 
 
-def _pen_kwargs(a) -> dict:
-    """The paper and pen that hatching is spaced for (pen mode only; variable widths keep the
-    pixel spacing)."""
-    if a.paper is None or a.width_mode == "variable":
-        return {}
-    return dict(paper=a.paper, margin_mm=a.margin_mm, pen_width_mm=a.pen_width)
+def _trace_options(a, **change) -> "TraceOptions":
+    """The tracing options of the command line (one record, as the API and the batch take it)."""
+    from ._options import TraceOptions
+
+    kw = dict(detail=a.detail, min_length=a.min_length, tolerance=a.tolerance, lam_len=a.lam_len,
+              lam_curv=a.lam_curv, lam_count=a.lam_count, refine_steps=a.refine_steps, hatching=a.hatching,
+              hatch_spacing=a.hatch_spacing, hatch_direction=a.hatch_direction)
+    return TraceOptions(**{**kw, **change})
 
 
-def _vector_kwargs(a) -> dict:
-    return dict(detail=a.detail, min_length=a.min_length, tolerance=a.tolerance, lam_len=a.lam_len,
-                lam_curv=a.lam_curv, lam_count=a.lam_count, refine_steps=a.refine_steps, hatching=a.hatching,
-                hatch_spacing=a.hatch_spacing, hatch_direction=a.hatch_direction)
+def _paper_options(a) -> "PaperOptions":
+    """The paper and pen of the command line (the SVG's layout; the hatching is spaced for the
+    pen in pen mode)."""
+    from ._options import PaperOptions
 
-
-def _svg_kwargs(a) -> dict:
-    width_mode = a.width_mode
-    if width_mode is None and a.pen_width is not None:
-        width_mode = "pen"
-    return dict(paper=a.paper, margin_mm=a.margin_mm, stroke_width=a.stroke_width, pen_width_mm=a.pen_width,
-                width_mode=width_mode, layers=a.layers)
+    return PaperOptions(paper=a.paper, margin_mm=a.margin_mm, pen_width_mm=a.pen_width,
+                        stroke_width=a.stroke_width, width_mode=a.width_mode, layers=a.layers)
 
 
 def _check_vector_args(a) -> None:
@@ -502,9 +499,10 @@ def cmd_sketch(a) -> int:
             from ._vector import save_svg, vectorize
 
             # the style's parameters apart from the tracer's options (both have a min_length)
-            strokes, ink = vectorize(img, style=a.style, max_side=a.max_side, **_vector_kwargs(a), **_pen_kwargs(a),
-                                     params=overrides)
-            rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
+            paper = _paper_options(a)
+            strokes, ink = vectorize(img, style=a.style, max_side=a.max_side, options=_trace_options(a),
+                                     paper=paper, params=overrides)
+            rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **paper.svg_kwargs())
             if not rep.get("paths"):
                 notes.append(f"{target}: the SVG holds no strokes"
                              + (f" in --layers {a.layers}" if a.layers is not None else ""))
@@ -615,8 +613,9 @@ def cmd_trace(a) -> int:
     def work(f, target, notes):
         img = _load_noting(load_image, f, notes, mode="gray", max_pixels=a.max_pixels, max_side=a.max_side,
                            stage="trace")
-        strokes, ink = trace(img, threshold=thr, **{**_vector_kwargs(a), "refine_steps": a.refine_steps or 0})
-        rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect, **_svg_kwargs(a))
+        strokes, ink = trace(img, threshold=thr, **_trace_options(a, refine_steps=a.refine_steps or 0).kwargs())
+        rep = save_svg(target, strokes, ink.shape[1], ink.shape[0], protect=protect,
+                       **_paper_options(a).svg_kwargs())
         return (f"wrote {target}: {rep['paths']} paths, {rep['segments']} segments, {rep['bytes']} bytes, "
                 f"pen-up travel {rep['travel_before']:.0f} -> {rep['travel_after']:.0f} px")
 
@@ -762,7 +761,7 @@ def cmd_batch(a) -> int:
             check_number("--seed", a.seed, lo=0, hi=2**63 - 1, integer=True)
         report = batch(a.inputs, a.output, style=a.style, kind=kind, fmt=a.format, overrides=overrides,
                        max_side=a.max_side, max_pixels=a.max_pixels,
-                       vector={**_vector_kwargs(a), **_pen_kwargs(a)}, svg=_svg_kwargs(a),
+                       options=_trace_options(a), paper=_paper_options(a),
                        paint=dict(strokes=a.strokes, steps=a.steps, seed=a.seed, width=a.width),
                        scheduler=a.scheduler, workers=a.workers, threads_per_worker=a.threads_per_worker,
                        memory_limit=a.memory_limit or "auto", retries=a.retries, task_timeout=a.task_timeout,

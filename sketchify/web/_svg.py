@@ -44,7 +44,8 @@ def svg_work(job: Job, photo: Photo, st, over: dict, detail: str) -> dict:
     img = photo.image
     t0 = time.perf_counter()
     # the style's parameters apart from the tracer's options (both have a min_length)
-    strokes, _ink = sketchify.vectorize(img, style=st.name, detail=detail, params=over)
+    strokes, _ink = sketchify.vectorize(img, style=st.name, options=sketchify.TraceOptions(detail=detail),
+                                        params=over)
     job.report(None, "writing SVG")
     h, w = img.shape[:2]
     from vectorize import to_svg
@@ -55,21 +56,21 @@ def svg_work(job: Job, photo: Photo, st, over: dict, detail: str) -> dict:
 
 
 def svg_options(paper: str, pen_mm: float | None, width: int, height: int) -> dict:
-    """The keywords of :func:`vectorize.to_svg` for ``?paper=&pen_mm=`` (checked: 400s)."""
+    """The keywords of :func:`vectorize.to_svg` for ``?paper=&pen_mm=`` (checked: 400s), from a
+    :class:`sketchify.PaperOptions`."""
     from vectorize import PAPER_SIZES_MM
 
     if paper != "none" and paper not in PAPER_SIZES_MM:
         raise WebError(400, f"paper must be none or one of {', '.join(PAPER_SIZES_MM)}, got {paper!r}")
-    kw = {}
-    if paper != "none":
-        kw["paper"] = paper
+    stroke_width = None
     if pen_mm is not None:
         if not (math.isfinite(pen_mm) and 0.05 <= pen_mm <= 10):
             raise WebError(400, f"pen_mm must be a width in [0.05, 10] mm, got {pen_mm!r}")
         if paper == "none":
             raise WebError(400, "a pen width in mm needs a paper size (pick one)")
-        kw["stroke_width"] = pen_width_px(paper, pen_mm, width, height)
-    return kw
+        stroke_width = pen_width_px(paper, pen_mm, width, height)
+    # the same paper record as the CLI and the API use
+    return sketchify.PaperOptions(paper=None if paper == "none" else paper, stroke_width=stroke_width).svg_kwargs()
 
 
 @router.post("/api/jobs/svg")
