@@ -103,7 +103,7 @@ def solve_colours(params: torch.Tensor, target: torch.Tensor, *, lam: float = 0.
     keeps it, and the system stays regular. The shapes are unchanged. ``background``: white
     (None) or an RGB triple. ``backend``: ``"numba"`` builds the normal equations in one pass
     over the pixels (``painting._kernel``, the coverages of the paint kernel; about 0.07 s in
-    all for 300 strokes at 128 px on one loaded CPU thread, measured in session 12),
+    all for 300 strokes at 128 px on one loaded CPU thread, measured 2026-12-17),
     ``"torch"`` from :func:`colour_weights` (sparse; about 0.6 s there); ``"auto"``: numba
     when installed."""
     if not lam > 0:

@@ -283,9 +283,9 @@ STYLES: dict[str, Style] = {
             "boundaries) and, in every face it finds, the lines artists draw (a line head trained "
             "on CUFS sketches, the face enlarged until its features show), drawn as pen strokes: "
             "anti-aliased, weighted by confidence, tapered",
-            # line_low / line_high chosen on BSDS train and the CUFS training pairs (session 15):
+            # line_low / line_high chosen on BSDS train and the CUFS training pairs (2026-12-18):
             # 0.2 / 0.5 keeps more of a face (CUFS edge F 0.542 against 0.513) at the same BSDS
-            # drawing F (0.737 against 0.738); docs/results.md, "Session 15"
+            # drawing F (0.737 against 0.738); docs/experiments/2026-12-18-edges-v2-upright-shipped.md
             dict(model=None, edges=None, line_low=0.2, line_high=0.5, gap=6.0, min_length=10.0,
                  line_width=1.0, multiscale="off", tone_weight=0.0, nms="ridge", lines="auto",
                  faces="auto", render="pen", texture="flat", face_low=0.1, face_high=0.3,
