@@ -461,7 +461,9 @@ def test_save_failure_names_final_path_not_temp(tmp_path, monkeypatch):
     def denied(*a, dir=None, **k):
         raise PermissionError(errno.EACCES, "Permission denied", os.path.join(dir, ".x.png.abc.part"))
 
-    monkeypatch.setattr(_io.tempfile, "mkstemp", denied)
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "mkstemp", denied)  # what the atomic writer makes its temporary file with
     with pytest.raises(ImageWriteError) as ei:
         save_image(out, np.zeros((3, 3), np.float32))
     msg = str(ei.value)
