@@ -32,8 +32,8 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     import torch
 
-    from ._edgenet import load_edges
-    from ._edgetrain import score_maps, val_names, write_val_maps
+    from .edges.bsds import score_maps, val_names, write_val_maps
+    from .edges.checkpoint import load_edges
 
     torch.set_num_threads(max(1, a.threads))
     loaded = [load_edges(m, fold=True) for m in a.model]

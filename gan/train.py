@@ -1,4 +1,5 @@
-"""``python -m gan.train`` / ``torchrun -m gan.train``: the same flags as ``sketchify train``."""
+"""``python -m gan.train`` / ``torchrun -m gan.train``: train the v1 translator, the same flags as
+``sketchify train`` (see :mod:`gan.translator.trainer`)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import sys
 
 
 def main(argv=None) -> int:
-    from ._train import config_from_args, train
+    from .translator.trainer import config_from_args, train
 
     cfg = config_from_args(argv)
     res = train(cfg)

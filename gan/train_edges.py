@@ -1,10 +1,10 @@
-"""``python -m gan.train_edges``: train the Stage B v2 outline network (see :mod:`gan._edgetrain`)."""
+"""``python -m gan.train_edges``: train the Stage B v2 outline network (see :mod:`gan.edges.edge_trainer`)."""
 
 from __future__ import annotations
 
 import sys
 
-from ._edgetrain import main
+from .edges.edge_trainer import main
 
 if __name__ == "__main__":
     sys.exit(main())

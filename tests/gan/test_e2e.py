@@ -1,4 +1,4 @@
-"""End-to-end fine-tuning of the line head through the soft SDF rasterizer (gan._e2etrain)."""
+"""End-to-end fine-tuning of the line head through the soft SDF rasterizer (gan.edges.e2e_trainer)."""
 
 from __future__ import annotations
 
@@ -118,7 +118,7 @@ def test_control_and_direct_route(tmp_path, start):
 
 
 def test_direct_route_gradient_reaches_the_map():
-    from gan._e2etrain import e2e_terms
+    from gan.edges.e2e_trainer import e2e_terms
 
     cfg = E2ETrainConfig(e2e_weight=0.0, direct_weight=1.0, e2e_images=1, min_length=4.0)
     logit = torch.full((1, 1, 40, 40), -4.0)

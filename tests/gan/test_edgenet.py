@@ -11,8 +11,8 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from gan import CheckpointError, PiDiNet, consensus_bce, dice_loss, load_edges, pdc_kernel, save_edges  # noqa: E402
-from gan._edgenet import PDC_TYPES, pdc_explicit  # noqa: E402
-from gan._edgetrain import EdgeAugmenter, EdgeTrainConfig, edge_loss  # noqa: E402
+from gan import EdgeTrainConfig  # noqa: E402
+from gan.edges import PDC_TYPES, EdgeAugmenter, edge_loss, pdc_explicit  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -159,7 +159,7 @@ def test_a_few_steps_lower_the_loss_by_a_wide_margin():
 def test_lr_schedule_warm_restart():
     """``cycle_start`` restarts the warm-up and the cosine: peak after the warm-up, ``lr_min`` at
     ``steps``, and the steps before the restart untouched."""
-    from gan._edgetrain import _lr_at
+    from gan._training import lr_at as _lr_at
 
     plain = EdgeTrainConfig(steps=1000, warmup=100, lr=1e-3, lr_min=1e-5)
     again = dataclasses.replace(plain, steps=2000, cycle_start=1000)
@@ -272,7 +272,7 @@ def test_train_tone_fits_while_the_outline_stays_frozen(tmp_path):
 def test_grown_network_computes_the_same_function(dil, conv, width, new_conv):
     """Net2Net growth: wider and/or dense, every output (sides and fused) unchanged."""
     from gan import grow_pidinet
-    from gan._edgenet import count_parameters
+    from gan.edges import count_parameters
 
     torch.manual_seed(0)
     small = PiDiNet(width=4, dil=dil, conv=conv).eval()
@@ -308,7 +308,7 @@ def test_grown_dense_network_learns_off_the_diagonal():
 
 def test_grow_bad_arguments_and_train_start(tmp_path):
     from gan import grow_pidinet
-    from gan._edgetrain import _grown_start
+    from gan.edges.edge_trainer import _grown_start
 
     torch.manual_seed(0)
     small = PiDiNet(width=4, dil=4, conv="dense")
@@ -331,7 +331,7 @@ def test_grow_bad_arguments_and_train_start(tmp_path):
 
 def test_soft_bce_balances_and_ignores_invalid_pixels():
     """The distillation loss: by hand on a 2x2 map, and pixels with valid == 0 change nothing."""
-    from gan._edgetrain import soft_bce
+    from gan.edges import soft_bce
 
     logit = torch.tensor([[[[2.0, -1.0], [0.5, -3.0]]]])
     soft = torch.tensor([[[[0.9, 0.1], [0.5, 0.0]]]])
@@ -384,7 +384,7 @@ def _write_bsds(root):
 def test_distillation_run_resumes_with_its_cached_teacher_maps(tmp_path):
     """train_edges --teacher: the teacher maps are computed once and cached, the log carries
     the distillation term, and a bad --teacher-scales is refused."""
-    from gan._edgetrain import train_edges
+    from gan import train_edges
 
     root = _write_bsds(tmp_path / "bsds")
     torch.manual_seed(0)
@@ -416,7 +416,7 @@ def _write_synth(root, n=3):
 
 
 def test_synthetic_renders_load_as_one_exact_annotator_and_mix_into_batches(tmp_path):
-    from gan._edgetrain import load_synth_edges, mixed_batch
+    from gan.edges import load_synth_edges, mixed_batch
 
     _write_synth(tmp_path / "s")
     data = load_synth_edges(tmp_path / "s")
@@ -445,7 +445,7 @@ def test_synthetic_renders_load_as_one_exact_annotator_and_mix_into_batches(tmp_
 
 
 def test_synthetic_mix_in_a_training_run_and_bad_settings(tmp_path):
-    from gan._edgetrain import train_edges
+    from gan import train_edges
 
     root = _write_bsds(tmp_path / "bsds")
     _write_synth(tmp_path / "s")
@@ -482,7 +482,7 @@ def test_eval_edges_ensemble_averages_the_models_maps(tmp_path, monkeypatch):
     import cv2
 
     from gan import eval_edges
-    from gan._edgetrain import write_val_maps
+    from gan.edges import write_val_maps
 
     root = _write_bsds(tmp_path / "bsds")
     torch.manual_seed(0)
@@ -500,7 +500,7 @@ def test_eval_edges_ensemble_averages_the_models_maps(tmp_path, monkeypatch):
     with pytest.raises(ValueError, match="at least one"):
         write_val_maps([], root, "val", names, tmp_path / "none")
     seen = {}
-    monkeypatch.setattr("gan._edgetrain.score_maps",
+    monkeypatch.setattr("gan.edges.bsds.score_maps",
                         lambda d, *args, **kw: seen.setdefault("maps", sorted(p.name for p in Path(d).glob("*.png")))
                         and {"ODS": 0.5, "OIS": 0.5, "AP": 0.5, "n": 2, "thresholds": 2})
     assert eval_edges.main(["--model", str(pa), str(pb), "--bsds", str(root), "--thresholds", "2", "--nproc", "1",
@@ -519,7 +519,8 @@ def test_fifth_stage_grows_without_changing_the_map(tmp_path, conv):
     """grow_pidinet(stages=5) adds a stride-16 stage whose side output starts with fusion
     weight 0: the fused map is unchanged, there is one more side output, the new stage trains
     (its parameters get gradients), folding still matches, and the checkpoint round-trips."""
-    from gan._edgenet import count_parameters, grow_pidinet
+    from gan import grow_pidinet
+    from gan.edges import count_parameters
 
     torch.manual_seed(0)
     small = PiDiNet(width=4, dil=4, conv=conv).eval()

@@ -1,4 +1,4 @@
-"""The line head's trainer (gan._linetrain) and its own encoder stages (PiDiNet.add_line_stages)."""
+"""The line head's trainer (gan.edges.line_trainer) and its own encoder stages (PiDiNet.add_line_stages)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from gan import PiDiNet, load_edges, predict_heads, save_edges  # noqa: E402
-from gan._linetrain import LineTrainConfig, export_lines, train_lines  # noqa: E402
+from gan import LineTrainConfig, export_lines, train_lines  # noqa: E402
 from test_e2e import _faces  # noqa: E402
 
 

@@ -1,4 +1,4 @@
-"""Stage B losses: GAN (LSGAN / vanilla), total variation, balanced BCE, perceptual.
+"""Stage B v1 losses: GAN (LSGAN / vanilla), total variation, balanced BCE, perceptual.
 
 The perceptual loss has two honest backends:
 

@@ -23,13 +23,17 @@ import math
 import sys
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import torch
 from torch.nn import functional as F
 
-__all__ = ["ToneTrainConfig", "train_tone"]
+from .._training import CheckpointError, dataclass_from_args, require_at_least, require_positive
+from ..datasets import cufs_pairs, synthetic_pairs
+from .checkpoint import load_edges, save_edges
+from .predict import predict_sketch
+
+__all__ = ["ToneTrainConfig", "train_tone", "main"]
 
 
 @dataclass
@@ -52,11 +56,8 @@ class ToneTrainConfig:
     synth_n: int = 70
 
     def __post_init__(self):
-        for k in ("steps", "batch", "crop", "width", "threads", "synth_n"):
-            if int(getattr(self, k)) < 1:
-                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
-        if not (math.isfinite(self.lr) and self.lr > 0):
-            raise ValueError(f"lr must be > 0, got {self.lr!r}")
+        require_at_least(self, ("steps", "batch", "crop", "width", "threads", "synth_n"))
+        require_positive(self, ("lr",))
 
 
 def _crops(photos, tones, batch, crop, rng):
@@ -80,9 +81,6 @@ def train_tone(cfg: ToneTrainConfig, *, progress: bool = True, pairs=None) -> di
     ``pairs`` (a list of :class:`gan.Pair` with ``tone``) replaces the CUFS training pairs (the
     tests use tiny synthetic ones). Returns the log: loss every 100 steps, time, and (when
     reading CUFS) the held-apart SSIM."""
-    from ._data import cufs_pairs
-    from ._edgenet import load_edges, save_edges
-
     torch.set_num_threads(max(1, cfg.threads))
     torch.manual_seed(cfg.seed)
     rng = np.random.default_rng(cfg.seed)
@@ -92,8 +90,6 @@ def train_tone(cfg: ToneTrainConfig, *, progress: bool = True, pairs=None) -> di
     head = net.add_tone_head(cfg.width)
     train = pairs if pairs is not None else cufs_pairs(cfg.cufs, "train", cfg.holdout, cfg.seed)
     if cfg.synth:  # the synthetic-data ablation: shaded renders beside the artists' sketches
-        from ._data import synthetic_pairs
-
         train = list(train) + synthetic_pairs(cfg.synth)[:cfg.synth_n]
     photos = [torch.from_numpy(np.ascontiguousarray(p.photo.transpose(2, 0, 1))).float() for p in train]
     tones = [torch.from_numpy(np.ascontiguousarray(1.0 - p.tone)).float()[None] for p in train]  # paper = 1
@@ -102,7 +98,7 @@ def train_tone(cfg: ToneTrainConfig, *, progress: bool = True, pairs=None) -> di
     head.train()
     log, hist, t0 = [], [], time.perf_counter()
     for step in range(cfg.steps):
-        for g in opt.param_groups:
+        for g in opt.param_groups:  # cosine to 0, no warm-up (its own formula: the shipped run's rounding)
             g["lr"] = cfg.lr * 0.5 * (1 + math.cos(math.pi * step / cfg.steps))
         x, y = _crops(photos, tones, cfg.batch, cfg.crop, rng)
         with torch.no_grad():
@@ -138,9 +134,6 @@ def _score_held_apart(net, cfg: ToneTrainConfig) -> dict:
     against the artist's sketch on the CUFS pairs held apart."""
     from skimage.metrics import structural_similarity
 
-    from ._data import cufs_pairs
-    from ._edgenet import predict_sketch
-
     s = []
     for p in cufs_pairs(cfg.cufs, "val", cfg.holdout, cfg.seed):
         tone = predict_sketch(net, p.photo)[1]
@@ -150,9 +143,6 @@ def _score_held_apart(net, cfg: ToneTrainConfig) -> dict:
 
 
 def main(argv=None) -> int:
-    from ._edgetrain import dataclass_from_args
-    from ._model import CheckpointError
-
     cfg = dataclass_from_args(ToneTrainConfig, argv, prog="python -m gan.train_tone",
                               description=__doc__.split("\n\n")[0], required=("cufs", "edges", "out"))
 
@@ -162,3 +152,7 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

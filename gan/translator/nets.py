@@ -1,8 +1,8 @@
-"""Stage B networks: the two-head U-Net translator and the 70x70 PatchGAN discriminator.
+"""Stage B v1 networks: the two-head U-Net translator and the 70x70 PatchGAN discriminator.
 
 The generator follows the U-Net of pix2pix (Isola et al. 2017, https://doi.org/10.1109/CVPR.2017.632)
 at a laptop-sized width: the input is the photo plus the Stage A maps (edge maps E and the tone
-map T, see :mod:`gan._inputs`); one shared decoder ends in two 1x1 heads, the outline map O and
+map T, see :mod:`gan.translator.inputs`); one shared decoder ends in two 1x1 heads, the outline map O and
 the tone map H, both ink in [0, 1] (sigmoid). The discriminator is pix2pix's 70x70 PatchGAN,
 conditional on the photo (photo and drawing concatenated).
 """
@@ -27,7 +27,7 @@ class UNetTranslator(nn.Module):
     (plus ``"outline_logit"``, the pre-sigmoid outline, for a numerically stable BCE).
 
     Args:
-        in_channels: photo (3) + Stage A maps (see :data:`gan.INPUT_CHANNELS`).
+        in_channels: photo (3) + Stage A maps (see :func:`gan.input_channels`).
         base: channels at full resolution; doubled per level up to ``16 * base``.
         depth: number of 2x down-samplings; H and W need not be multiples of ``2**depth``
             (inputs are padded by reflection and the output cropped back).

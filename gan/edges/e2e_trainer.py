@@ -27,7 +27,7 @@ back through them to the map. Each step therefore alternates, per training face 
    ``refine_steps`` Adam steps on the control points), and strokes that mostly draw on the
    artist's paper are pruned (``prune_below``). The refined set is rasterized: ``R``.
 3. **Teach**: the head is trained toward ``R`` (class-balanced soft BCE + ``w_dice`` x Dice, as
-   :func:`gan._linetrain.line_loss`) *only near its own strokes* (within ``band`` px of the
+   :func:`gan.edges.losses.line_loss`) *only near its own strokes* (within ``band`` px of the
    strokes before or after refinement: where the drawing drew; elsewhere ``R`` knows nothing
    -- a line the tracer never found is absent from ``R`` but not wrong to draw), with weight
    ``e2e_weight``, added to the ordinary line-target loss on the whole crop (so the head does
@@ -41,7 +41,7 @@ plain line-head training on the same face crops, the same schedule and the same 
 stream: the matched control.
 
 Data: crops of the CUFS *training* pairs only (the held-apart fifth of each subset,
-:func:`gan._linetrain._cufs_sets` with the same seed, is never seen), faces ``face_min`` ..
+:func:`gan.edges.line_data.cufs_faces` with the same seed, is never seen), faces ``face_min`` ..
 ``face_max`` px wide, small rotation, flips, the line head's photometric jitter. The encoder,
 the boundary head and the tone head stay bit for bit the same.
 
@@ -50,7 +50,7 @@ Measured (2026-12-19; 1 CPU thread each on a busy 2-core machine; start: the hea
 batch 4, crop 128, lr 5e-4 (10 warm-up steps) cosine to 1e-5, seed 0, the same crops in both
 arms; e2e: ``e2e_images 2``, ``refine_steps 10``, ``e2e_weight 1``; control: ``--e2e-weight 0``).
 Edge F against the artist on the 54 held-apart pairs (18 student, 16 AR, 20 XM2VTS), raster =
-:func:`gan._linetrain.score_held_apart` (the drawn map), vector = :func:`score_vector_held_apart`
+:func:`gan.edges.line_data.score_held_apart` (the drawn map), vector = :func:`score_vector_held_apart`
 (the same map's traced strokes, rasterized)::
 
     subset@size      start    control   e2e     | vector: start  control  e2e
@@ -80,10 +80,8 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import json
 import math
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -91,8 +89,16 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-__all__ = ["E2ETrainConfig", "train_lines_e2e", "FaceCrops", "draw_strokes", "export_lines_e2e",
-           "score_vector_held_apart"]
+from .._training import (CheckpointError, JsonlLog, StepMeter, dataclass_from_args, load_training_state, lr_at,
+                         read_checkpoint, require_at_least, require_in_range, require_positive, save_checkpoint,
+                         write_config)
+from .checkpoint import load_edges, save_edges
+from .line_data import cufs_faces, held_apart_scores, line_target, photo_jitter
+from .losses import line_loss, soft_bce, soft_dice
+from .predict import predict_heads
+
+__all__ = ["E2ETrainConfig", "train_lines_e2e", "FaceCrops", "draw_strokes", "e2e_terms", "export_lines_e2e",
+           "score_vector_held_apart", "main"]
 
 _FORMAT = "sketchify-lines-e2e-train"
 
@@ -142,28 +148,17 @@ class E2ETrainConfig:
     save_every: int = 25
 
     def __post_init__(self):
-        for k in ("steps", "batch", "crop", "threads", "save_every"):
-            if int(getattr(self, k)) < 1:
-                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
-        if self.crop < 32:
-            raise ValueError(f"crop must be >= 32, got {self.crop!r}")
-        for k in ("lr", "sigma", "contrast", "face_min", "face_max", "radius", "softness", "refine_lr",
-                  "tolerance"):
-            v = float(getattr(self, k))
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{k} must be > 0, got {v!r}")
-        for k in ("lr_min", "weight_decay", "w_dice", "e2e_weight", "direct_weight", "rotate", "draw_gap",
-                  "min_length", "lam_count", "lam_len", "lam_curv", "prune_below"):
-            v = float(getattr(self, k))
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"{k} must be a finite number >= 0, got {v!r}")
-        for k in ("warmup", "refine_steps", "band"):
-            if int(getattr(self, k)) < 0:
-                raise ValueError(f"{k} must be >= 0, got {getattr(self, k)!r}")
+        require_at_least(self, ("steps", "batch", "crop", "threads", "save_every"))
+        require_at_least(self, ("crop",), 32)
+        require_positive(self, ("lr", "sigma", "contrast", "face_min", "face_max", "radius", "softness", "refine_lr",
+                                "tolerance"))
+        require_positive(self, ("lr_min", "weight_decay", "w_dice", "e2e_weight", "direct_weight", "rotate",
+                                "draw_gap", "min_length", "lam_count", "lam_len", "lam_curv", "prune_below"),
+                         allow_zero=True)
+        require_at_least(self, ("warmup", "refine_steps", "band"), 0)
         if not 0 <= int(self.e2e_images) <= int(self.batch):
             raise ValueError(f"e2e_images must be in [0, batch={self.batch}], got {self.e2e_images!r}")
-        if not 0 <= float(self.holdout_frac) < 1:
-            raise ValueError(f"holdout_frac must be in [0, 1), got {self.holdout_frac!r}")
+        require_in_range(self, ("holdout_frac",), hi_open=True)
         if not 0 <= float(self.draw_low) < float(self.draw_high) <= 1:
             raise ValueError(f"need 0 <= draw_low < draw_high <= 1, got {self.draw_low!r}, {self.draw_high!r}")
         if self.face_min > self.face_max:
@@ -181,18 +176,12 @@ class FaceCrops:
     """Random crops of CUFS training pairs: (photo (H, W, 3), artist-line target, valid)."""
 
     def __init__(self, faces, cfg: E2ETrainConfig):
-        from ._linetrain import LineAugmenter, LineTrainConfig
-
         if not faces:
             raise ValueError("no training face pairs")
         self.faces, self.cfg = faces, cfg
-        # the line head's photometric jitter (brightness, contrast, colour balance, saturation, gamma)
-        self._jitter = LineAugmenter([], [], LineTrainConfig(crop=max(32, cfg.crop)))._jitter
 
     def sample(self, rng: np.random.Generator):
         import cv2
-
-        from ._linetrain import line_target
 
         c, cfg = self.cfg.crop, self.cfg
         _, ph, sk = self.faces[int(rng.integers(len(self.faces)))]
@@ -221,7 +210,7 @@ class FaceCrops:
         p, t, m = p[y0:y0 + c, x0:x0 + c], t[y0:y0 + c, x0:x0 + c], m[y0:y0 + c, x0:x0 + c]
         if rng.random() < 0.5:
             p, t, m = p[:, ::-1], t[:, ::-1], m[:, ::-1]
-        return self._jitter(np.ascontiguousarray(p), rng), np.ascontiguousarray(t), np.ascontiguousarray(m)
+        return photo_jitter(np.ascontiguousarray(p), rng), np.ascontiguousarray(t), np.ascontiguousarray(m)
 
     def batch(self, n: int, rng: np.random.Generator):
         cols = list(zip(*(self.sample(rng) for _ in range(n))))
@@ -275,9 +264,6 @@ def e2e_terms(logit: torch.Tensor, target: torch.Tensor, valid: torch.Tensor, cf
 
     from vectorize import RefineParams, rasterize, refine
 
-    from ._edgetrain import soft_bce
-    from ._linetrain import soft_dice
-
     k = min(int(cfg.e2e_images), logit.shape[0])
     h, w = logit.shape[-2:]
     prob = torch.sigmoid(logit.detach()).numpy()
@@ -326,10 +312,7 @@ def e2e_terms(logit: torch.Tensor, target: torch.Tensor, valid: torch.Tensor, cf
 def score_vector_held_apart(net, held: dict, cfg: E2ETrainConfig | None = None, *, scales=(1.0, 0.5)) -> dict:
     """Edge F of the *vector* drawing (the line map's strokes from :func:`draw_strokes`,
     rasterized by the soft SDF rasterizer at the pen radius) against the artist, per subset and
-    size, as :func:`gan._linetrain.score_held_apart` does for the raster drawing."""
-    from ._edgenet import predict_heads
-    from ._linetrain import held_apart_scores
-
+    size, as :func:`gan.edges.line_data.score_held_apart` does for the raster drawing."""
     cfg = cfg or E2ETrainConfig()
 
     def drawing(photo, s):
@@ -342,9 +325,7 @@ def score_vector_held_apart(net, held: dict, cfg: E2ETrainConfig | None = None, 
 
 
 def _load_start(path):
-    from ._edgenet import load_edges
-    from ._model import CheckpointError
-
+    """(network, metadata) of an outline checkpoint that has a line head to fine-tune."""
     net, meta = load_edges(path, fold=False)
     if net.line_head is None:
         raise CheckpointError(f"{path}: this outline network has no line head to fine-tune "
@@ -352,15 +333,29 @@ def _load_start(path):
     return net, meta
 
 
+def _e2e_step(enc, head, opt, data: FaceCrops, cfg: E2ETrainConfig, rng) -> dict:
+    """One optimiser step of the line head: the line-target loss on the batch, plus the
+    end-to-end terms through the rasterizer when they are on; the losses and stroke counts."""
+    x, t, v = data.batch(cfg.batch, rng)
+    with torch.no_grad():
+        feats = enc.line_features(enc.stage_features(x))  # the line stages, if any, stay frozen here
+    logit = head(x.mean(1, keepdim=True), feats)
+    losses = line_loss(logit, t, v, cfg)
+    if cfg.uses_rasterizer:
+        terms = e2e_terms(logit, t, v, cfg)
+        losses["loss"] = losses["loss"] + cfg.e2e_weight * terms["e2e"] + cfg.direct_weight * terms["direct"]
+        losses.update(e2e=terms["e2e"].detach(), direct=terms["direct"].detach(),
+                      strokes=terms["strokes"], refined=terms["refined"], skipped=terms["skipped"])
+    opt.zero_grad(set_to_none=True)
+    losses["loss"].backward()
+    opt.step()
+    return losses
+
+
 def train_lines_e2e(cfg: E2ETrainConfig, *, progress: bool = True, faces=None) -> dict:
     """Fine-tune (or resume) the line head of ``cfg.edges`` end to end through the rasterizer;
     returns the last log record. ``faces`` ([(name, photo uint8 RGB, sketch uint8 grey)])
     replaces the CUFS training pairs on disk (the tests use tiny synthetic ones)."""
-    from sketchcore import atomic_write
-
-    from ._edgenet import save_edges
-    from ._linetrain import _cufs_sets, _lr_at, line_loss
-
     torch.set_num_threads(max(1, cfg.threads))
     torch.manual_seed(cfg.seed)
     rng = np.random.default_rng(cfg.seed)
@@ -378,68 +373,36 @@ def train_lines_e2e(cfg: E2ETrainConfig, *, progress: bool = True, faces=None) -
     step = 0
     last = out / "last.pt"
     if last.exists():
-        blob = torch.load(last, map_location="cpu", weights_only=False)
-        if blob.get("format") != _FORMAT:
-            from ._model import CheckpointError
-
-            raise CheckpointError(f"{last}: not an end-to-end line-head training checkpoint")
+        blob = load_training_state(last, formats=(_FORMAT,), what="end-to-end line-head training")
         head.load_state_dict(blob["head"])
         opt.load_state_dict(blob["opt"])
         step = int(blob["step"])
         rng.bit_generator.state = blob["rng"]
         if progress:
             print(f"resumed from {last} at step {step}", flush=True)
-    atomic_write(out / "config.json", lambda fh: fh.write(json.dumps(dataclasses.asdict(cfg), indent=2).encode()))
+    write_config(out / "config.json", cfg)
     if faces is None:
-        from ._linetrain import LineTrainConfig
-
-        lcfg = LineTrainConfig(cufs=cfg.cufs, holdout_frac=cfg.holdout_frac, seed=cfg.seed)
-        faces = [p for tr, _ in _cufs_sets(lcfg).values() for p in tr]  # training pairs only
+        faces = [p for tr, _ in cufs_faces(cfg).values() for p in tr]  # training pairs only
     data = FaceCrops(faces, cfg)
     if progress:
         print(f"{len(faces)} training face pairs; rasterizer {'on' if cfg.uses_rasterizer else 'off (control)'}",
               flush=True)
     enc.eval()
     head.train()
-    log = open(out / "log.jsonl", "a")
-    t0, seen, acc, rec = time.perf_counter(), 0, {}, {}
-
-    def checkpoint(path):
-        blob = {"format": _FORMAT, "head": head.state_dict(), "opt": opt.state_dict(), "step": step,
-                "rng": rng.bit_generator.state, "config": dataclasses.asdict(cfg)}
-        atomic_write(path, lambda fh: torch.save(blob, fh))
-
-    while step < cfg.steps:
-        for g in opt.param_groups:
-            g["lr"] = _lr_at(cfg, step)
-        x, t, v = data.batch(cfg.batch, rng)
-        with torch.no_grad():
-            feats = enc.line_features(enc.stage_features(x))  # the line stages, if any, stay frozen here
-        logit = head(x.mean(1, keepdim=True), feats)
-        losses = line_loss(logit, t, v, cfg)
-        if cfg.uses_rasterizer:
-            terms = e2e_terms(logit, t, v, cfg)
-            losses["loss"] = losses["loss"] + cfg.e2e_weight * terms["e2e"] + cfg.direct_weight * terms["direct"]
-            losses.update(e2e=terms["e2e"].detach(), direct=terms["direct"].detach(),
-                          strokes=terms["strokes"], refined=terms["refined"], skipped=terms["skipped"])
-        opt.zero_grad(set_to_none=True)
-        losses["loss"].backward()
-        opt.step()
-        step += 1
-        seen += 1
-        for k, val in losses.items():
-            acc[k] = acc.get(k, 0.0) + float(val.detach() if torch.is_tensor(val) else val)
-        if step % cfg.save_every == 0 or step == cfg.steps:
-            rec = {"step": step, "lr": round(_lr_at(cfg, step - 1), 7),
-                   "s_per_step": round((time.perf_counter() - t0) / max(1, seen), 4),
-                   **{k: round(v / seen, 5) for k, v in acc.items()}, "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
-            checkpoint(last)
-            log.write(json.dumps(rec) + "\n")
-            log.flush()
-            if progress:
-                print(json.dumps(rec), flush=True)
-            t0, seen, acc = time.perf_counter(), 0, {}
-    log.close()
+    meter, rec = StepMeter(), {}
+    with JsonlLog(out / "log.jsonl", echo=progress) as log:
+        while step < cfg.steps:
+            for g in opt.param_groups:
+                g["lr"] = lr_at(cfg, step)
+            meter.add(_e2e_step(enc, head, opt, data, cfg, rng))
+            step += 1
+            if step % cfg.save_every == 0 or step == cfg.steps:
+                rec = meter.record(step, round(lr_at(cfg, step - 1), 7))
+                save_checkpoint(last, {"format": _FORMAT, "head": head.state_dict(), "opt": opt.state_dict(),
+                                       "step": step, "rng": rng.bit_generator.state,
+                                       "config": dataclasses.asdict(cfg)})
+                log.write(rec)
+                meter.reset()
     head.eval()
     if cfg.ship:
         extra = {k: v for k, v in meta.items() if k not in ("arch",)}
@@ -451,9 +414,6 @@ def train_lines_e2e(cfg: E2ETrainConfig, *, progress: bool = True, faces=None) -
 def export_lines_e2e(train_ckpt, out, *, edges: str | None = None) -> Path:
     """Write the start network (``edges``, default the one the run named) with the line head of
     a ``python -m gan.train_lines_e2e`` checkpoint to ``out`` (:func:`gan.save_edges`)."""
-    from ._edgenet import save_edges
-    from ._model import read_checkpoint
-
     blob = read_checkpoint(Path(train_ckpt), (_FORMAT,), "end-to-end line-head training")
     cfg = blob["config"]
     net, meta = _load_start(edges or cfg["edges"])
@@ -464,9 +424,6 @@ def export_lines_e2e(train_ckpt, out, *, edges: str | None = None) -> Path:
 
 
 def main(argv=None) -> int:
-    from ._edgetrain import dataclass_from_args
-    from ._model import CheckpointError
-
     cfg = dataclass_from_args(E2ETrainConfig, argv, prog="python -m gan.train_lines_e2e",
                               description=__doc__.split("\n\n")[0], required=("cufs", "edges", "out"))
     try:

@@ -1,28 +1,23 @@
-"""Checkpoints of the translator and inference on photos."""
+"""Checkpoints of the v1 translator and inference on photos (:class:`Translator`)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from sketchcore import atomic_write
+from .._training.checkpoints import CheckpointError, jsonable, read_checkpoint, save_checkpoint
+from .inputs import make_input
+from .nets import UNetTranslator
 
-from ._inputs import make_input
-from ._nets import UNetTranslator
-
-__all__ = ["CheckpointError", "read_checkpoint", "save_translator", "load_translator", "Translator", "cached_translator",
-           "DEFAULT_MODEL"]
+__all__ = ["save_translator", "load_translator", "Translator", "cached_translator", "DEFAULT_MODEL"]
 
 #: the model shipped with the package (see gan/weights/MODEL_CARD.md)
-DEFAULT_MODEL = Path(__file__).resolve().parent / "weights" / "learned.pt"
+DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "weights" / "learned.pt"
 _FORMAT = "sketchify-translator"
-
-
-class CheckpointError(ValueError):
-    """A missing, corrupt or foreign checkpoint file."""
+#: the format of a training run's ``last.pt`` (``python -m gan.train``), also readable here
+TRAIN_FORMAT = "sketchify-train"
 
 
 def save_translator(path, net: UNetTranslator, *, use_stage_a: bool, extra: dict | None = None,
@@ -33,30 +28,14 @@ def save_translator(path, net: UNetTranslator, *, use_stage_a: bool, extra: dict
     blob = {"format": _FORMAT, "version": 1,
             "arch": {"in_channels": net.in_channels, "base": net.base, "depth": net.depth,
                      "use_stage_a": bool(use_stage_a)},
-            "model": sd, "extra": json.loads(json.dumps(extra or {}, default=str))}
-    return atomic_write(path, lambda f: torch.save(blob, f))
-
-
-def read_checkpoint(path, formats, what: str, *, hint: str = "") -> dict:
-    """The dict inside a checkpoint file of one of ``formats``, or :class:`CheckpointError`
-    naming the file and the reason (missing, unreadable, foreign). ``what`` names the model
-    in the messages ("translator", "painter", "outline-network")."""
-    p = Path(path)
-    if not p.is_file():
-        raise CheckpointError(f"{what} model file not found: {p}{hint}")
-    try:
-        blob = torch.load(p, map_location="cpu", weights_only=True)
-    except Exception as e:  # noqa: BLE001 - any unpickling error means a bad file
-        raise CheckpointError(f"{p}: not a readable checkpoint ({type(e).__name__}: {e})") from e
-    if not isinstance(blob, dict) or blob.get("format") not in tuple(formats):
-        raise CheckpointError(f"{p}: not a sketchify {what} checkpoint")
-    return blob
+            "model": sd, "extra": jsonable(extra)}
+    return save_checkpoint(path, blob)
 
 
 def _read(path) -> dict:
     hint = (" (the shipped model is missing from this install; reinstall sketchify or pass "
             "--model PATH)") if Path(path) == DEFAULT_MODEL else ""
-    return read_checkpoint(path, (_FORMAT, "sketchify-train"), "translator", hint=hint)
+    return read_checkpoint(path, (_FORMAT, TRAIN_FORMAT), "translator", hint=hint)
 
 
 def load_translator(path=None, device="cpu") -> tuple[UNetTranslator, dict]:

@@ -1,4 +1,5 @@
-"""Training data for Stage B: every source gives (photo, outline target?, tone target?).
+"""The training data of every network in ``gan``: each source gives a list of :class:`Pair`
+(photo, outline target?, tone target?).
 
 Sources (each a list of :class:`Pair`, read through path arguments, never copied):
 
@@ -15,8 +16,9 @@ Sources (each a list of :class:`Pair`, read through path arguments, never copied
 Every image is read with :func:`sketchcore.load_image` (EXIF orientation, 16-bit, palette,
 transparency on white paper, CMYK), the same reader as the user's photos at inference time.
 
-:class:`CropDataset` turns pairs into random crops (seeded per epoch and index) with flips,
-and computes the Stage A input maps once per photo.
+Who reads what: the v1 translator all of them (:class:`gan.CropDataset` crops them), the
+outline network's tone and line heads the CUFS pairs (:func:`cufs_pairs`, :func:`cufs_holdout`)
+and the renders, the painter plain photo folders (:func:`image_files`).
 """
 
 from __future__ import annotations
@@ -25,14 +27,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from sketchcore import load_image
 
-from ._inputs import make_input
-
-__all__ = ["Pair", "bsds_pairs", "cufs_pairs", "cufs_split", "synthetic_pairs", "pencil_pairs",
-           "folder_pairs", "CropDataset"]
+__all__ = ["Pair", "image_files", "bsds_pairs", "cufs_pairs", "cufs_split", "cufs_holdout", "synthetic_pairs",
+           "pencil_pairs", "folder_pairs"]
 
 _IMG = (".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp")
 
@@ -47,11 +46,9 @@ class Pair:
     name: str = ""
 
 
-#: what ``gan._painter`` reads its photos with (the one image reader, :func:`sketchcore.load_image`)
-_load = load_image
-
-
-def _images(folder) -> list[Path]:
+def image_files(folder) -> list[Path]:
+    """The image files (by extension) directly in ``folder``, sorted; FileNotFoundError if it
+    is not a folder."""
     d = Path(folder)
     if not d.is_dir():
         raise FileNotFoundError(f"not a folder: {d}")
@@ -64,7 +61,7 @@ def bsds_pairs(root, split: str = "train", limit: int | None = None) -> list[Pai
 
     root = Path(root)
     gt_dir = root / "groundTruth" / split
-    imgs = _images(root / "images" / split)
+    imgs = image_files(root / "images" / split)
     if not gt_dir.is_dir():
         raise FileNotFoundError(f"{root} is not a BSDS500 root: missing {gt_dir}")
     out = []
@@ -82,7 +79,7 @@ def bsds_pairs(root, split: str = "train", limit: int | None = None) -> list[Pai
 
 def cufs_split(root, holdout: int = 18, seed: int = 0) -> tuple[list[str], list[str]]:
     """Seeded split of the CUFS pair ids into (train ids, held-out ids)."""
-    ids = sorted(p.stem for p in _images(Path(root) / "train" / "photos")
+    ids = sorted(p.stem for p in image_files(Path(root) / "train" / "photos")
                  if (Path(root) / "train" / "sketches" / p.name).exists())
     if not ids:
         raise FileNotFoundError(f"no CUFS pairs in {root}/train/photos + sketches")
@@ -123,7 +120,7 @@ def synthetic_pairs(folder) -> list[Pair]:
     """Renders of ``python -m gan.synth``: ``photos/``, ``outline/`` and ``tone/`` (ink PNGs)."""
     d = Path(folder)
     out = []
-    for p in _images(d / "photos"):
+    for p in image_files(d / "photos"):
         o, t = d / "outline" / f"{p.stem}.png", d / "tone" / f"{p.stem}.png"
         if o.exists() and t.exists():
             out.append(Pair(load_image(p), outline=1.0 - load_image(o, mode="gray"),
@@ -138,7 +135,7 @@ def pencil_pairs(folder, limit: int | None = None, rng=0) -> list[Pair]:
     import filters
 
     out = []
-    for k, p in enumerate(_images(folder)[:limit]):
+    for k, p in enumerate(image_files(folder)[:limit]):
         photo = load_image(p)
         out.append(Pair(photo, tone=filters.pencil(photo, rng=(rng, k) if isinstance(rng, int) else rng),
                         name=f"pencil/{p.stem}"))
@@ -151,9 +148,9 @@ def folder_pairs(folder, target: str = "tone") -> list[Pair]:
     if target not in ("tone", "outline"):
         raise ValueError(f"target must be 'tone' or 'outline', got {target!r}")
     d = Path(folder)
-    sketches = {p.stem: p for p in _images(d / "sketches")}
+    sketches = {p.stem: p for p in image_files(d / "sketches")}
     out = []
-    for p in _images(d / "photos"):
+    for p in image_files(d / "photos"):
         if p.stem not in sketches:
             continue
         photo, sk = load_image(p), load_image(sketches[p.stem], mode="gray")
@@ -163,64 +160,3 @@ def folder_pairs(folder, target: str = "tone") -> list[Pair]:
     if not out:
         raise FileNotFoundError(f"no photo/sketch pairs with matching names in {d}/photos and {d}/sketches")
     return out
-
-
-class CropDataset(torch.utils.data.Dataset):
-    """Random ``crop`` x ``crop`` windows (with horizontal flips) of a list of pairs.
-
-    Each item is a dict: ``x`` (C, crop, crop) network input, ``outline`` and ``tone``
-    (1, crop, crop) targets (zeros when absent) and ``has_outline``/``has_tone`` flags.
-    Crops are drawn from ``np.random.default_rng((seed, epoch, index))``, so a run is
-    reproducible; call :meth:`set_epoch` every epoch. ``repeat`` lists each pair that many
-    times per epoch (to balance sources).
-    """
-
-    def __init__(self, pairs: list[Pair], crop: int = 128, *, use_stage_a: bool = True,
-                 seed: int = 0, repeat: int = 1, train: bool = True):
-        if not pairs:
-            raise ValueError("no training pairs")
-        self.crop, self.seed, self.repeat, self.train = int(crop), int(seed), int(repeat), train
-        self.epoch = 0
-        self.items = []
-        for p in pairs:
-            x = make_input(p.photo, use_stage_a)
-            h, w = x.shape[1:]
-            if min(h, w) < self.crop:  # upscale small photos so that a crop fits
-                import cv2
-
-                s = self.crop / min(h, w)
-                size = (int(np.ceil(w * s)), int(np.ceil(h * s)))
-                x = np.stack([cv2.resize(c, size, interpolation=cv2.INTER_LINEAR) for c in x])
-                p = Pair(p.photo, *(None if a is None else cv2.resize(a, size, interpolation=cv2.INTER_LINEAR)
-                                    for a in (p.outline, p.tone)), name=p.name)
-            self.items.append((x, p.outline, p.tone, p.name))
-
-    def set_epoch(self, epoch: int) -> None:
-        self.epoch = int(epoch)
-
-    def __len__(self) -> int:
-        return len(self.items) * self.repeat
-
-    def __getitem__(self, i: int) -> dict:
-        x, o, t, _ = self.items[i % len(self.items)]
-        h, w = x.shape[1:]
-        c = self.crop
-        if self.train:
-            rng = np.random.default_rng((self.seed, self.epoch, i))
-            r0, c0 = int(rng.integers(0, h - c + 1)), int(rng.integers(0, w - c + 1))
-            flip = bool(rng.integers(0, 2))
-        else:
-            r0, c0, flip = (h - c) // 2, (w - c) // 2, False
-
-        def cut(a):
-            a = a[..., r0 : r0 + c, c0 : c0 + c]
-            return np.ascontiguousarray(a[..., ::-1]) if flip else np.ascontiguousarray(a)
-
-        zero = np.zeros((1, c, c), np.float32)
-        return {
-            "x": torch.from_numpy(cut(x)),
-            "outline": torch.from_numpy(cut(o[None])) if o is not None else torch.from_numpy(zero),
-            "tone": torch.from_numpy(cut(t[None])) if t is not None else torch.from_numpy(zero),
-            "has_outline": torch.tensor(float(o is not None)),
-            "has_tone": torch.tensor(float(t is not None)),
-        }

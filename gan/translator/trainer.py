@@ -1,4 +1,4 @@
-"""Training the translator: typed config, seeds, resume, validation, sample grids, DDP.
+"""Training the v1 translator: typed config, seeds, resume, validation, sample grids, DDP.
 
 Single process::
 
@@ -14,9 +14,7 @@ Every checkpoint has its :class:`TrainConfig` beside it (``config.json``) and in
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
 import os
 import time
 from dataclasses import dataclass
@@ -26,16 +24,18 @@ import numpy as np
 import torch
 from torch import nn
 
-from sketchcore import atomic_write, atomic_write_text, save_image
-from sketchcore.checks import check_positive
+from sketchcore import save_image
 
-from ._data import CropDataset, bsds_pairs, cufs_pairs, folder_pairs, pencil_pairs, synthetic_pairs
-from ._inputs import input_channels
-from ._losses import GANLoss, PerceptualLoss, balanced_bce, tv_loss
-from ._model import save_translator
-from ._nets import PatchDiscriminator, UNetTranslator, init_weights
+from .._training import (JsonlLog, dataclass_from_args, load_config, load_training_state, require_at_least,
+                         require_choice, require_positive, save_checkpoint, write_config)
+from ..datasets import bsds_pairs, cufs_pairs, folder_pairs, pencil_pairs, synthetic_pairs
+from .data import CropDataset
+from .inputs import input_channels
+from .losses import GANLoss, PerceptualLoss, balanced_bce, tv_loss
+from .model import save_translator
+from .nets import PatchDiscriminator, UNetTranslator, init_weights
 
-__all__ = ["TrainConfig", "train", "build_datasets", "evaluate_translator"]
+__all__ = ["TrainConfig", "train", "build_datasets", "evaluate_translator", "config_from_args", "TRAIN_HELP"]
 
 
 #: one line of help per TrainConfig field (``sketchify train --help``)
@@ -126,17 +126,13 @@ class TrainConfig:
     resume: bool = True
 
     def __post_init__(self):
-        for k in ("base", "depth", "crop", "batch", "steps", "val_every", "save_every"):
-            if int(getattr(self, k)) < 1:
-                raise ValueError(f"{k} must be >= 1, got {getattr(self, k)!r}")
+        require_at_least(self, ("base", "depth", "crop", "batch", "steps", "val_every", "save_every"))
         if self.crop % (2**self.depth):
             raise ValueError(f"crop ({self.crop}) must be a multiple of 2**depth ({2**self.depth})")
-        for k in ("lr", "w_bce", "w_l1", "w_tv", "w_gan", "w_perc"):
-            check_positive(float(getattr(self, k)), k, allow_zero=k != "lr")
-        if self.gan_mode not in ("lsgan", "vanilla"):
-            raise ValueError(f"gan_mode must be 'lsgan' or 'vanilla', got {self.gan_mode!r}")
-        if self.perceptual not in ("disc-features", "vgg16", "none"):
-            raise ValueError(f"perceptual must be 'disc-features', 'vgg16' or 'none', got {self.perceptual!r}")
+        require_positive(self, ("lr",))
+        require_positive(self, ("w_bce", "w_l1", "w_tv", "w_gan", "w_perc"), allow_zero=True)
+        require_choice(self, "gan_mode", ("lsgan", "vanilla"))
+        require_choice(self, "perceptual", ("disc-features", "vgg16", "none"))
         if self.perceptual == "disc-features" and self.w_gan == 0 and self.w_perc > 0:
             raise ValueError("perceptual 'disc-features' needs the discriminator (w_gan > 0); "
                              "use --perceptual none or vgg16")
@@ -144,13 +140,11 @@ class TrainConfig:
             raise ValueError("no training data: give at least one of bsds, cufs, synth, pencil, pairs")
 
     def save(self, path) -> None:
-        atomic_write_text(path, json.dumps(dataclasses.asdict(self), indent=2) + "\n")
+        write_config(path, self)
 
     @classmethod
     def load(cls, path) -> "TrainConfig":
-        d = json.loads(Path(path).read_text())
-        names = {f.name for f in dataclasses.fields(cls)}
-        return cls(**{k: v for k, v in d.items() if k in names})
+        return cls(**load_config(cls, path))
 
 
 def build_datasets(cfg: TrainConfig):
@@ -193,7 +187,7 @@ def evaluate_translator(net, val: dict, use_stage_a: bool, device="cpu", inputs:
     from scipy import ndimage as ndi
     from skimage.metrics import structural_similarity
 
-    from ._inputs import make_input
+    from .inputs import make_input
 
     was = net.training
     net.eval()
@@ -313,7 +307,7 @@ def _build_nets(cfg: TrainConfig, device) -> _Nets:
 
 def _resume(nets: _Nets, ckpt: Path, device) -> int:
     """Load ``last.pt`` into the nets and optimisers; the step it was saved at."""
-    blob = torch.load(ckpt, map_location=device, weights_only=False)
+    blob = load_training_state(ckpt, map_location=device)
     nets.G.load_state_dict(blob["model"])
     nets.opt_g.load_state_dict(blob["opt_g"])
     if nets.use_gan and blob.get("disc") is not None:
@@ -415,7 +409,7 @@ def _save_checkpoints(cfg: TrainConfig, nets: _Nets, out: Path, step: int, last_
             "arch": {"in_channels": nets.c_in, "base": cfg.base, "depth": cfg.depth,
                      "use_stage_a": cfg.use_stage_a},
             "extra": {"config": cfg_d, "step": step, "val": last_val}}
-    atomic_write(out / "last.pt", lambda f: torch.save(blob, f))
+    save_checkpoint(out / "last.pt", blob)
     save_translator(out / "model.pt", nets.G, use_stage_a=cfg.use_stage_a,
                     extra={"config": cfg_d, "step": step, "val": last_val,
                            "train_time_s": round(time.time() - t0, 1)})
@@ -447,7 +441,7 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
     steps_per_epoch = max(1, len(loader))
     last_val: dict = {}
     val_inputs: dict = {}  # network inputs of the validation pairs, computed once
-    logf = open(out / "log.jsonl", "a") if rank == 0 else None
+    logf = JsonlLog(out / "log.jsonl") if rank == 0 else None
     bar = tqdm(total=cfg.steps, initial=step, desc="train", disable=not progress or rank != 0)
     t0 = time.time()
     while step < cfg.steps:
@@ -467,9 +461,7 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
                 continue
             if step % cfg.val_every == 0 or step == cfg.steps:
                 last_val = evaluate_translator(nets.G, val, cfg.use_stage_a, device, val_inputs)
-                logf.write(json.dumps({"step": step, "time_s": round(time.time() - t0, 1), **logs,
-                                       **last_val}) + "\n")
-                logf.flush()
+                logf.write({"step": step, "time_s": round(time.time() - t0, 1), **logs, **last_val})
                 _grid({k: batch[k] for k in ("x", "outline", "tone")}, pred, out / f"samples_{step:06d}.png")
             if step % cfg.save_every == 0 or step == cfg.steps:
                 _save_checkpoints(cfg, nets, out, step, last_val, t0)
@@ -482,25 +474,7 @@ def train(cfg: TrainConfig, progress: bool = True) -> dict:
 
 
 def config_from_args(argv=None) -> TrainConfig:
-    """Build a :class:`TrainConfig` from ``--field value`` flags (every field is a flag)."""
-    ap = argparse.ArgumentParser(prog="sketchify train", description="Train the Stage B translator.")
-    ap.add_argument("--config", help="a config.json to start from (flags override it)")
-    for f in dataclasses.fields(TrainConfig):
-        flag = "--" + f.name.replace("_", "-")
-        h = f"{TRAIN_HELP.get(f.name, f.name)} (default: {f.default!r})"
-        if f.type in ("bool", bool):
-            ap.add_argument(flag, type=lambda s: s.lower() in ("1", "true", "yes", "on"), default=None,
-                            metavar="BOOL", help=h)
-        elif f.type in ("int", int) or "int" in str(f.type):
-            ap.add_argument(flag, type=int, default=None, metavar="N", help=h)
-        elif f.type in ("float", float):
-            ap.add_argument(flag, type=float, default=None, metavar="X", help=h)
-        else:
-            ap.add_argument(flag, default=None, metavar="TEXT", help=h)
-    a = ap.parse_args(argv)
-    base = dataclasses.asdict(TrainConfig.load(a.config)) if a.config else {}
-    over = {f.name: getattr(a, f.name) for f in dataclasses.fields(TrainConfig) if getattr(a, f.name) is not None}
-    try:
-        return TrainConfig(**{**base, **over})
-    except ValueError as e:
-        ap.error(str(e))
+    """Build a :class:`TrainConfig` from ``--field value`` flags (every field is a flag; ``--config
+    JSON`` starts from a saved config.json, the flags override it)."""
+    return dataclass_from_args(TrainConfig, argv, prog="sketchify train", description="Train the Stage B translator.",
+                               helps=TRAIN_HELP, config_flag=True)

@@ -1,0 +1,156 @@
+"""The outline network on photos: every head's map (:func:`predict_heads`), the boundary map
+alone (:func:`predict_edges`, several scales averaged), boundary and tone
+(:func:`predict_sketch`), and :class:`EdgeDetector`, a loaded checkpoint ready for photos."""
+
+from __future__ import annotations
+
+import torch
+
+from .checkpoint import DEFAULT_EDGES, load_edges
+from .network import PiDiNet
+
+__all__ = ["predict_edges", "predict_sketch", "predict_heads", "EdgeDetector", "cached_edge_detector"]
+
+
+@torch.no_grad()
+def predict_edges(net: PiDiNet, image, scales=(1.0,)):
+    """Fused boundary probability (H, W) float32 of a float32 RGB [0, 1] photo (H, W, 3);
+    several ``scales`` (e.g. ``(0.5, 1, 1.5)``) are run and averaged (multi-scale inference)."""
+    import cv2
+    import numpy as np
+
+    h, w = image.shape[:2]
+    acc = np.zeros((h, w), np.float32)
+    for s in scales:
+        if not (0.1 <= float(s) <= 4):
+            raise ValueError(f"scales must be in [0.1, 4], got {s!r}")
+        size = (max(8, round(w * s)), max(8, round(h * s)))
+        im = image if s == 1 else cv2.resize(image, size, interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+        p = torch.sigmoid(net(_as_input(im))[-1])[0, 0].contiguous().numpy()
+        acc += p if s == 1 else cv2.resize(p, (w, h), interpolation=cv2.INTER_LINEAR)
+    return acc / len(scales)
+
+
+def _as_input(im):
+    import numpy as np
+
+    # channels-last: ~1.7x faster depthwise convolutions on a CPU (same numbers)
+    x = torch.from_numpy(np.ascontiguousarray(im, dtype=np.float32)).permute(2, 0, 1)[None]
+    return x.contiguous(memory_format=torch.channels_last)
+
+
+@torch.no_grad()
+def predict_sketch(net: PiDiNet, image, scales=(1.0,)):
+    """(boundary probability, tone ink) (H, W) float32 of a float32 RGB [0, 1] photo: the tone
+    from the network's tone head at scale 1, sharing that pass of the encoder with the outline;
+    other ``scales`` add outline maps to the average (as :func:`predict_edges`)."""
+    import numpy as np
+
+    edge, tone = net.sketch(_as_input(image))
+    prob = torch.sigmoid(edge)[0, 0].contiguous().numpy()
+    tone = torch.sigmoid(tone)[0, 0].contiguous().numpy().astype(np.float32)
+    rest = tuple(s for s in scales if s != 1)
+    if len(rest) == len(tuple(scales)):  # 1 not among the scales: the outline ignores this pass
+        return predict_edges(net, image, scales), tone
+    if rest:
+        prob = (prob + predict_edges(net, image, rest) * len(rest)) / (len(rest) + 1)
+    return prob.astype(np.float32), tone
+
+
+@torch.no_grad()
+def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "lines", "tone")) -> dict:
+    """Every head's map, (H, W) float32 in [0, 1], of a float32 RGB [0, 1] photo (H, W, 3), one
+    encoder pass per scale: ``"boundary"`` (probability of an object outline), ``"lines"``
+    (probability that an artist draws a line; only with a line head) and ``"tone"`` (pencil ink;
+    only with a tone head, at scale 1 or the first scale). The boundary and line maps are
+    averaged over ``scales``. Photos under 8 px a side are padded (edge values) for the pass."""
+    import cv2
+    import numpy as np
+
+    h, w = image.shape[:2]
+    acc: dict = {}
+    tone_scale = 1.0 if 1.0 in tuple(float(s) for s in scales) else float(scales[0])
+    for s in scales:
+        if not (0.1 <= float(s) <= 4):
+            raise ValueError(f"scales must be in [0.1, 4], got {s!r}")
+        size = (max(1, round(w * s)), max(1, round(h * s)))
+        im = image if s == 1 else cv2.resize(image, size, interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+        if im.ndim == 2:
+            im = im[..., None]
+        ph, pw = max(0, 8 - im.shape[0]), max(0, 8 - im.shape[1])
+        if ph or pw:
+            im = np.pad(im, ((0, ph), (0, pw), (0, 0)), mode="edge")
+        out = net.heads(_as_input(im), want=tuple(want))
+        for k, v in out.items():
+            if k not in want or (k == "tone" and float(s) != tone_scale):
+                continue
+            p = torch.sigmoid(v)[0, 0].contiguous().numpy()[: size[1], : size[0]]
+            if p.shape != (h, w):
+                p = cv2.resize(p, (w, h), interpolation=cv2.INTER_LINEAR)
+            if k == "tone":
+                acc[k] = p.astype(np.float32)
+            else:
+                acc[k] = acc.get(k, 0) + p / len(scales)
+    return {k: np.asarray(v, np.float32) for k, v in acc.items()}
+
+
+class EdgeDetector:
+    """Photo -> boundary probability with a trained :class:`PiDiNet` (folded for speed).
+
+    Example:
+        >>> import numpy as np
+        >>> from gan import EdgeDetector, DEFAULT_EDGES
+        >>> det = EdgeDetector() if DEFAULT_EDGES.exists() else None
+        >>> det is None or det(np.full((40, 48, 3), 0.5, np.float32)).shape == (40, 48)
+        True
+    """
+
+    def __init__(self, path=None):
+        self.path = DEFAULT_EDGES if path is None else path
+        self.net, self.meta = load_edges(self.path, fold=True)
+        self.net = self.net.to(memory_format=torch.channels_last)
+
+    def heads(self, image, *, scales=(1.0,), want=("boundary", "lines", "tone")) -> dict:
+        """Every head's map from one encoder pass per scale (:func:`predict_heads`)."""
+        return predict_heads(self.net, self._photo(image), scales=tuple(scales), want=tuple(want))
+
+    @property
+    def has_lines(self) -> bool:
+        """Whether the checkpoint has a line head trained on artists' lines (:meth:`lines`)."""
+        return self.net.line_head is not None
+
+    @property
+    def has_tone(self) -> bool:
+        """Whether the checkpoint has a tone head (:meth:`sketch` needs one)."""
+        return self.net.tone_head is not None
+
+    @staticmethod
+    def _photo(image):
+        """The photo as every entry point prepares it (:func:`sketchcore.prepare_image`, RGB)."""
+        from sketchcore.photo import prepare_image
+
+        return prepare_image(image, mode="rgb").image
+
+    def __call__(self, image, *, scales=(1.0,)):
+        return predict_edges(self.net, self._photo(image), scales=tuple(scales))
+
+    def sketch(self, image, *, scales=(1.0,)):
+        """(boundary probability, tone ink), both (H, W) float32, from one encoder pass
+        (:func:`predict_sketch`); a ValueError if the checkpoint has no tone head."""
+        if not self.has_tone:
+            raise ValueError(f"{self.path}: this outline checkpoint has no tone head "
+                             "(train one with python -m gan.train_tone, or use tone_weight=0)")
+        return predict_sketch(self.net, self._photo(image), scales=tuple(scales))
+
+
+_EDGE_CACHE: dict = {}
+
+
+def cached_edge_detector(path=None) -> EdgeDetector:
+    """One :class:`EdgeDetector` per checkpoint per process."""
+    from pathlib import Path
+
+    key = str(DEFAULT_EDGES if path is None else Path(path).resolve())
+    if key not in _EDGE_CACHE:
+        _EDGE_CACHE[key] = EdgeDetector(path)
+    return _EDGE_CACHE[key]
