@@ -1,5 +1,6 @@
 """The training toolkit the trainers share (gan._training): config dataclass -> command line,
-field checks, atomic checkpoints, JSON-lines logs and the learning-rate schedule."""
+field checks, atomic checkpoints, JSON-lines logs and the learning-rate schedule; and the
+``python -m gan.*`` entry points wired through it."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ import dataclasses
 import doctest
 import json
 import math
+import subprocess
+import sys
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +20,9 @@ from gan import _training
 from gan._training import (JsonlLog, StepMeter, add_dataclass_flags, dataclass_from_args, load_config, lr_at,
                            parse_bool, read_jsonl, require_at_least, require_choice, require_in_range,
                            require_positive, warmup_cosine, write_config)
+
+ROOT = Path(__file__).resolve().parents[2]
+
 
 @dataclass
 class _Cfg:
@@ -113,6 +119,55 @@ def test_real_annotations_too_and_flags_added_to_a_parser():
     assert "how many (default: 1)" in ap.format_help()
 
 
+def test_each_trainer_entry_point_builds_its_config(monkeypatch):
+    """The ``main`` of every trainer parses its flags into its config and hands it on."""
+    from gan.edges import e2e_trainer, edge_trainer, line_trainer, tone_trainer
+    from gan.translator import trainer
+
+    seen = []
+    for mod, fn in ((edge_trainer, "train_edges"), (line_trainer, "train_lines"), (tone_trainer, "train_tone"),
+                    (e2e_trainer, "train_lines_e2e"), (trainer, "train")):
+        monkeypatch.setattr(mod, fn, lambda cfg, **kw: seen.append(cfg) or {})
+    import gan.train
+
+    assert edge_trainer.main(["--bsds", "b", "--steps", "5", "--limit", "3", "--conv", "dense"]) == 0
+    assert line_trainer.main(["--cufs", "a,b", "--bsds", "b", "--edges", "e.pt", "--out", "o",
+                              "--line-stages", "2", "--stage-lr", "0.5"]) == 0
+    assert tone_trainer.main(["--cufs", "c", "--edges", "e.pt", "--out", "o.pt", "--steps", "7"]) == 0
+    assert e2e_trainer.main(["--cufs", "c", "--edges", "e.pt", "--out", "o", "--e2e-weight", "0"]) == 0
+    assert gan.train.main(["--pairs", "p", "--base", "4", "--depth", "2", "--crop", "32", "--resume", "false"]) == 0
+    edges, lines, tone, e2e, tr = seen
+    assert (edges.bsds, edges.steps, edges.limit, edges.conv) == ("b", 5, 3, "dense")
+    assert lines.roots() == ["a", "b"] and lines.line_stages == 2 and lines.stage_lr == 0.5
+    assert (tone.steps, tone.out) == (7, "o.pt")
+    assert e2e.e2e_weight == 0.0 and not e2e.uses_rasterizer
+    assert (tr.pairs, tr.base, tr.crop, tr.resume) == ("p", 4, 32, False)
+    with pytest.raises(SystemExit):  # a required flag missing
+        line_trainer.main(["--cufs", "a"])
+    with pytest.raises(SystemExit):  # a value the config refuses: a usage error, not a traceback
+        edge_trainer.main(["--bsds", "b", "--stages", "3"])
+
+
+def test_python_m_entry_points_answer_help():
+    """Every ``python -m gan.X`` command of the docs runs its module's main (one interpreter)."""
+    mods = ["gan.train_edges", "gan.train_tone", "gan.train_lines", "gan.train_lines_e2e", "gan.train",
+            "gan.eval_edges"]
+    code = ("import runpy, sys\n"
+            f"for m in {mods!r}:\n"
+            "    sys.argv = [m, '--help']\n"
+            "    try:\n"
+            "        runpy.run_module(m, run_name='__main__', alter_sys=True)\n"
+            "        print(m, 'returned')\n"
+            "    except SystemExit as e:\n"
+            "        print(m, 'exit', e.code)\n")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300,
+                       env={**__import__("os").environ, "OMP_NUM_THREADS": "1"})
+    assert r.returncode == 0, r.stderr[-2000:]
+    for m in mods:
+        assert f"{m} exit 0" in r.stdout, r.stdout + r.stderr[-2000:]
+    assert "usage: python -m gan.train_lines" in r.stdout and "--line-stages N" in r.stdout
+
+
 # --- field checks -------------------------------------------------------------------------------
 
 def test_field_checks_name_the_field_and_the_rule():
@@ -144,11 +199,29 @@ def test_field_checks_name_the_field_and_the_rule():
         require_choice(C(c="z"), "c", ("x", "y"))
 
 
+def test_the_configs_refuse_what_would_crash_later():
+    torch = pytest.importorskip("torch")  # noqa: F841
+    from gan import E2ETrainConfig, EdgeTrainConfig, LineTrainConfig, PainterConfig, ToneTrainConfig, TrainConfig
+
+    for cls, kw, words in ((EdgeTrainConfig, {"save_every": 0}, "save_every"), (EdgeTrainConfig, {"lr": 0}, "lr"),
+                           (EdgeTrainConfig, {"conv": "sparse"}, "conv"), (EdgeTrainConfig, {"eta": 2}, "eta"),
+                           (LineTrainConfig, {"crop": 16}, "crop must be >= 32"),
+                           (LineTrainConfig, {"init": "old"}, "init"),
+                           (E2ETrainConfig, {"holdout_frac": 1.0}, "holdout_frac"),
+                           (E2ETrainConfig, {"band": -1}, "band"),
+                           (ToneTrainConfig, {"lr": float("nan")}, "lr"),
+                           (TrainConfig, {"pairs": "x", "gan_mode": "wgan"}, "gan_mode"),
+                           (TrainConfig, {"pairs": "x", "w_tv": -1}, "w_tv"),
+                           (PainterConfig, {"photos": "x", "decoder": "cnn"}, "decoder")):
+        with pytest.raises(ValueError, match=words):
+            cls(**kw)
+
+
 # --- checkpoints ---------------------------------------------------------------------------------
 
 def test_checkpoint_round_trip_and_clear_errors(tmp_path):
     torch = pytest.importorskip("torch")
-    from gan._training import CheckpointError, read_checkpoint
+    from gan import CheckpointError, read_checkpoint
     from gan._training import jsonable, load_training_state, save_checkpoint
 
     blob = {"format": "sketchify-test", "model": {"w": torch.arange(6.0).view(2, 3)}, "step": 3,
