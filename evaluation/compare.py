@@ -339,7 +339,7 @@ def build_parser(prog: str = PROG):
     """The ``compare`` command's options (argparse)."""
     import argparse
 
-    from sketchify.cli import MAX_SIDE_LIMIT
+    from sketchify.cli_tools import MAX_SIDE_LIMIT
 
     p = argparse.ArgumentParser(
         prog=prog, description="Run methods side by side on photos and write report.md / report.html / "
@@ -364,7 +364,7 @@ def build_parser(prog: str = PROG):
 
 def _check_args(a) -> list[Path]:
     """Every option checked before any work; the photos (folders expanded). Raises UsageError."""
-    from sketchify.cli import MAX_SIDE_LIMIT, UsageError, check_number, expand_inputs
+    from sketchify.cli_tools import MAX_SIDE_LIMIT, UsageError, check_number, expand_inputs
 
     bad = [m for m in a.methods if m not in METHODS]
     if bad:

@@ -194,13 +194,40 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         >>> p.render(64).shape
         (42, 64, 3)
     """
-    import os
     import time
+
+    brush = _brush_argument(brush, style)
+    params, finetune_steps, progress = _check_paint_args(
+        brush=brush, seed=seed, perceptual=perceptual, backend=backend, painter_colours=painter_colours,
+        finetune_steps=finetune_steps, progress=progress, painter=painter, strokes=strokes, size=size, steps=steps,
+        lr=lr, relocate_every=relocate_every)
+    path = image if isinstance(image, (str, Path)) else None
+    img = _photo(image)
+    if painter is None:
+        check_paint_memory(img.shape, strokes=params.strokes, size=params.size, path=path)
+        if render_width is not None:
+            check_render_memory(img.shape[0] / img.shape[1], strokes=params.strokes, width=render_width, path=path)
+    init = None
+    t0 = time.perf_counter()
+    if painter is not None:
+        init, params = _network_start(painter, img, params, finetune_steps, path)
+    colours = "solve" if painter is not None and painter_colours == "solve" else "given"
+    result = _optimise(img, params, perceptual=perceptual, vgg_weights=vgg_weights, init=init, progress=progress,
+                       backend=backend, colours=colours, path=path)
+    result.info["seconds"] = time.perf_counter() - t0
+    return result
+
+
+def _check_paint_args(*, brush, seed, perceptual, backend, painter_colours, finetune_steps, progress, painter,
+                      strokes, size, steps, lr, relocate_every):
+    """Every argument of :func:`paint` but the photo, checked before any work (a ValueError
+    names it): (the optimisation's :class:`painting.PaintParams`, ``finetune_steps``,
+    ``progress``). A ``numpy.random.Generator`` seed gives one integer."""
+    import os
 
     import painting
     from sketchcore.checks import check_bool, check_in, check_int, check_seed
 
-    brush = _brush_argument(brush, style)
     seed = check_seed(seed, "seed")
     if isinstance(seed, np.random.Generator):
         seed = int(seed.integers(0, 2**63 - 1))
@@ -214,26 +241,30 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
     # every optimisation setting, before the photo is read
     params = painting.PaintParams(strokes=strokes, brush=brush, size=size, steps=steps, lr=lr, seed=seed,
                                   relocate_every=relocate_every)
-    path = image if isinstance(image, (str, Path)) else None
-    img = _photo(image)
-    if painter is None:
-        check_paint_memory(img.shape, strokes=params.strokes, size=params.size, path=path)
-        if render_width is not None:
-            check_render_memory(img.shape[0] / img.shape[1], strokes=params.strokes, width=render_width, path=path)
-    init = None
-    t0 = time.perf_counter()
-    if painter is not None:
-        from gan import cached_painter
+    return params, finetune_steps, progress
 
-        net, _ = cached_painter(resolve_painter(painter))
-        check_paint_memory(img.shape, strokes=net.strokes, size=params.size, path=path)
-        init = net.paint(img)
-        # the network decides the stroke count
-        params = params.replace(strokes=net.strokes, steps=finetune_steps)
-    colours = "solve" if painter is not None and painter_colours == "solve" else "given"
+
+def _network_start(painter, img: np.ndarray, params, finetune_steps: int, path):
+    """The painter network's strokes for ``img`` (its memory checked first), and the
+    parameters of the fine-tune from them: the network decides the stroke count, and
+    ``finetune_steps`` replaces ``steps``."""
+    from gan import cached_painter
+
+    net, _ = cached_painter(resolve_painter(painter))
+    check_paint_memory(img.shape, strokes=net.strokes, size=params.size, path=path)
+    init = net.paint(img)
+    return init, params.replace(strokes=net.strokes, steps=finetune_steps)
+
+
+def _optimise(img: np.ndarray, params, *, perceptual, vgg_weights, init, progress, backend, colours, path):
+    """:func:`painting.paint` (with the ``perceptual`` loss of :func:`_perceptual`), an
+    out-of-memory error turned into :class:`sketchcore.errors.MemoryLimitError` (with
+    :data:`PAINT_MEMORY_HINT`)."""
+    import painting
+
     try:
-        result = painting.paint(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
-                                progress=progress, backend=backend, colours=colours)
+        return painting.paint(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
+                              progress=progress, backend=backend, colours=colours)
     except (RuntimeError, MemoryError) as exc:  # torch.OutOfMemoryError is a RuntimeError
         if not _is_oom(exc):
             raise
@@ -243,5 +274,3 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         raise MemoryLimitError(path, f"painting {params.strokes} strokes on a {w}x{h} canvas ran out of memory "
                                      f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); "
                                      f"{PAINT_MEMORY_HINT}") from exc
-    result.info["seconds"] = time.perf_counter() - t0
-    return result

@@ -8,12 +8,13 @@ import sys
 import numpy as np
 import pytest
 
-import sketchify.cli
+import sketchify.cli_tools
 from sketchify import save_image
 from test_cli import run
 
-# evaluation.compare.main expands folders with sketchify.cli.expand_inputs (public since issue 13)
-_HAS_ENTRY = hasattr(sketchify.cli, "expand_inputs")
+# evaluation.compare.main expands folders with sketchify.cli_tools.expand_inputs (public since issue 13;
+# now in sketchify.cli_tools, the CLI helpers that other packages use)
+_HAS_ENTRY = hasattr(sketchify.cli_tools, "expand_inputs")
 
 
 def run_module(*args):
@@ -23,7 +24,7 @@ def run_module(*args):
 
 RUNNERS = [pytest.param(lambda *a: run("compare", *a), id="sketchify"),
            pytest.param(run_module, id="python-m-evaluation",
-                        marks=pytest.mark.skipif(not _HAS_ENTRY, reason="needs sketchify.cli.expand_inputs"))]
+                        marks=pytest.mark.skipif(not _HAS_ENTRY, reason="needs sketchify.cli_tools.expand_inputs"))]
 
 
 def _photo_folder(tmp_path):
