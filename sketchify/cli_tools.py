@@ -63,9 +63,16 @@ def check_number(flag: str, value, *, lo=None, hi=None, lo_open=False, integer=F
         if allow_none:
             return None
         raise UsageError(f"{flag} is required")
-    if isinstance(value, bool) or (integer and int(value) != value):
+    try:
+        whole = not integer or int(value) == value
+    except (OverflowError, ValueError):  # NaN and infinity are not whole numbers
+        whole = False
+    try:
+        v = float(value)
+    except OverflowError:  # an integer of 309+ digits: out of every range
+        v = math.inf
+    if isinstance(value, bool) or not whole:
         raise UsageError(f"{flag} must be an integer, got {value!r}")
-    v = float(value)
     try:
         check_range(v, flag, -math.inf if lo is None else lo, math.inf if hi is None else hi, lo_open=lo_open)
     except ValueError:

@@ -104,6 +104,8 @@ CASES = [
     ("tolerance-zero", ["{in}/good.png", "-o", "{out}/r.svg", "-s", "ink", "--tolerance", "0"], 2, "--tolerance", False),
     ("refine-steps-negative", ["{in}/good.png", "-o", "{out}/r.svg", "-s", "ink", "--refine-steps", "-5"], 2,
      "--refine-steps", False),
+    ("refine-steps-400-digits", ["{in}/good.png", "-o", "{out}/r.svg", "-s", "ink", "--refine-steps", "1" + "0" * 400],
+     2, "--refine-steps", False),
     ("paper-unknown", ["{in}/good.png", "-o", "{out}/r.svg", "-s", "ink", "--paper", "b9"], 2, "--paper", False),
     ("margin-nan", ["{in}/good.png", "-o", "{out}/r.svg", "-s", "ink", "--margin-mm", "nan"], 2, "--margin-mm", False),
     # --- outputs that cannot be what they say ---
