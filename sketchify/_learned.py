@@ -24,8 +24,8 @@ MULTISCALE = (0.5, 1.0, 1.5)
 
 def _gan():
     try:
+        import torch  # noqa: F401 - the networks need it; gan itself imports it lazily
         import gan
-        from gan import CheckpointError  # noqa: F401 - imports torch
     except ImportError as e:
         raise ValueError("the 'learned' styles need PyTorch, which is not installed: "
                          "pip install 'sketchify[torch]'") from e
