@@ -24,7 +24,7 @@ from .cli_tools import (MAX_SIDE_LIMIT, PAINT_SUFFIXES, SKETCH_SUFFIXES, TRACE_S
                         check_number, check_paths)
 
 __all__ = ["cmd_sketch", "cmd_styles", "cmd_demo", "cmd_trace", "cmd_train", "cmd_paint", "cmd_batch",
-           "cmd_train_painter", "add_dataclass_flags"]
+           "cmd_train_painter"]
 
 
 def cmd_sketch(a) -> int:
@@ -176,7 +176,7 @@ def cmd_trace(a) -> int:
 
 
 def cmd_train(argv) -> int:
-    """Train the Stage B translator (every TrainConfig field is a flag; see gan._train)."""
+    """Train the Stage B translator (every TrainConfig field is a flag; see gan.translator)."""
     prog = "sketchify train"
     missing = torch_missing()
     if missing:
@@ -349,10 +349,10 @@ def cmd_train_painter(argv) -> int:
     missing = torch_missing()
     if missing:
         return fail(prog, missing)
-    from gan import PainterConfig, train_painter
+    from gan import PainterConfig, add_dataclass_flags, train_painter
 
     ap = argparse.ArgumentParser(prog=prog, description=cmd_train_painter.__doc__)
-    add_dataclass_flags(ap, PainterConfig)
+    add_dataclass_flags(ap, PainterConfig)  # the one config -> flags builder (gan's training kit)
     a = ap.parse_args(argv)
     try:
         cfg = PainterConfig(**vars(a))
@@ -365,22 +365,3 @@ def cmd_train_painter(argv) -> int:
     print(json.dumps(res))
     return 0
 
-
-def add_dataclass_flags(ap: argparse.ArgumentParser, cls) -> None:
-    """One ``--flag`` per dataclass field, with its help from ``cls.FIELD_HELP`` and its default."""
-    import dataclasses
-
-    helps = getattr(cls, "FIELD_HELP", {})
-    for f in dataclasses.fields(cls):
-        t = str(f.type)
-        if t in ("bool", "<class 'bool'>"):
-            typ, meta = (lambda s: s.lower() in ("1", "true", "yes", "on")), "BOOL"
-        elif t.startswith("int") or t == "<class 'int'>":
-            typ, meta = int, "N"
-        elif t.startswith("float") or t == "<class 'float'>":
-            typ, meta = float, "X"
-        else:
-            typ, meta = str, "TEXT"
-        h = helps.get(f.name, f.name.replace("_", " "))
-        ap.add_argument("--" + f.name.replace("_", "-"), type=typ, default=f.default, metavar=meta,
-                        help=f"{h} (default: {f.default!r})")

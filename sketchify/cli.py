@@ -30,7 +30,7 @@ import argparse
 import sys
 
 from . import __version__
-from ._cli_commands import (add_dataclass_flags, cmd_batch, cmd_demo, cmd_paint, cmd_sketch, cmd_styles,  # noqa: F401
+from ._cli_commands import (cmd_batch, cmd_demo, cmd_paint, cmd_sketch, cmd_styles,  # noqa: F401
                             cmd_trace, cmd_train, cmd_train_painter)
 from ._cli_parser import BUILDERS
 from ._cli_run import fail
@@ -42,7 +42,7 @@ SUBCOMMANDS = ("sketch", "demo", "styles", "trace", "compare", "paint", "batch",
 __all__ = ["main", "build_parser", "SUBCOMMANDS", "PLUGIN_COMMANDS", "UsageError", "check_number", "expand_inputs",
            "OutputPlan", "check_paths", "MAX_SIDE_LIMIT", "SKETCH_SUFFIXES", "TRACE_SUFFIXES", "PAINT_SUFFIXES",
            "cmd_sketch", "cmd_demo", "cmd_styles", "cmd_trace", "cmd_paint", "cmd_batch", "cmd_train",
-           "cmd_train_painter", "add_dataclass_flags"]
+           "cmd_train_painter"]
 
 
 def build_parser() -> argparse.ArgumentParser:
