@@ -8,6 +8,9 @@ face-sketch measure :func:`scoot`) and the tracer benchmark (:data:`TRACERS`); p
 harness.
 """
 
+from sketchcore.lazy import lazy_exports
+
+
 from ._bench import format_ratios, time_methods
 from ._methods import (DEFAULT_METHODS, EDGE_METHODS, METHODS, SKETCH_METHODS, TRACERS, Method, Output,
                        edge_method, method_status)
@@ -23,9 +26,4 @@ __all__ = ["METHODS", "DEFAULT_METHODS", "Method", "Output", "method_status", "E
 _LAZY = {"run_bsds": "bsds", "score_bsds": "bsds", "write_edge_maps": "bsds", "list_bsds_images": "bsds"}
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module 'evaluation' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)

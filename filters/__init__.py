@@ -10,6 +10,9 @@ kornia): ``from filters import XDoG``; they stay out of ``__all__`` so that
 ``from filters import *`` does not need torch.
 """
 
+from sketchcore.lazy import lazy_exports
+
+
 from ._edgemaps import dog_edge_strength, dog_line_offset, nms_ridge, recenter_edges, ridge_orientation, thin_edges
 from ._edges import canny, sobel
 from ._fdog import edge_tangent_flow, fdog
@@ -28,9 +31,5 @@ __all__ = [
 _TORCH_NAMES = {"xdog_torch", "XDoG", "sobel_torch", "Sobel", "rgb_to_luma"}
 
 
-def __getattr__(name):  # lazy: importing filters must not import torch
-    if name in _TORCH_NAMES:
-        from . import _torch
-
-        return getattr(_torch, name)
-    raise AttributeError(f"module 'filters' has no attribute {name!r}")
+# lazy: importing filters must not import torch
+__getattr__, __dir__ = lazy_exports(__name__, {name: "_torch" for name in _TORCH_NAMES})

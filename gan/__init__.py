@@ -32,7 +32,8 @@ lines calling its room); ``gan/_grow.py`` is the Net2Net widening both ``grow_pi
 
 from __future__ import annotations
 
-import importlib
+from sketchcore.lazy import lazy_exports
+
 
 #: every public name -> the room (subpackage or module of gan) that defines it
 _NAMES = {
@@ -70,7 +71,4 @@ _NAMES = {
 __all__ = sorted(_NAMES)
 
 
-def __getattr__(name):
-    if name in _NAMES:
-        return getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
-    raise AttributeError(f"module 'gan' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, _NAMES)

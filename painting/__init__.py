@@ -38,7 +38,7 @@ Heavy imports (torch) happen on first use of a name, so ``import painting`` is c
 
 from __future__ import annotations
 
-import importlib
+from sketchcore.lazy import lazy_exports
 
 _NAMES = {
     "Brush": "_brushes", "BRUSHES": "_brushes", "PAINT_STYLES": "_brushes", "PaintParams": "_brushes",
@@ -59,7 +59,4 @@ _NAMES = {
 __all__ = sorted(_NAMES)
 
 
-def __getattr__(name):
-    if name in _NAMES:
-        return getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
-    raise AttributeError(f"module 'painting' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, _NAMES)

@@ -9,6 +9,7 @@
   out: validated, composited on white, resized, its memory checked) every entry point uses;
 * :mod:`sketchcore.memory` — the memory model (bytes a stage needs per pixel, measured) and the
   check against the memory the machine can give;
+* :mod:`sketchcore.lazy` — the one lazy-import mechanism (names a package imports on first use);
 * :mod:`sketchcore.metrics` — scores several layers need (the CUFS edge F);
 * :mod:`sketchcore.sheets` — labelled contact sheets.
 

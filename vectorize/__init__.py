@@ -8,6 +8,9 @@ rasterizer and ``painting`` share. SVG: :mod:`vectorize._svg_write` writes it (:
 geometry in :mod:`vectorize._svg_geometry`), :mod:`vectorize._order` orders chains for the pen.
 """
 
+from sketchcore.lazy import lazy_exports
+
+
 from . import bezier
 from ._api import DETAIL_LEVELS, DetailLevel, detail_params, vectorize_ink
 from ._fit import FitParams, fit_path, fit_paths
@@ -31,9 +34,4 @@ __all__ = ["StrokeSet", "to_line_collection", "to_vpype_document", "hatch", "HAT
 _RASTER = {"rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points", "coverage", "near_pairs",
            "background_canvas", "check_strokes"}
 
-def __getattr__(name):
-    if name in _RASTER:
-        from . import _raster
-
-        return getattr(_raster, name)
-    raise AttributeError(f"module 'vectorize' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, {name: "_raster" for name in _RASTER})  # torch on first use

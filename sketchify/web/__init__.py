@@ -13,6 +13,8 @@ Example::
 
 from __future__ import annotations
 
+from sketchcore.lazy import lazy_exports
+
 import argparse
 import socket
 import sys
@@ -20,12 +22,8 @@ import sys
 __all__ = ["main", "create_app", "Limits", "KEY_PARAMS", "build_parser"]
 
 
-def __getattr__(name):  # FastAPI is imported only when the app is built
-    if name in ("create_app", "Limits", "KEY_PARAMS"):
-        from . import _server
-
-        return getattr(_server, name)
-    raise AttributeError(name)
+# FastAPI is imported only when the app is built
+__getattr__, __dir__ = lazy_exports(__name__, {name: "_server" for name in ("create_app", "Limits", "KEY_PARAMS")})
 
 
 def _port(text: str) -> int:
