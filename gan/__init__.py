@@ -27,7 +27,7 @@ The package is laid out in rooms; every public name below is importable from ``g
 
 ``gan/train*.py`` and ``gan/eval_edges.py`` are the ``python -m`` entry points (each a few
 lines calling its room); ``gan/_grow.py`` is the Net2Net widening both ``grow_pidinet`` and
-``grow_painter`` use; ``gan/_painter.py`` only re-exports ``gan.painter`` for older imports.
+``grow_painter`` use.
 """
 
 from __future__ import annotations

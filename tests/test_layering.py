@@ -95,3 +95,23 @@ def test_the_checker_sees_a_violation(tmp_path):
     lines = {b.split(":")[1].split(" ")[0] for b in bad}
     assert lines == {"1", "2"}, bad  # the upward import and the private one; not lines 3 and 4
     assert any("imports sketchify" in b for b in bad) and any("vectorize._fit" in b for b in bad)
+
+
+#: the package each tests/ folder belongs to (its tests may reach that package's private names)
+TEST_HOMES = {"sketchcore": "sketchcore", "filters": "filters", "vectorize": "vectorize", "painting": "painting",
+              "gan": "gan", "sketchify": "sketchify", "evaluation": "evaluation", "web": "sketchify",
+              "plotter": "sketchify"}
+
+
+def test_tests_use_only_public_names_of_other_packages():
+    """A test of one package reaches another package only through its public names, like the
+    code does (a refactor inside a package then breaks only that package's own tests)."""
+    bad = []
+    for f in sorted((ROOT / "tests").rglob("*.py")):
+        rel = f.relative_to(ROOT / "tests")
+        home = TEST_HOMES.get(rel.parts[0]) if len(rel.parts) > 1 else None
+        for line, mod in _imports(f):
+            top, *rest = mod.split(".")
+            if top in OURS and top != home and any(p.startswith("_") and not p.startswith("__") for p in rest):
+                bad.append(f"tests/{rel}:{line} imports {mod}")
+    assert not bad, "tests reaching another package's private names:\n" + "\n".join(bad)

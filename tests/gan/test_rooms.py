@@ -36,16 +36,6 @@ def test_every_public_name_comes_from_its_room(name):
     assert getattr(__import__(f"gan.{room}", fromlist=[name]), name) is obj
 
 
-def test_the_old_painter_path_re_exports_the_room():
-    import gan._painter as old
-    import gan.painter.trainer as trainer
-    from gan import painter
-
-    for name in old.__all__:
-        assert getattr(old, name) is getattr(painter, name, None) or getattr(old, name) is getattr(trainer, name)
-    assert old._photo_batches is trainer._photo_batches and old._start is trainer._start
-
-
 def test_one_checkpoint_error_for_every_room():
     from gan.edges import checkpoint as edges_ck
     from gan.painter import checkpoint as painter_ck
