@@ -170,7 +170,7 @@ def test_a_photo_over_the_time_limit_fails_alone(tmp_path, client):
     big = tmp_path / "in" / "zbig.png"  # ~10 s of pencil here; the small ones well under a second
     save_image(big, np.random.default_rng(0).uniform(0, 1, (3000, 3000, 3)).astype(np.float32))
     # no wall-clock bound here: on a loaded machine the worker's restart alone took over 60 s
-    # (session 15); the report below is what shows the limit worked.
+    # (2026-12-18); the report below is what shows the limit worked.
     # CI once failed here: the LocalCluster gives up a worker that has not re-registered within
     # `lost-worker-timeout` (15 s) and closes its nanny, so the cluster ran one worker short. The batch
     # lengthens that grace while it runs; a cluster told to forget lost workers at once shows it does.
