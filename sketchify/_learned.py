@@ -62,8 +62,11 @@ def _with_detail(tone, img, amount: float):
     return np.clip(tone + amount * (cv2.GaussianBlur(g, (0, 0), sigma) - g), 0, 1).astype(np.float32)
 
 
-#: the face box width (px) at which the face regions are drawn (``faces="auto"``): the line
-#: head was trained on faces 40-400 px wide; smaller faces are enlarged to about this width
+#: the face box width (px) at which the face regions are drawn (``faces="auto"``, the style
+#: parameter ``face_width``): the line head was trained on faces 40-400 px wide; smaller faces
+#: are enlarged to about this width. 200 draws faces a little better (held-apart edge F +0.005
+#: on average, CUFS training cells all higher) but costs 20% of the time and 0.003 of BSDS
+#: drawing F; the default stays 160 (docs/experiments/2026-12-19-portraits.md)
 FACE_WIDTH = 160.0
 
 
@@ -100,8 +103,8 @@ def _draw(prob, *, line_low, line_high, gap, min_length, line_width, nms, render
                       width=line_width * scale, nms=nms, render=render, taper=6.0 * scale)
 
 
-def _faces_drawn(det, img, ink, lines, draw_args):
-    """Redraw every face smaller than :data:`FACE_WIDTH` at the scale where the network sees its
+def _faces_drawn(det, img, ink, lines, draw_args, face_width=FACE_WIDTH):
+    """Redraw every face smaller than ``face_width`` at the scale where the network sees its
     features: the region enlarged, its lines found and drawn there (strokes ``scale`` times
     wider), scaled back (area averaging: fine, anti-aliased strokes) and blended into ``ink``
     under a feathered ellipse."""
@@ -111,7 +114,7 @@ def _faces_drawn(det, img, ink, lines, draw_args):
     boxes = find_faces(img)
     same = lines in ("artist", "both") or not det.has_lines  # the base drawing has the face's lines
     for y0, y1, x0, x1, bw in _face_regions(img, boxes):
-        s = float(min(4.0, max(1.0, FACE_WIDTH / max(bw, 1.0))))
+        s = float(min(4.0, max(1.0, face_width / max(bw, 1.0))))
         if same and s <= 1.25:
             continue  # big enough already
         crop = img[y0:y1, x0:x1]
@@ -131,7 +134,7 @@ def _faces_drawn(det, img, ink, lines, draw_args):
 def learned_parts(img, *, model, edges, line_low, line_high, gap, min_length, line_width,
                   multiscale, tone_weight, nms, lines="boundary", faces="off", render="disc",
                   texture="flat", face_low=None, face_high=None, line_weight=1.0, photo_detail=0.0,
-                  texture_strength=1.0):
+                  texture_strength=1.0, face_width=FACE_WIDTH):
     """(line ink, tone ink or None), each (H, W) float32 in [0, 1], of the learned styles: the
     parts that :func:`learned_render` composes and that the vector output traces and hatches
     (so raster and SVG use the same tone). The tone is the network's tone head (the same
@@ -154,7 +157,7 @@ def learned_parts(img, *, model, edges, line_low, line_high, gap, min_length, li
         if faces == "auto":  # the faces' own hysteresis (the line head's map is calibrated apart)
             fa = {**draw_args, "line_low": line_low if face_low is None else face_low,
                   "line_high": line_high if face_high is None else face_high}
-            ink = _faces_drawn(det, img, ink, lines, fa)
+            ink = _faces_drawn(det, img, ink, lines, fa, face_width)
     except gan.CheckpointError as e:
         raise ValueError(str(e)) from e
     tone = None if tone is None or tone_weight <= 0 else np.clip(np.asarray(tone, np.float32), 0, 1)
@@ -174,7 +177,7 @@ def learned_render(img, *, tone_weight, texture="flat", line_weight=1.0, texture
     lines inside the faces that ``faces="auto"`` finds: scenes keep the outlines that BSDS500
     annotators draw, faces get the features that artists draw). ``faces="auto"`` redraws the
     faces found by :func:`filters.find_faces` with the line head, at the scale where their
-    features survive (enlarged to about :data:`FACE_WIDTH` px), with the hysteresis thresholds
+    features survive (enlarged to about ``face_width`` px, default :data:`FACE_WIDTH`), with the hysteresis thresholds
     ``face_low`` / ``face_high`` (chosen on the CUFS training pairs) instead of ``line_low`` /
     ``line_high``. ``render``: ``"pen"``
     (anti-aliased, weighted, tapered strokes) or ``"disc"``. ``texture="graphite"`` draws the

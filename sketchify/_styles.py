@@ -130,7 +130,8 @@ _LEARNED = dict(model=Param("model"), edges=Param("model"), line_low=_real(0, 1)
                 render=Param("option", options=("pen", "disc")),
                 texture=Param("option", options=("graphite", "flat")),
                 face_low=_real(0, 1), face_high=_real(0, 1), line_weight=_real(0, 1),
-                photo_detail=_real(0, 4), texture_strength=_real(0, 1))
+                photo_detail=_real(0, 4), texture_strength=_real(0, 1),
+                face_width=_real(32, 1024, "px"))
 
 
 def _check_tone(p):
@@ -289,7 +290,7 @@ STYLES: dict[str, Style] = {
             dict(model=None, edges=None, line_low=0.2, line_high=0.5, gap=6.0, min_length=10.0,
                  line_width=1.0, multiscale="off", tone_weight=0.0, nms="ridge", lines="auto",
                  faces="auto", render="pen", texture="flat", face_low=0.1, face_high=0.3,
-                 line_weight=1.0, photo_detail=0.0, texture_strength=1.0),
+                 line_weight=1.0, photo_detail=0.0, texture_strength=1.0, face_width=160.0),
             learned_render,
             "portraits (the features artists draw) and scenes (outlines without texture clutter); vector output",
             _LEARNED,
@@ -306,7 +307,7 @@ STYLES: dict[str, Style] = {
             dict(model=None, edges=None, line_low=0.3, line_high=0.6, gap=6.0, min_length=10.0,
                  line_width=0.5, multiscale="off", tone_weight=0.9, nms="gradient", lines="auto",
                  faces="auto", render="pen", texture="graphite", face_low=0.1, face_high=0.3,
-                 line_weight=0.35, photo_detail=0.5, texture_strength=0.65),
+                 line_weight=0.35, photo_detail=0.5, texture_strength=0.65, face_width=160.0),
             learned_render,
             "portraits and faces with shading: the highest SSIM to the artists' sketches of every style on CUFS",
             _LEARNED,

@@ -131,3 +131,13 @@ def test_learned_pencil_line_weight_scales_the_lines_and_photo_detail_darkens_th
     eye = _window(detailed, 33, 60, 4, s).mean() - _window(smooth, 33, 60, 4, s).mean()
     cheek = abs(_window(detailed, 30, 80, 3, s).mean() - _window(smooth, 30, 80, 3, s).mean())
     assert eye > 0.05 and eye > 4 * cheek, (eye, cheek)
+
+
+def test_face_width_sets_the_scale_faces_are_drawn_at():
+    img = synthetic_face(60)
+    default = sketchify.sketch(img, style="learned").ink
+    assert sketchify.get_style("learned").params["face_width"] == 160.0
+    same = sketchify.sketch(img, style="learned", face_width=160.0).ink
+    np.testing.assert_array_equal(default, same)
+    with pytest.raises(ValueError, match="face_width"):
+        sketchify.sketch(img, style="learned", face_width=10)
