@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ._api import sketch
-from ._options import HATCH_DIRECTIONS, HATCHING_MODES, PaperOptions, TraceOptions
+from ._options import HATCHING_MODES, PaperOptions, TraceOptions
 
 __all__ = ["vectorize", "trace", "save_svg", "HATCH_STYLES", "HATCHING_MODES", "style_parts", "prepare_image",
            "hatch_tone"]
@@ -19,13 +19,8 @@ FILL_RADIUS = 2
 
 
 def _check_hatch(hatching, hatch_spacing, hatch_direction):
-    if hatching not in HATCHING_MODES:
-        raise ValueError(f"hatching must be 'auto', 'on' or 'off', got {hatching!r}")
-    if hatch_direction not in HATCH_DIRECTIONS:
-        raise ValueError(f"hatch_direction must be 'fixed' or 'flow', got {hatch_direction!r}")
-    if hatch_spacing is not None and not (isinstance(hatch_spacing, (int, float)) and not isinstance(hatch_spacing, bool)
-                                          and 0.5 <= hatch_spacing <= 1000):
-        raise ValueError(f"hatch_spacing must be a number of px in [0.5, 1000], got {hatch_spacing!r}")
+    """trace()'s hatching options, checked by the one record that checks them (:class:`TraceOptions`)."""
+    TraceOptions(hatching=hatching, hatch_spacing=hatch_spacing, hatch_direction=hatch_direction)
 
 
 def _fill_split(ink: np.ndarray, radius: int = FILL_RADIUS):

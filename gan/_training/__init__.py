@@ -13,14 +13,14 @@
 
 from __future__ import annotations
 
-from .args import add_dataclass_flags, dataclass_from_args, parse_bool
+from .args import add_dataclass_flags, dataclass_from_args, parse_bool, run_main
 from .checkpoints import (CheckpointError, jsonable, load_config, load_training_state, read_checkpoint,
                           save_checkpoint, write_config)
 from .checks import require_at_least, require_choice, require_in_range, require_positive
 from .logs import JsonlLog, StepMeter, read_jsonl
 from .schedule import lr_at, warmup_cosine
 
-__all__ = ["add_dataclass_flags", "dataclass_from_args", "parse_bool", "CheckpointError", "jsonable", "load_config",
+__all__ = ["add_dataclass_flags", "dataclass_from_args", "parse_bool", "run_main", "CheckpointError", "jsonable", "load_config",
            "load_training_state", "read_checkpoint", "save_checkpoint", "write_config", "require_at_least",
            "require_choice", "require_in_range", "require_positive", "JsonlLog", "StepMeter", "read_jsonl",
            "warmup_cosine", "lr_at"]

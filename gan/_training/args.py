@@ -14,7 +14,7 @@ import dataclasses
 
 from .checkpoints import load_config
 
-__all__ = ["parse_bool", "add_dataclass_flags", "dataclass_from_args"]
+__all__ = ["parse_bool", "add_dataclass_flags", "dataclass_from_args", "run_main"]
 
 _TRUE, _FALSE = ("1", "true", "yes", "on"), ("0", "false", "no", "off")
 
@@ -108,3 +108,20 @@ def dataclass_from_args(cls, argv=None, *, prog: str, description: str | None = 
         return cls(**{**base, **given})
     except ValueError as e:
         ap.error(str(e))
+
+
+def run_main(cls, train, argv=None, *, prog: str, description: str | None = None, required=()) -> int:
+    """A trainer's ``main``: its config from the command line (:func:`dataclass_from_args`),
+    then ``train(cfg)``; a missing file or a checkpoint that does not fit is one line on stderr
+    and exit status 2, not a traceback."""
+    import sys
+
+    from .checkpoints import CheckpointError
+
+    cfg = dataclass_from_args(cls, argv, prog=prog, description=description, required=required)
+    try:
+        train(cfg)
+    except (CheckpointError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0

@@ -89,8 +89,8 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-from .._training import (CheckpointError, JsonlLog, StepMeter, dataclass_from_args, load_training_state, lr_at,
-                         read_checkpoint, require_at_least, require_in_range, require_positive, save_checkpoint,
+from .._training import (CheckpointError, JsonlLog, StepMeter, load_training_state, lr_at, read_checkpoint,
+                         require_at_least, require_in_range, require_positive, run_main, save_checkpoint,
                          write_config)
 from .checkpoint import load_edges, save_edges
 from .line_data import cufs_faces, held_apart_scores, line_target, photo_jitter
@@ -424,14 +424,8 @@ def export_lines_e2e(train_ckpt, out, *, edges: str | None = None) -> Path:
 
 
 def main(argv=None) -> int:
-    cfg = dataclass_from_args(E2ETrainConfig, argv, prog="python -m gan.train_lines_e2e",
-                              description=__doc__.split("\n\n")[0], required=("cufs", "edges", "out"))
-    try:
-        train_lines_e2e(cfg)
-    except (CheckpointError, FileNotFoundError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    return 0
+    return run_main(E2ETrainConfig, train_lines_e2e, argv, prog="python -m gan.train_lines_e2e", description=__doc__.split("\n\n")[0],
+                    required=("cufs", "edges", "out"))
 
 
 if __name__ == "__main__":

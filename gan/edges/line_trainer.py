@@ -48,9 +48,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .._training import (CheckpointError, JsonlLog, StepMeter, dataclass_from_args, load_training_state, lr_at,
-                         read_checkpoint, require_at_least, require_choice, require_in_range, require_positive,
-                         save_checkpoint, write_config)
+from .._training import (JsonlLog, StepMeter, load_training_state, lr_at, read_checkpoint, require_at_least,
+                         require_choice, require_in_range, require_positive, run_main, save_checkpoint, write_config)
 from .bsds import load_bsds_train
 from .checkpoint import load_edges, save_edges
 from .line_data import LineAugmenter, cufs_faces, score_held_apart
@@ -272,14 +271,8 @@ def export_lines(train_ckpt, out, *, edges: str | None = None) -> Path:
 
 
 def main(argv=None) -> int:
-    cfg = dataclass_from_args(LineTrainConfig, argv, prog="python -m gan.train_lines",
-                              description=__doc__.split("\n\n")[0], required=("cufs", "bsds", "edges", "out"))
-    try:
-        train_lines(cfg)
-    except (CheckpointError, FileNotFoundError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    return 0
+    return run_main(LineTrainConfig, train_lines, argv, prog="python -m gan.train_lines", description=__doc__.split("\n\n")[0],
+                    required=("cufs", "bsds", "edges", "out"))
 
 
 if __name__ == "__main__":

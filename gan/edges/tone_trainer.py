@@ -28,7 +28,7 @@ import numpy as np
 import torch
 from torch.nn import functional as F
 
-from .._training import CheckpointError, dataclass_from_args, require_at_least, require_positive
+from .._training import require_at_least, require_positive, run_main
 from ..datasets import cufs_pairs, synthetic_pairs
 from .checkpoint import load_edges, save_edges
 from .predict import predict_sketch
@@ -143,15 +143,8 @@ def _score_held_apart(net, cfg: ToneTrainConfig) -> dict:
 
 
 def main(argv=None) -> int:
-    cfg = dataclass_from_args(ToneTrainConfig, argv, prog="python -m gan.train_tone",
-                              description=__doc__.split("\n\n")[0], required=("cufs", "edges", "out"))
-
-    try:
-        train_tone(cfg)
-    except (CheckpointError, FileNotFoundError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    return 0
+    return run_main(ToneTrainConfig, train_tone, argv, prog="python -m gan.train_tone", description=__doc__.split("\n\n")[0],
+                    required=("cufs", "edges", "out"))
 
 
 if __name__ == "__main__":

@@ -139,5 +139,7 @@ def test_face_width_sets_the_scale_faces_are_drawn_at():
     assert sketchify.get_style("learned").params["face_width"] == 160.0
     same = sketchify.sketch(img, style="learned", face_width=160.0).ink
     np.testing.assert_array_equal(default, same)
+    larger = sketchify.sketch(img, style="learned", face_width=400.0).ink  # the 60 px face drawn at 4x
+    assert np.abs(larger - default).max() > 0.1, "face_width did not reach the face redraw"
     with pytest.raises(ValueError, match="face_width"):
         sketchify.sketch(img, style="learned", face_width=10)
