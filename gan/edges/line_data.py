@@ -107,11 +107,21 @@ class LineAugmenter:
         lo, hi = math.log(cfg.face_min / face_w), math.log(cfg.face_max / face_w)
         s = math.exp(rng.uniform(lo, hi))
         ang = float(rng.uniform(-cfg.rotate, cfg.rotate))
+        redraw = getattr(cfg, "redraw_frac", 0.0) > 0 and rng.random() < cfg.redraw_frac
+        if redraw:  # a small face (its target taken there), enlarged as the face redraw enlarges it
+            small = min(cfg.face_max, cfg.redraw_width / 1.25)
+            lo, hi = math.log(min(cfg.face_min, small) / face_w), math.log(small / face_w)
+            s = math.exp(rng.uniform(lo, hi))
         nw, nh = max(8, round(w * s)), max(8, round(h * s))
         interp = cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR
         p = cv2.resize(ph, (nw, nh), interpolation=interp).astype(np.float32) / 255
         g = cv2.resize(sk, (nw, nh), interpolation=interp).astype(np.float32) / 255
         t = line_target(g, sigma=max(2.0, cfg.sigma * s), contrast=cfg.contrast)
+        if redraw:
+            up = min(4.0, max(1.0, cfg.redraw_width / (face_w * s)))
+            nw, nh = max(8, round(nw * up)), max(8, round(nh * up))
+            p = np.clip(cv2.resize(p, (nw, nh), interpolation=cv2.INTER_CUBIC), 0, 1)
+            t = cv2.resize(t, (nw, nh), interpolation=cv2.INTER_LINEAR)
         m = np.ones((nh, nw), np.float32)
         if ang:
             rot = cv2.getRotationMatrix2D((nw / 2, nh / 2), ang, 1.0)

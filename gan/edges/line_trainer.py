@@ -23,6 +23,11 @@ Recipe:
   (faces about ``face_min``..``face_max`` px wide), position, small rotation and flip, the
   artist's lines as the target inside and a 3 px band around the pasted edge ignored;
   brightness, contrast, gamma, saturation and colour-balance jitter on the whole crop.
+  ``redraw_frac`` of the pasted faces are first shrunk to a small face (``face_min`` up to
+  ``redraw_width`` / 1.25 px), their target taken there, and then both enlarged to about
+  ``redraw_width`` px as the styles' face redraw enlarges small faces (bicubic photo, up to 4x):
+  the head learns what an artist draws of a small face from the blurred, enlarged face it is
+  shown at run time.
 * **Loss**: class-balanced soft BCE plus ``w_dice`` x a soft Dice term, on the line head's map.
 * **Frozen encoder**: the outline (boundary) head and the tone head stay bit for bit the same,
   so the BSDS500 numbers of the boundary head do not move; one encoder pass gives all heads.
@@ -96,12 +101,14 @@ class LineTrainConfig:
     line_stages: int = 0    # 1 or 2: fine-tune the line head's own copy of the encoder's last stage(s)
     stage_lr: float = 0.25  # the copied stages' learning rate, a fraction of lr
     init: str = "new"       # "new" head, or "edges": start from the line head (and stages) of --edges
+    redraw_frac: float = 0.0    # of the faces pasted: shrunk, then enlarged as the face redraw does
+    redraw_width: float = 160.0  # the width the face redraw enlarges small faces to (FACE_WIDTH)
 
     def __post_init__(self):
         require_at_least(self, ("steps", "batch", "crop", "width", "threads", "save_every", "eval_every"))
         require_at_least(self, ("crop",), 32)
-        require_positive(self, ("lr", "sigma", "contrast", "face_min", "face_max", "stage_lr"))
-        require_in_range(self, ("face_frac", "holdout_frac", "eta"))
+        require_positive(self, ("lr", "sigma", "contrast", "face_min", "face_max", "stage_lr", "redraw_width"))
+        require_in_range(self, ("face_frac", "holdout_frac", "eta", "redraw_frac"))
         require_choice(self, "line_stages", (0, 1, 2))
         require_choice(self, "init", ("new", "edges"))
         if self.face_min > self.face_max:

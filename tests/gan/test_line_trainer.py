@@ -123,3 +123,38 @@ def test_train_lines_init_from_the_checkpoints_own_head(tmp_path):
                     bsds=_bsds())
     with pytest.raises(ValueError, match="line_stages"):
         LineTrainConfig(edges="x", out="y", line_stages=3)
+
+
+def test_redraw_faces_are_small_faces_enlarged_to_the_redraw_width():
+    from gan.edges.line_data import LineAugmenter
+
+    rng_faces = np.random.default_rng(3)
+    photo = (rng_faces.random((100, 80, 3)) * 255).astype(np.uint8)  # sharp noise: shrinking blurs it
+    sketch = np.full((100, 80), 255, np.uint8)
+    sketch[50, 10:70] = 40
+    faces = [("f", photo, sketch)]
+    base = dict(edges="x", out="y", crop=160, face_min=20.0, face_max=400.0, rotate=0.0)
+    plain = LineAugmenter(faces, [], LineTrainConfig(**base))
+    redraw = LineAugmenter(faces, [], LineTrainConfig(**base, redraw_frac=1.0, redraw_width=96.0))
+    empty = lambda: (np.zeros((160, 160, 3), np.float32), np.zeros((160, 160), np.float32),  # noqa: E731
+                     np.zeros((160, 160), np.float32))
+    widths, rough, peaks = [], [], []
+    for seed in range(12):
+        p, t, v = redraw._face(*empty(), np.random.default_rng(seed))
+        cols = np.flatnonzero(v.any(0))
+        widths.append(cols.size)
+        inside = p[v > 0]
+        rough.append(np.abs(np.diff(p, axis=1))[v[:, 1:] > 0].mean())
+        peaks.append(t.max())
+        assert inside.min() >= 0 and inside.max() <= 1
+    assert max(peaks) > 0.3  # the stroke survives as a target where it lands in the crop
+    # enlarged to redraw_width / 0.6 = 160 px wide (the face is 60% of it; at most 4x), cut by the crop
+    assert max(widths) >= 140 and max(widths) <= 160
+    # enlarged from a small face: much smoother than the noise itself (mean step 1/3 at its own size)
+    own = np.abs(np.diff(photo.astype(np.float32) / 255, axis=1)).mean()
+    assert max(rough) < 0.5 * own
+    # off by default: the plain augmenter draws the same numbers as before (no extra draw)
+    a, b = np.random.default_rng(5), np.random.default_rng(5)
+    plain._face(*empty(), a)
+    LineAugmenter(faces, [], LineTrainConfig(**base, redraw_frac=0.0))._face(*empty(), b)
+    assert a.random() == b.random()
