@@ -9,7 +9,8 @@ import torch
 from .checkpoint import DEFAULT_EDGES, load_edges
 from .network import PiDiNet
 
-__all__ = ["predict_edges", "predict_sketch", "predict_heads", "EdgeDetector", "cached_edge_detector"]
+__all__ = ["predict_edges", "predict_sketch", "predict_heads", "EdgeDetector", "cached_edge_detector", "TILE",
+           "TILE_MARGIN"]
 
 
 @torch.no_grad()
@@ -57,19 +58,74 @@ def predict_sketch(net: PiDiNet, image, scales=(1.0,)):
     return prob.astype(np.float32), tone
 
 
+#: the overlap (px) around each tile of :func:`predict_heads`: the shipped network's boundary
+#: logits move by under 1e-4 beyond 146 px from a changed pixel (its tone 82, its lines 88;
+#: measured with a one-pixel change on a photo), so a tile's centre sees all it would see in
+#: the whole photo
+TILE_MARGIN = 160
+#: the tile side (px, the part kept of each tile) for photos too large to run whole: about
+#: 0.6 GB of activations per tile with its margins (1,344 px square), so a 12 MP photo runs
+#: in bounded memory
+TILE = 1024
+
+
+def _pass(net, im, want):
+    """Logits of one network pass over a (h, w, 3) float32 image."""
+    return net.heads(_as_input(im), want=tuple(want))
+
+
+def _tiled_pass(net, im, want, tile: int, margin: int) -> dict:
+    """:func:`_pass` over tiles of ``tile`` px kept (plus ``margin`` px of context each side),
+    stitched: the tiles start on multiples of the network's coarsest stride, so that every
+    stage pools the same pixels as in a whole-photo pass, and the whole photo's own border is
+    each border tile's border; away from a tile's cut the result is the whole pass's (to the
+    network's receptive field: :data:`TILE_MARGIN`)."""
+    import numpy as np
+
+    stride = 2 ** (int(getattr(net, "stages", 4)) - 1)
+    tile = max(stride, tile // stride * stride)
+    margin = -(-margin // stride) * stride
+    h, w = im.shape[:2]
+    out: dict = {}
+    for y0 in range(0, h, tile):
+        for x0 in range(0, w, tile):
+            ya, xa = max(0, y0 - margin), max(0, x0 - margin)
+            yb, xb = min(h, y0 + tile + margin), min(w, x0 + tile + margin)
+            res = _pass(net, im[ya:yb, xa:xb], want)
+            for k, v in res.items():
+                if k not in out:
+                    out[k] = np.empty((h, w), np.float32)
+                v = v[0, 0].contiguous().numpy()
+                ye, xe = min(h, y0 + tile), min(w, x0 + tile)
+                out[k][y0:ye, x0:xe] = v[y0 - ya: ye - ya, x0 - xa: xe - xa]
+    return {k: torch.from_numpy(v)[None, None] for k, v in out.items()}
+
+
 @torch.no_grad()
-def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "lines", "tone")) -> dict:
+def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "lines", "tone"),
+                  tile: int | None = None, margin: int = TILE_MARGIN) -> dict:
     """Every head's map, (H, W) float32 in [0, 1], of a float32 RGB [0, 1] photo (H, W, 3), one
     encoder pass per scale: ``"boundary"`` (probability of an object outline), ``"lines"``
     (probability that an artist draws a line; only with a line head) and ``"tone"`` (pencil ink;
     only with a tone head, at scale 1 or the first scale). The boundary and line maps are
-    averaged over ``scales``. Photos under 8 px a side are padded (edge values) for the pass."""
+    averaged over ``scales``. Photos under 8 px a side are padded (edge values) for the pass.
+
+    ``tile``: run the network on tiles of this side (px kept; ``margin`` px of context around
+    each) instead of the whole photo, so that memory stays bounded at any size; the maps equal
+    the whole pass's to 1e-4 (``tests/gan/test_tiled_inference.py``). None (default): tiles of
+    :data:`TILE` px only where the (scaled) photo has more pixels than one tile with its margins;
+    0: never tile."""
     import cv2
     import numpy as np
 
     h, w = image.shape[:2]
     acc: dict = {}
     tone_scale = 1.0 if 1.0 in tuple(float(s) for s in scales) else float(scales[0])
+    from sketchcore.checks import check_int
+
+    if tile is not None:
+        tile = check_int(tile, "tile", 0)
+    margin = check_int(margin, "margin", 0)
     for s in scales:
         if not (0.1 <= float(s) <= 4):
             raise ValueError(f"scales must be in [0.1, 4], got {s!r}")
@@ -80,7 +136,9 @@ def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "line
         ph, pw = max(0, 8 - im.shape[0]), max(0, 8 - im.shape[1])
         if ph or pw:
             im = np.pad(im, ((0, ph), (0, pw), (0, 0)), mode="edge")
-        out = net.heads(_as_input(im), want=tuple(want))
+        t = TILE if tile is None else int(tile)
+        whole = t == 0 or (tile is None and im.shape[0] * im.shape[1] <= (t + 2 * margin) ** 2)
+        out = _pass(net, im, want) if whole or max(im.shape[:2]) <= t else _tiled_pass(net, im, want, t, margin)
         for k, v in out.items():
             if k not in want or (k == "tone" and float(s) != tone_scale):
                 continue
