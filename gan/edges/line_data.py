@@ -199,3 +199,4 @@ def score_held_apart(net, held: dict, *, low: float = 0.2, high: float = 0.5, sc
     def drawing(photo, s):
         prob = predict_heads(net, photo, want=("lines",))["lines"]
         return 1.0 - draw_lines(prob, low=low, high=high, gap=6.0, min_length=10.0 * s, width=1.0)
+    return held_apart_scores(held, drawing, scales=scales)

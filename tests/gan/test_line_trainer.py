@@ -158,3 +158,14 @@ def test_redraw_faces_are_small_faces_enlarged_to_the_redraw_width():
     plain._face(*empty(), a)
     LineAugmenter(faces, [], LineTrainConfig(**base, redraw_frac=0.0))._face(*empty(), b)
     assert a.random() == b.random()
+
+
+def test_score_held_apart_scores_every_subset_and_size():
+    from gan.edges.line_data import score_held_apart
+
+    net = _net()
+    held = {"toy": [(n, p, s) for n, p, s in _faces(2)]}
+    got = score_held_apart(net, held)
+    assert set(got) == {"toy@1", "toy@0.5", "mean"}
+    assert all(0 <= v <= 1 for v in got.values())
+    assert got["mean"] == pytest.approx((got["toy@1"] + got["toy@0.5"]) / 2, abs=1e-4)
