@@ -49,8 +49,8 @@ class _Block(nn.Module):
     def forward(self, x):
         if self.stride > 1:
             x = F.max_pool2d(x, 2, 2, ceil_mode=True)
-        y = self.pw(F.relu(self.pdc(x)))
-        return y + (self.short(x) if self.short is not None else x)
+        y = self.pw(F.relu(self.pdc(x), inplace=True))  # in place: the same numbers, less memory traffic
+        return y.add_(self.short(x) if self.short is not None else x)
 
 
 class _CDCM(nn.Module):
@@ -63,8 +63,11 @@ class _CDCM(nn.Module):
                                   for d in (5, 7, 9, 11)])
 
     def forward(self, x):
-        x = F.relu(self.reduce(x))
-        return sum(d(x) for d in self.dil)
+        x = F.relu(self.reduce(x), inplace=True)
+        out = self.dil[0](x)
+        for d in self.dil[1:]:
+            out = out.add_(d(x))
+        return out
 
 
 class _CSAM(nn.Module):
