@@ -35,7 +35,9 @@ def edge_tangent_flow(
     ``w_m = (1 + tanh(eta (g(y) - g(x)))) / 2``, the direction weight
     ``w_d = |t(x) . t(y)|`` and the sign ``phi = sign(t(x) . t(y))``, then normalizes.
     As in the authors' implementation the square kernel is applied separably, a horizontal
-    pass followed by a vertical one, which keeps the cost linear in the radius.
+    pass followed by a vertical one, which keeps the cost linear in the radius. From
+    :data:`JIT_PIXELS` pixels (or once numba is loaded) the passes run as compiled kernels
+    (:mod:`filters._etf_jit`) that add the same terms in the same order.
 
     Args:
         image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
@@ -65,10 +67,16 @@ def edge_tangent_flow(
     inv = np.where(mag > 1e-12, 1.0 / np.maximum(mag, 1e-12), 0.0).astype(np.float32)
     tx = (-gy * inv).astype(np.float32)
     ty = (gx * inv).astype(np.float32)
+    jit = _etf_kernels(img.size)
     for _ in range(iterations):
         for axis in (1, 0):
             n = img.shape[axis]
             r = min(radius, n - 1)
+            if jit is not None:  # the same sums, pixel by pixel (filters._etf_jit)
+                ax, ay = (jit.etf_rows if axis == 1 else jit.etf_cols)(tx, ty, g.astype(np.float32), r,
+                                                                       np.float32(2 * eta))
+                tx, ty = _normalised(ax, ay)
+                continue
             pad = [(0, 0), (0, 0)]
             pad[axis] = (r, r)
             ptx = np.pad(tx, pad, mode="edge")
@@ -86,11 +94,34 @@ def edge_tangent_flow(
                 wgt = ne.evaluate("(tx * yx + ty * yy) / (1 + exp(-2 * eta * (yg - g)))")
                 ne.evaluate("ax + wgt * yx", out=ax)
                 ne.evaluate("ay + wgt * yy", out=ay)
-            norm = np.sqrt(ax * ax + ay * ay)
-            ok = norm > 1e-12
-            tx = np.where(ok, ax / np.where(ok, norm, 1.0), 0.0).astype(np.float32)
-            ty = np.where(ok, ay / np.where(ok, norm, 1.0), 0.0).astype(np.float32)
+            tx, ty = _normalised(ax, ay)
     return np.stack([tx, ty], axis=-1), g.astype(np.float32)
+
+
+def _normalised(ax, ay):
+    norm = np.sqrt(ax * ax + ay * ay)
+    ok = norm > 1e-12
+    return (np.where(ok, ax / np.where(ok, norm, 1.0), 0.0).astype(np.float32),
+            np.where(ok, ay / np.where(ok, norm, 1.0), 0.0).astype(np.float32))
+
+
+#: from this many pixels the flow's passes run as compiled kernels (:mod:`filters._etf_jit`)
+#: even in a process that has not loaded numba yet: loading it (about 0.4 s) costs about what
+#: the vectorised passes of a 0.5 MP photo do. Once numba is loaded, every size uses them.
+JIT_PIXELS = 500_000
+
+
+def _etf_kernels(pixels: int):
+    """:mod:`filters._etf_jit` where it pays and numba is installed, else None."""
+    import sys
+
+    if pixels < JIT_PIXELS and "numba" not in sys.modules:
+        return None
+    try:
+        from . import _etf_jit
+    except ImportError:  # numba missing or broken: the vectorised passes give the same result
+        return None
+    return _etf_jit
 
 
 def _gauss1d(sigma: float, radius: int) -> np.ndarray:
