@@ -19,7 +19,7 @@ from pathlib import Path
 
 from sketchcore.errors import SketchifyError
 from ._cli_checks import check_common, check_hatching_layer, check_vector_args, paper_options, style_args, trace_options
-from ._cli_run import fail, load_noting, report_failures, run_each, torch_missing
+from ._cli_run import fail, load_noting, note_working_size, report_failures, run_each, torch_missing
 from .cli_tools import (MAX_SIDE_LIMIT, PAINT_SUFFIXES, SKETCH_SUFFIXES, TRACE_SUFFIXES, OutputPlan, UsageError,
                         check_number, check_paths)
 
@@ -48,6 +48,7 @@ def cmd_sketch(a) -> int:
     def work(f, target, notes):
         # max_side shrinks the decode itself; stage: the style's memory is checked from the header
         img = load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side, stage=a.style)
+        note_working_size(f, img, a.max_side, notes)
         if target.suffix.lower() == ".svg":
             from ._vector import save_svg, vectorize
 

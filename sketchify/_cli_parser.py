@@ -11,7 +11,7 @@ import argparse
 from sketchcore.io import DEFAULT_MAX_PIXELS
 from ._cli_commands import (cmd_batch, cmd_demo, cmd_paint, cmd_sketch, cmd_styles, cmd_trace, cmd_train,
                             cmd_train_painter)
-from .cli_tools import MAX_SIDE_LIMIT
+from .cli_tools import DEFAULT_MAX_SIDE, MAX_SIDE_LIMIT, max_side_arg
 
 __all__ = ["BUILDERS", "sketch_arguments", "vector_options", "add_sketch", "add_demo", "add_styles", "add_trace",
            "add_paint", "add_batch", "add_raw_commands"]
@@ -23,8 +23,9 @@ def sketch_arguments(ap: argparse.ArgumentParser) -> argparse.ArgumentParser:
                     help="output file (one input; .png .jpg .tif .webp .bmp or .svg) or folder")
     ap.add_argument("-s", "--style", default=None,
                     help="style preset (see 'sketchify styles'); default: ink")
-    ap.add_argument("--max-side", type=int, default=None,
-                    help=f"downscale so the longer side is at most N pixels (1..{MAX_SIDE_LIMIT})")
+    ap.add_argument("--max-side", type=max_side_arg, default=DEFAULT_MAX_SIDE, metavar="N",
+                    help=f"work at most N pixels on the longer side (1..{MAX_SIDE_LIMIT}; default "
+                         f"{DEFAULT_MAX_SIDE}: a 12 MP photo in seconds; 'full': the photo's own size)")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="override a style parameter, e.g. --set sigma_c=1.5 (repeatable; ranges: "
                          "'sketchify styles --params')")
@@ -162,8 +163,9 @@ def add_batch(sub) -> None:
                    help="override a style parameter (repeatable)")
     p.add_argument("--format", default="png", choices=["png", "jpg", "tif", "webp"], help="raster format (default png)")
     p.add_argument("--svg", action="store_true", help="write SVG line art (the vector options below apply)")
-    p.add_argument("--max-side", type=int, default=None,
-                   help=f"downscale so the longer side is at most N pixels (1..{MAX_SIDE_LIMIT})")
+    p.add_argument("--max-side", type=max_side_arg, default=DEFAULT_MAX_SIDE, metavar="N",
+                   help=f"work at most N pixels on the longer side (1..{MAX_SIDE_LIMIT}; default "
+                        f"{DEFAULT_MAX_SIDE}; 'full': the photo's own size)")
     p.add_argument("--max-pixels", type=int, default=DEFAULT_MAX_PIXELS, help="refuse larger images (>= 1)")
     g = p.add_argument_group("Dask")
     g.add_argument("--scheduler", default=None, metavar="ADDR",

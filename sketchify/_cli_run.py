@@ -63,6 +63,24 @@ def load_noting(load, f, notes, **kw):
     return img
 
 
+def note_working_size(f, img, max_side, notes) -> None:
+    """A note when the default working size (:data:`cli_tools.DEFAULT_MAX_SIDE`) shrank a photo."""
+    from .cli_tools import DEFAULT_MAX_SIDE
+
+    if max_side != DEFAULT_MAX_SIDE or max(img.shape[:2]) < DEFAULT_MAX_SIDE:
+        return
+    try:
+        from PIL import Image
+
+        with Image.open(f) as im:
+            w, h = im.size
+    except (OSError, ValueError):
+        return
+    if max(w, h) > DEFAULT_MAX_SIDE:
+        notes.append(f"{f}: drawn at {img.shape[1]} x {img.shape[0]} px, the default working size "
+                     f"(the photo is {w} x {h}; --max-side full draws it at its own size)")
+
+
 def run_each(prog: str, plan: "OutputPlan", work, *, desc: str, quiet: bool, noun: str = "") -> int:
     """Run ``work(file, target, notes) -> message`` for every input: a failing file is
     reported and the batch goes on; the exit status is 1 if any failed. ``noun`` (e.g.

@@ -27,6 +27,8 @@ Example (a command of another package)::
 
 from __future__ import annotations
 
+import argparse
+
 import math
 import os
 from pathlib import Path
@@ -36,7 +38,7 @@ from sketchcore.errors import SketchifyError
 from sketchcore.io import IMAGE_EXTENSIONS
 
 __all__ = ["UsageError", "check_number", "expand_inputs", "OutputPlan", "check_paths", "MAX_SIDE_LIMIT",
-           "SKETCH_SUFFIXES", "TRACE_SUFFIXES", "PAINT_SUFFIXES"]
+           "DEFAULT_MAX_SIDE", "max_side_arg", "SKETCH_SUFFIXES", "TRACE_SUFFIXES", "PAINT_SUFFIXES"]
 
 #: file-name endings that make ``-o`` a single output file (anything else is a folder)
 SKETCH_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".bmp", ".svg")
@@ -44,6 +46,23 @@ TRACE_SUFFIXES = (".svg",)
 PAINT_SUFFIXES = (".png", ".jpg", ".jpeg", ".svg")
 #: the largest --max-side / --width accepted (longer side, px)
 MAX_SIDE_LIMIT = 16384
+#: the working size (longer side, px) that ``sketchify PHOTO`` and ``sketchify batch`` shrink
+#: larger photos to unless ``--max-side`` says otherwise (``--max-side full``: the photo's own
+#: size): a 12 MP phone photo then takes about 4 s in the default style (``learned``) and
+#: 1-2 s in ``ink`` on 2 cores, in 0.5 GB (``benchmarks/profile_stages.py --max-side``,
+#: docs/results.md "Speed at the sizes people take")
+DEFAULT_MAX_SIDE = 1600
+
+
+def max_side_arg(text: str):
+    """argparse type of ``--max-side``: an integer, or ``full`` (None: no downscaling)."""
+    t = str(text).strip().lower()
+    if t in ("full", "none"):
+        return None
+    try:
+        return int(t)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer number of pixels or 'full', got {text!r}") from None
 
 
 class UsageError(SketchifyError):

@@ -129,3 +129,25 @@ def test_photo_to_svg_and_trace(tmp_path, photo_file):
     Image.fromarray(np.full((30, 30), 255, np.uint8)).save(blank)
     r = run("trace", str(blank), "-o", str(tmp_path / "blank.svg"))
     assert r.returncode == 0 and "0 segments" in r.stdout
+
+
+def test_big_photos_are_drawn_at_the_default_working_size_unless_full(tmp_path, capsys):
+    from sketchify.cli import main
+    from sketchify.cli_tools import DEFAULT_MAX_SIDE
+
+    w = DEFAULT_MAX_SIDE + 100
+    h = w * 3 // 4
+    rng = np.random.default_rng(0)
+    big = tmp_path / "big.png"
+    Image.fromarray((rng.random((h, w)) * 255).astype(np.uint8)).save(big)
+    assert main([str(big), "-o", str(tmp_path / "a.png"), "-s", "xdog", "-q"]) == 0
+    err = capsys.readouterr().err
+    assert load_image(tmp_path / "a.png").shape[:2] == (round(h * DEFAULT_MAX_SIDE / w), DEFAULT_MAX_SIDE)
+    assert "default working size" in err and "--max-side full" in err
+    assert main([str(big), "-o", str(tmp_path / "b.png"), "-s", "xdog", "-q", "--max-side", "full"]) == 0
+    assert load_image(tmp_path / "b.png").shape[:2] == (h, w)
+    assert "default working size" not in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        main([str(big), "-o", str(tmp_path / "c.png"), "-s", "xdog", "--max-side", "lots"])
+    assert e.value.code == 2
+    assert "'full'" in capsys.readouterr().err

@@ -1,0 +1,100 @@
+"""What a user waits for: the whole ``sketchify PHOTO -o OUT`` process per style, against the same
+style's time inside a warm process, on the same photo, in one run.
+
+    python benchmarks/bench_cold_start.py --styles ink learned --mp 0.25 1 12 --runs 5
+
+For each size a JPEG of scikit-image's astronaut (4:3) is written once. ``cli`` is the median
+wall time of ``--runs`` whole processes (``python -m sketchify PHOTO -o OUT.png -s STYLE -q``:
+interpreter start, imports, model load, decode, the drawing, the PNG), ``in-process`` the best of
+3 calls of ``sketchify.sketch`` on the same file at the CLI's working size in this (warm)
+process; ``ratio`` = cli / in-process (the cold-start target: at most 2). ``import`` is the
+median time of a process that only imports the CLI and the style's packages.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def _photo(mp: float, folder: Path) -> Path:
+    import cv2
+    from sketchify.demo import sample_photo
+
+    img = sample_photo("astronaut")
+    w = round((mp * 1e6 * 4 / 3) ** 0.5)
+    h = round(w * 3 / 4)
+    big = cv2.resize(img, (w, h), interpolation=cv2.INTER_CUBIC)
+    path = folder / f"photo_{mp:g}.jpg"
+    cv2.imwrite(str(path), cv2.cvtColor((big * 255 + 0.5).astype("uint8"), cv2.COLOR_RGB2BGR),
+                [cv2.IMWRITE_JPEG_QUALITY, 92])
+    return path
+
+
+def _wall(cmd, env) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--styles", nargs="+", default=["ink", "learned"])
+    ap.add_argument("--mp", nargs="+", type=float, default=[0.25, 1.0, 12.0])
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=2, help="OMP_NUM_THREADS of the processes and of this one")
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    env = {**os.environ, "OMP_NUM_THREADS": str(a.threads)}
+    import cv2
+    import torch
+
+    import sketchify
+    from sketchify.cli_tools import DEFAULT_MAX_SIDE
+
+    torch.set_num_threads(a.threads)
+    cv2.setNumThreads(a.threads)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for style in a.styles:
+            mods = "sketchify.cli, sketchify._styles" + (", torch, gan" if style.startswith("learned") else "")
+            imp = statistics.median(_wall([sys.executable, "-c", f"import {mods}"], env) for _ in range(a.runs))
+            for mp in a.mp:
+                photo = _photo(mp, tmp)
+                out = tmp / f"out_{style}_{mp:g}.png"
+                cli = [_wall([sys.executable, "-m", "sketchify", str(photo), "-o", str(out), "-s", style, "-q"], env)
+                       for _ in range(a.runs)]
+                sketchify.sketch(str(photo), style=style, max_side=DEFAULT_MAX_SIDE)  # warm
+                inproc = []
+                for _ in range(3):
+                    t0 = time.perf_counter()
+                    sketchify.sketch(str(photo), style=style, max_side=DEFAULT_MAX_SIDE)
+                    inproc.append(time.perf_counter() - t0)
+                row = dict(style=style, mp=mp, cli_s=statistics.median(cli), cli_runs=cli, import_s=imp,
+                           in_process_s=min(inproc))
+                row["ratio"] = row["cli_s"] / row["in_process_s"]
+                rows.append(row)
+                print(json.dumps(row), file=sys.stderr, flush=True)
+    print(f"\n{a.threads} threads; median of {a.runs} processes; in-process: best of 3 warm calls\n")
+    print("| style | MP | whole CLI process (s) | imports (s) | in-process (s) | CLI / in-process |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['style']} | {r['mp']:g} | {r['cli_s']:.2f} | {r['import_s']:.2f} | {r['in_process_s']:.2f} "
+              f"| {r['ratio']:.1f} |")
+    if a.json:
+        from sketchcore import atomic_write_text
+
+        atomic_write_text(a.json, json.dumps({"argv": sys.argv[1:], "rows": rows}, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
