@@ -70,7 +70,8 @@ def test_cli_refuses_the_pixel_bomb_before_decoding(tmp_path, bomb):
     # interpreter start is not what the issue times)
     timed = ("import sys, time; import sketchify.cli as cli; t = time.perf_counter(); rc = cli.main(sys.argv[1:]); "
              "print(f'SECONDS {time.perf_counter() - t:.3f}', file=sys.stderr); sys.exit(rc)")
-    r = subprocess.run([sys.executable, "-c", timed, str(bomb), "-o", str(out), "-s", "ink"], capture_output=True,
+    r = subprocess.run([sys.executable, "-c", timed, str(bomb), "-o", str(out), "-s", "ink", "--max-side", "full"],
+                       capture_output=True,
                        text=True, timeout=120, env={**os.environ, memory.MEMORY_ENV: LAPTOP})
     assert r.returncode != 0
     assert "big.png" in r.stderr and "--max-side" in r.stderr and "GB" in r.stderr, r.stderr
@@ -78,8 +79,10 @@ def test_cli_refuses_the_pixel_bomb_before_decoding(tmp_path, bomb):
     assert not out.exists() and bomb.read_bytes() == before
     took = float(r.stderr.rsplit("SECONDS", 1)[1])
     assert took < 2.0, took  # decoding it alone would take many seconds and 17 GB
-    r = _cli(str(bomb), "-o", str(out), "-s", "ink", env={memory.MEMORY_ENV: LAPTOP})  # as a user runs it
-    assert r.returncode != 0 and "--max-side" in r.stderr and "Traceback" not in r.stderr
+    # as a user runs it: at the default working size the decode would fit, and the pixel limit refuses it
+    r = _cli(str(bomb), "-o", str(out), "-s", "ink", env={memory.MEMORY_ENV: LAPTOP})
+    assert r.returncode != 0 and "--max-pixels" in r.stderr and "Traceback" not in r.stderr
+    assert not out.exists() and bomb.read_bytes() == before
 
 
 def test_api_refuses_the_pixel_bomb(bomb):
