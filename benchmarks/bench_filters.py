@@ -5,7 +5,11 @@
 All methods run interleaved in one process on the same image (the astronaut photo that
 scikit-image ships, resized), so the printed ratios (time / cv2.pencilSketch) are measured
 under the same load. Aim: xdog and canny faster than cv2.pencilSketch (ratio < 1); fdog and
-pencil no more than 3x slower at 1 MP.
+pencil no more than 3x slower at 1 MP. Beside them, each method's own floor (the speed issue's
+anchors): ``xdog`` against the two Gaussian blurs it is built on (``cv2.GaussianBlur`` at
+sigma and k sigma, float32), ``canny`` against OpenCV's ``cv2.Canny`` on the uint8 grey after a
+``cv2.GaussianBlur`` at the same sigma (fixed thresholds), and the ``ink`` style against
+``cv2.pencilSketch``; these ratios are printed after the table.
 """
 
 from __future__ import annotations
@@ -26,8 +30,30 @@ def _pencil_sketch(img):
     return cv2.pencilSketch(bgr)
 
 
+def _two_blurs(img):
+    g = cv2.cvtColor(img, cv2.COLOR_RGB2GRAY)
+    return cv2.GaussianBlur(g, (0, 0), 0.8), cv2.GaussianBlur(g, (0, 0), 0.8 * 1.6)
+
+
+def _cv2_canny(img):
+    g = (cv2.cvtColor(img, cv2.COLOR_RGB2GRAY) * 255).astype(np.uint8)
+    return cv2.Canny(cv2.GaussianBlur(g, (0, 0), 2.0), 20, 50, L2gradient=True)
+
+
+def _ink(img):
+    import sketchify
+
+    return sketchify.sketch(img, style="ink").rendered
+
+
+#: (method, its anchor) pairs whose ratio is printed after the table
+ANCHORS = [("xdog", "two blurs"), ("canny", "cv2.Canny"), ("ink style", "cv2.pencilSketch")]
+
 METHODS = {
     "cv2.pencilSketch": _pencil_sketch,
+    "two blurs": _two_blurs,
+    "cv2.Canny": _cv2_canny,
+    "ink style": _ink,
     "xdog": lambda im: filters.xdog(im),
     "canny": lambda im: filters.canny(im),
     "sobel": lambda im: filters.sobel(im),
@@ -52,6 +78,9 @@ def main() -> None:
     print(f"# Stage A filter timings ({platform.processor() or platform.machine()}, "
           f"{cv2.getNumThreads()} OpenCV threads, median of {a.repeats})\n")
     print(format_ratios(res, baseline="cv2.pencilSketch"))
+    print("\n| method / its anchor | " + " | ".join(res) + " |\n|---|" + "---|" * len(res))
+    for m, anchor in ANCHORS:
+        print(f"| {m} / {anchor} | " + " | ".join(f"{res[k][m] / res[k][anchor]:.2f}x" for k in res) + " |")
 
 
 if __name__ == "__main__":

@@ -145,7 +145,12 @@ def _mp(x: float) -> str:
 
 
 def write_model(rows: dict, path: Path) -> None:
+    """Rewrite the measured block of ``path`` with ``rows``; the stages not measured this time
+    keep their rows (so ``--stages learned --write`` updates one row)."""
+    from sketchcore.memory import MEMORY_MODEL
+
     src = path.read_text(encoding="utf-8")
+    rows = {**{k: (r.a, r.b, r.measured) for k, r in MEMORY_MODEL.items()}, **rows}
     lines = ["# --- measured: begin ---", "MEMORY_MODEL: dict[str, MemoryRow] = {"]
     for stage, (a, b, measured) in rows.items():
         lines.append(f'    "{stage}": MemoryRow({a:.0f}, {b:.1f}, "{measured}"),')

@@ -37,9 +37,13 @@ def dog(image: np.ndarray, *, sigma: float = 0.8, k: float = 1.6, p: float = 20.
     """
     sigma, k, p = _check_dog(sigma, k, p)
     img = as_gray(check_image(image))
-    g1 = gaussian(img, sigma)
-    g2 = gaussian(img, sigma * k, "k * sigma")
-    return ((1.0 + p) * g1 - p * g2).astype(np.float32)
+    g1 = gaussian(img, sigma).astype(np.float32, copy=True)
+    g2 = gaussian(img, sigma * k, "k * sigma").astype(np.float32, copy=True)
+    # (1 + p) g1 - p g2, in place: the same float32 operations as the expression, no temporaries
+    g1 *= 1.0 + p
+    g2 *= p
+    g1 -= g2
+    return g1
 
 
 def xdog(
@@ -92,6 +96,9 @@ def xdog(
     if threshold == "hard":
         ink = (s < epsilon).astype(np.float32)
     else:
-        paper = np.where(s >= epsilon, 1.0, 1.0 + np.tanh(phi * (s - epsilon)))
-        ink = 1.0 - paper
-    return np.clip(ink, 0.0, 1.0).astype(np.float32)
+        # 1 - (1 + tanh(phi (s - epsilon))) where s < epsilon, 0 (paper) elsewhere: the tanh
+        # only on the ink pixels, with the same float32 operations as on the whole image
+        ink = np.zeros(s.shape, np.float32)
+        m = s < epsilon
+        ink[m] = 1.0 - (1.0 + np.tanh(phi * (s[m] - epsilon)))
+    return np.clip(ink, 0.0, 1.0, out=ink) if ink.dtype == np.float32 else np.clip(ink, 0.0, 1.0).astype(np.float32)
