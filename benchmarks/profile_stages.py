@@ -67,30 +67,30 @@ class Timers:
 
 
 def _patch(timers: Timers) -> None:
-    """Wrap the function of each stage where the pipeline looks it up."""
+    """Wrap the function of each stage where the pipeline looks it up: the module that defines
+    the public entry point (found through the public name, ``sys.modules[f.__module__]``)."""
     import filters
     import gan
     import sketchcore
-    import sketchcore.io as sio
-    import sketchify._learned as learned
     import vectorize
-    import vectorize._api as vapi
-    import vectorize._svg_write as svgw
-    from gan.edges import predict
 
-    for mod in (sketchcore, sio):
-        if hasattr(mod, "load_image"):
-            mod.load_image = timers.wrap("load", mod.load_image)
+    def home(fn):
+        return sys.modules[fn.__module__]
+
+    for mod in (sketchcore, home(sketchcore.load_image)):
+        mod.load_image = timers.wrap("load", mod.load_image)
     filters.find_faces = timers.wrap("faces", filters.find_faces)
     filters.draw_lines = timers.wrap("drawing", filters.draw_lines)
+    predict = home(gan.predict_heads)
     heads = timers.wrap("network", predict.predict_heads)
     predict.predict_heads = heads
     gan.predict_heads = heads
-    vapi.trace_paths = timers.wrap("trace", vapi.trace_paths)
-    vapi.fit_paths = timers.wrap("fit", vapi.fit_paths)
-    svgw.order_chains = timers.wrap("order", svgw.order_chains)
-    vectorize.to_svg = svgw.to_svg = timers.wrap("write", svgw.to_svg)
-    del learned  # imported so that its lazy imports resolve to the wrapped functions
+    api = home(vectorize.vectorize_ink)
+    api.trace_paths = timers.wrap("trace", api.trace_paths)
+    api.fit_paths = timers.wrap("fit", api.fit_paths)
+    svg = home(vectorize.to_svg)
+    svg.order_chains = timers.wrap("order", svg.order_chains)
+    vectorize.to_svg = svg.to_svg = timers.wrap("write", svg.to_svg)
 
 
 def _peak_reset() -> int | None:
