@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
-import scipy.sparse as sp
 
 from sketchcore.checks import (KERNEL_MAX, as_gray, check_bool, check_image, check_int, check_range,
                       check_seed, check_sigma, check_weights)
@@ -168,6 +167,8 @@ def _pcg(a, b: np.ndarray, x0: np.ndarray, minv: np.ndarray, *, rtol: float, max
 
 def _solve_beta(ln_h: np.ndarray, ln_j: np.ndarray, lam: float) -> np.ndarray:
     """argmin_b ||b ln H - ln J||^2 + lam ||grad b||^2 (Lu et al. 2012, eq. 8), by CG."""
+    import scipy.sparse as sp  # here: importing it costs a third of a second that other styles skip
+
     h, w = ln_h.shape
     n = h * w
     dx = sp.diags([-np.ones(w), np.ones(w - 1)], [0, 1], shape=(w, w)).tolil()

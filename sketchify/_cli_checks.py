@@ -87,10 +87,11 @@ def paper_options(a) -> "PaperOptions":
 
 
 def check_vector_args(a) -> None:
-    from vectorize import PAPER_SIZES_MM
+    if a.paper is not None:  # vectorize is imported only where needed: a raster run never loads it
+        from vectorize import PAPER_SIZES_MM
 
-    if a.paper is not None and a.paper.lower() not in PAPER_SIZES_MM:
-        raise UsageError(f"--paper must be one of {', '.join(PAPER_SIZES_MM)}, got {a.paper!r}")
+        if a.paper.lower() not in PAPER_SIZES_MM:
+            raise UsageError(f"--paper must be one of {', '.join(PAPER_SIZES_MM)}, got {a.paper!r}")
     check_number("--min-length", a.min_length, lo=0, hi=10000)
     check_number("--tolerance", a.tolerance, lo=0, hi=100, lo_open=True)
     for flag in ("lam_len", "lam_curv", "lam_count"):

@@ -151,3 +151,14 @@ def test_big_photos_are_drawn_at_the_default_working_size_unless_full(tmp_path, 
         main([str(big), "-o", str(tmp_path / "c.png"), "-s", "xdog", "--max-side", "lots"])
     assert e.value.code == 2
     assert "'full'" in capsys.readouterr().err
+
+
+def test_a_raster_run_loads_neither_the_tracer_nor_scipy_sparse(tmp_path, photo_file):
+    """Cold start: an ink PNG needs no vectorize (0.4 s of imports) and no scipy.sparse (0.3 s)."""
+    code = ("import sys; import sketchify.cli as c; rc = c.main(sys.argv[1:]); "
+            "print('LOADED', sorted(m for m in ('vectorize', 'scipy.sparse', 'torch') if m in sys.modules)); "
+            "sys.exit(rc)")
+    r = subprocess.run([sys.executable, "-c", code, str(photo_file), "-o", str(tmp_path / "o.png"), "-s", "ink", "-q"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "LOADED []" in r.stdout, r.stdout
