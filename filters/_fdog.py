@@ -106,9 +106,12 @@ def _normalised(ax, ay):
 
 
 #: from this many pixels the flow's passes run as compiled kernels (:mod:`filters._etf_jit`)
-#: even in a process that has not loaded numba yet: loading it (about 0.4 s) costs about what
-#: the vectorised passes of a 0.5 MP photo do. Once numba is loaded, every size uses them.
-JIT_PIXELS = 500_000
+#: even in a process that has not loaded numba yet. In a fresh process loading numba and the
+#: cached kernels cost 1.3-2 s on a 2-core machine (2026-12-20: a whole ``sketchify`` ink run
+#: of 1 MP took 4.7 s with them and 3.3 s without, of 4 MP 9.6 s and 9.0 s), more than they
+#: save below about 8 MP; once numba is loaded (a server, a batch worker, an SVG run's pen
+#: order) every size uses them
+JIT_PIXELS = 8_000_000
 
 
 def _etf_kernels(pixels: int):
