@@ -48,8 +48,8 @@ PAINT_SUFFIXES = (".png", ".jpg", ".jpeg", ".svg")
 MAX_SIDE_LIMIT = 16384
 #: the working size (longer side, px) that ``sketchify PHOTO`` and ``sketchify batch`` shrink
 #: larger photos to unless ``--max-side`` says otherwise (``--max-side full``: the photo's own
-#: size): a 12 MP phone photo then takes about 4 s in the default style (``learned``) and
-#: 1-2 s in ``ink`` on 2 cores, in 0.5 GB (``benchmarks/profile_stages.py --max-side``,
+#: size): a 12 MP phone photo then takes about 4 s in process in the default style (``learned``)
+#: on 2 cores instead of about 50 s, and under 1 GB (``benchmarks/profile_stages.py --max-side``,
 #: docs/results.md "Speed at the sizes people take")
 DEFAULT_MAX_SIDE = 1600
 

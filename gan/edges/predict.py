@@ -67,6 +67,10 @@ TILE_MARGIN = 160
 #: 0.6 GB of activations per tile with its margins (1,344 px square), so a 12 MP photo runs
 #: in bounded memory
 TILE = 1024
+#: photos of at most this many pixels (per scale) run whole: the CLI's default working size,
+#: 1600 x 1200 = 1.92 MP, in tiles would cost about 1.5x the network time (the margins), and
+#: whole it needs about 0.7 GB
+WHOLE_PIXELS = 2_100_000
 
 
 def _pass(net, im, want):
@@ -113,7 +117,7 @@ def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "line
     ``tile``: run the network on tiles of this side (px kept; ``margin`` px of context around
     each) instead of the whole photo, so that memory stays bounded at any size; the maps equal
     the whole pass's to 1e-4 (``tests/gan/test_tiled_inference.py``). None (default): tiles of
-    :data:`TILE` px only where the (scaled) photo has more pixels than one tile with its margins;
+    :data:`TILE` px only where the (scaled) photo has more than :data:`WHOLE_PIXELS` pixels;
     0: never tile."""
     import cv2
     import numpy as np
@@ -137,7 +141,7 @@ def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "line
         if ph or pw:
             im = np.pad(im, ((0, ph), (0, pw), (0, 0)), mode="edge")
         t = TILE if tile is None else int(tile)
-        whole = t == 0 or (tile is None and im.shape[0] * im.shape[1] <= (t + 2 * margin) ** 2)
+        whole = t == 0 or (tile is None and im.shape[0] * im.shape[1] <= max(WHOLE_PIXELS, (t + 2 * margin) ** 2))
         out = _pass(net, im, want) if whole or max(im.shape[:2]) <= t else _tiled_pass(net, im, want, t, margin)
         for k, v in out.items():
             if k not in want or (k == "tone" and float(s) != tone_scale):
