@@ -3,7 +3,8 @@ style's time inside a warm process, on the same photo, in one run.
 
     python benchmarks/bench_cold_start.py --styles ink learned --mp 0.25 1 12 --runs 5
 
-For each size a JPEG of scikit-image's astronaut (4:3) is written once. ``cli`` is the median
+For each size a JPEG of scikit-image's astronaut (4:3, ``profile_stages.write_photo``) is
+written once. ``cli`` is the median
 wall time of ``--runs`` whole processes (``python -m sketchify PHOTO -o OUT.png -s STYLE -q``:
 interpreter start, imports, model load, decode, the drawing, the PNG), ``in-process`` the best of
 3 calls of ``sketchify.sketch`` on the same file at the CLI's working size in this (warm)
@@ -24,20 +25,6 @@ import time
 from pathlib import Path
 
 
-def _photo(mp: float, folder: Path) -> Path:
-    import cv2
-    from sketchify.demo import sample_photo
-
-    img = sample_photo("astronaut")
-    w = round((mp * 1e6 * 4 / 3) ** 0.5)
-    h = round(w * 3 / 4)
-    big = cv2.resize(img, (w, h), interpolation=cv2.INTER_CUBIC)
-    path = folder / f"photo_{mp:g}.jpg"
-    cv2.imwrite(str(path), cv2.cvtColor((big * 255 + 0.5).astype("uint8"), cv2.COLOR_RGB2BGR),
-                [cv2.IMWRITE_JPEG_QUALITY, 92])
-    return path
-
-
 def _wall(cmd, env) -> float:
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -55,6 +42,7 @@ def main(argv=None) -> int:
     env = {**os.environ, "OMP_NUM_THREADS": str(a.threads)}
     import cv2
     import torch
+    from profile_stages import write_photo  # the same photos as the stage profile (this script's folder)
 
     import sketchify
     from sketchify.cli_tools import DEFAULT_MAX_SIDE
@@ -68,7 +56,7 @@ def main(argv=None) -> int:
             mods = "sketchify.cli, sketchify._styles" + (", torch, gan" if style.startswith("learned") else "")
             imp = statistics.median(_wall([sys.executable, "-c", f"import {mods}"], env) for _ in range(a.runs))
             for mp in a.mp:
-                photo = _photo(mp, tmp)
+                photo = write_photo(mp, 0, tmp)
                 out = tmp / f"out_{style}_{mp:g}.png"
                 cli = [_wall([sys.executable, "-m", "sketchify", str(photo), "-o", str(out), "-s", style, "-q"], env)
                        for _ in range(a.runs)]

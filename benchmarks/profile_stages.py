@@ -112,7 +112,8 @@ def _status(key: str) -> int | None:
     return None
 
 
-def _photo(mp: float, seed: int, folder: Path) -> Path:
+def write_photo(mp: float, seed: int, folder: Path) -> Path:
+    """A 4:3 JPEG of scikit-image's astronaut at ``mp`` megapixels (a little seeded noise)."""
     import cv2
     from sketchify.demo import sample_photo
 
@@ -169,7 +170,7 @@ def main(argv=None) -> int:
     _patch(timers)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        paths = {mp: _photo(mp, i, Path(tmp)) for i, mp in enumerate(a.mp)}
+        paths = {mp: write_photo(mp, i, Path(tmp)) for i, mp in enumerate(a.mp)}
         for style in a.styles:
             cold_done = set()
             for mp in a.mp:

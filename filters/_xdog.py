@@ -37,8 +37,8 @@ def dog(image: np.ndarray, *, sigma: float = 0.8, k: float = 1.6, p: float = 20.
     """
     sigma, k, p = _check_dog(sigma, k, p)
     img = as_gray(check_image(image))
-    g1 = gaussian(img, sigma).astype(np.float32, copy=True)
-    g2 = gaussian(img, sigma * k, "k * sigma").astype(np.float32, copy=True)
+    g1 = gaussian(img, sigma)  # new float32 arrays (sigma > 0): free to change in place
+    g2 = gaussian(img, sigma * k, "k * sigma")
     # (1 + p) g1 - p g2, in place: the same float32 operations as the expression, no temporaries
     g1 *= 1.0 + p
     g2 *= p
@@ -101,4 +101,4 @@ def xdog(
         ink = np.zeros(s.shape, np.float32)
         m = s < epsilon
         ink[m] = 1.0 - (1.0 + np.tanh(phi * (s[m] - epsilon)))
-    return np.clip(ink, 0.0, 1.0, out=ink) if ink.dtype == np.float32 else np.clip(ink, 0.0, 1.0).astype(np.float32)
+    return np.clip(ink, 0.0, 1.0, out=ink)

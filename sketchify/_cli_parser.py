@@ -25,7 +25,7 @@ def sketch_arguments(ap: argparse.ArgumentParser) -> argparse.ArgumentParser:
                     help="style preset (see 'sketchify styles'); default: ink")
     ap.add_argument("--max-side", type=max_side_arg, default=DEFAULT_MAX_SIDE, metavar="N",
                     help=f"work at most N pixels on the longer side (1..{MAX_SIDE_LIMIT}; default "
-                         f"{DEFAULT_MAX_SIDE}: a 12 MP photo in seconds; 'full': the photo's own size)")
+                         f"{DEFAULT_MAX_SIDE}: about 4 s of drawing for a 12 MP photo; 'full': the photo's own size)")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="override a style parameter, e.g. --set sigma_c=1.5 (repeatable; ranges: "
                          "'sketchify styles --params')")

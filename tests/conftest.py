@@ -43,3 +43,14 @@ def _devices():
 @pytest.fixture(params=_devices())
 def device(request):
     return request.param
+
+
+@pytest.fixture
+def one_torch_thread():
+    """One torch thread for the test (restored after): depthwise backward passes slow down badly
+    when the threads share a busy core; no result depends on it."""
+    torch = pytest.importorskip("torch")
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)

@@ -84,8 +84,6 @@ def _tiled_pass(net, im, want, tile: int, margin: int) -> dict:
     stage pools the same pixels as in a whole-photo pass, and the whole photo's own border is
     each border tile's border; away from a tile's cut the result is the whole pass's (to the
     network's receptive field: :data:`TILE_MARGIN`)."""
-    import numpy as np
-
     stride = 2 ** (int(getattr(net, "stages", 4)) - 1)
     tile = max(stride, tile // stride * stride)
     margin = -(-margin // stride) * stride
@@ -95,14 +93,22 @@ def _tiled_pass(net, im, want, tile: int, margin: int) -> dict:
         for x0 in range(0, w, tile):
             ya, xa = max(0, y0 - margin), max(0, x0 - margin)
             yb, xb = min(h, y0 + tile + margin), min(w, x0 + tile + margin)
-            res = _pass(net, im[ya:yb, xa:xb], want)
-            for k, v in res.items():
+            ye, xe = min(h, y0 + tile), min(w, x0 + tile)
+            for k, v in _pass(net, im[ya:yb, xa:xb], want).items():
                 if k not in out:
-                    out[k] = np.empty((h, w), np.float32)
-                v = v[0, 0].contiguous().numpy()
-                ye, xe = min(h, y0 + tile), min(w, x0 + tile)
-                out[k][y0:ye, x0:xe] = v[y0 - ya: ye - ya, x0 - xa: xe - xa]
-    return {k: torch.from_numpy(v)[None, None] for k, v in out.items()}
+                    out[k] = torch.empty((1, 1, h, w), dtype=v.dtype)
+                out[k][..., y0:ye, x0:xe] = v[..., y0 - ya: ye - ya, x0 - xa: xe - xa]
+    return out
+
+
+def _runs_whole(shape, tile: int | None, margin: int) -> bool:
+    """Whether :func:`predict_heads` runs one pass over an image of ``shape``: ``tile=0``, an
+    image no wider and taller than one tile, or (``tile=None``) at most :data:`WHOLE_PIXELS`
+    pixels or one :data:`TILE` tile with its margins."""
+    t = TILE if tile is None else tile
+    if t == 0 or max(shape[:2]) <= t:
+        return True
+    return tile is None and shape[0] * shape[1] <= max(WHOLE_PIXELS, (t + 2 * margin) ** 2)
 
 
 @torch.no_grad()
@@ -121,12 +127,11 @@ def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "line
     0: never tile."""
     import cv2
     import numpy as np
+    from sketchcore.checks import check_int
 
     h, w = image.shape[:2]
     acc: dict = {}
     tone_scale = 1.0 if 1.0 in tuple(float(s) for s in scales) else float(scales[0])
-    from sketchcore.checks import check_int
-
     if tile is not None:
         tile = check_int(tile, "tile", 0)
     margin = check_int(margin, "margin", 0)
@@ -140,9 +145,8 @@ def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "line
         ph, pw = max(0, 8 - im.shape[0]), max(0, 8 - im.shape[1])
         if ph or pw:
             im = np.pad(im, ((0, ph), (0, pw), (0, 0)), mode="edge")
-        t = TILE if tile is None else int(tile)
-        whole = t == 0 or (tile is None and im.shape[0] * im.shape[1] <= max(WHOLE_PIXELS, (t + 2 * margin) ** 2))
-        out = _pass(net, im, want) if whole or max(im.shape[:2]) <= t else _tiled_pass(net, im, want, t, margin)
+        whole = _runs_whole(im.shape, tile, margin)
+        out = _pass(net, im, want) if whole else _tiled_pass(net, im, want, TILE if tile is None else tile, margin)
         for k, v in out.items():
             if k not in want or (k == "tone" and float(s) != tone_scale):
                 continue

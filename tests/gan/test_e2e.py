@@ -14,12 +14,7 @@ pytest.importorskip("nlopt")
 from gan import CheckpointError, E2ETrainConfig, PiDiNet, export_lines_e2e, load_edges, save_edges, train_lines_e2e  # noqa: E402
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # tests/conftest.py
 
 
 def _faces(n=3, h=80, w=64):

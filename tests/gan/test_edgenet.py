@@ -15,14 +15,7 @@ from gan import EdgeTrainConfig  # noqa: E402
 from gan.edges import PDC_TYPES, EdgeAugmenter, edge_loss, pdc_explicit  # noqa: E402
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """One torch thread: depthwise backward passes slow down badly when the threads share a
-    busy core; the result does not depend on it."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # tests/conftest.py
 
 
 @pytest.mark.parametrize("kind", PDC_TYPES)

@@ -12,12 +12,7 @@ from gan import LineTrainConfig, export_lines, train_lines  # noqa: E402
 from test_e2e import _faces  # noqa: E402
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")  # tests/conftest.py
 
 
 def _net():
