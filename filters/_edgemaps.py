@@ -6,7 +6,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from sketchcore.checks import as_gray, check_image, check_int, check_range
+from sketchcore.checks import as_gray, check_gray, check_image, check_int, check_range
 from ._gauss import gaussian
 
 __all__ = ["thin_edges", "ridge_orientation", "nms_ridge", "dog_line_offset", "dog_edge_strength", "recenter_edges"]
@@ -167,7 +167,7 @@ def dog_edge_strength(image: np.ndarray, *, sigma: float, k: float = 1.6) -> np.
     Returns:
         float32 (H, W) unnormalized strength >= 0, on the dark side of each edge.
     """
-    gray = as_gray(check_image(image))
+    gray = check_gray(image)
     return np.maximum(gaussian(gray, sigma * k) - gaussian(gray, sigma), 0.0)
 
 

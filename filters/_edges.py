@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from sketchcore.checks import as_gray, check_image, check_in, check_range, check_sigma
+from sketchcore.checks import check_gray, check_in, check_range, check_sigma
 from ._gauss import gaussian
 
 __all__ = ["sobel", "canny"]
@@ -38,7 +38,7 @@ def sobel(image: np.ndarray, *, sigma: float = 0.0, normalize: str = "max"):
     """
     sigma = check_sigma(sigma, "sigma", allow_zero=True)
     check_in(normalize, "normalize", ("max", "none"))
-    img = as_gray(check_image(image))
+    img = check_gray(image)
     img = gaussian(img, sigma)
     gx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)
     gy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)
@@ -104,7 +104,7 @@ def canny(
         high = check_range(high, "high", 0.0, 100.0, lo_open=True)
         if low > high:
             raise ValueError(f"low must be <= high, got low={low!r}, high={high!r}")
-    img = as_gray(check_image(image))
+    img = check_gray(image)
     sm = gaussian(img, sigma)
     gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)
     gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8, borderType=cv2.BORDER_REFLECT_101)

@@ -6,10 +6,10 @@ import cv2
 import numexpr as ne
 import numpy as np
 
-from sketchcore.checks import as_gray, check_image, check_in, check_int, check_range, check_sigma
+from sketchcore.checks import check_gray, check_in, check_int, check_range, check_sigma
 from ._gauss import gaussian
 
-__all__ = ["edge_tangent_flow", "fdog"]
+__all__ = ["edge_tangent_flow", "structure_tensor_flow", "fdog"]
 
 
 def _check_etf(radius, iterations, eta, sigma, prefix=""):
@@ -56,7 +56,7 @@ def edge_tangent_flow(
     """
     radius, iterations, eta, sigma = _check_etf(radius, iterations, eta, sigma)
     eta = np.float32(eta)
-    img = as_gray(check_image(image))
+    img = check_gray(image)
     sm = gaussian(img, sigma)
     gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8)
     gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8)
@@ -103,6 +103,60 @@ def _normalised(ax, ay):
     ok = norm > 1e-12
     return (np.where(ok, ax / np.where(ok, norm, 1.0), 0.0).astype(np.float32),
             np.where(ok, ay / np.where(ok, norm, 1.0), 0.0).astype(np.float32))
+
+
+def structure_tensor_flow(image: np.ndarray, *, sigma: float = 1.0,
+                          tensor_sigma: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """Edge tangents from the smoothed structure tensor (Kyprianidis & Döllner 2008).
+
+    The tensor ``[gx², gx gy; gx gy, gy²]`` of the Sobel gradient is blurred with a Gaussian of
+    ``tensor_sigma``; the tangent is its minor eigenvector, the direction of least change. It
+    gives a smooth, coherent flow like :func:`edge_tangent_flow` (the tensor is averaged without
+    the sign problem that the ETF's ``phi`` term solves) at the cost of five blurs: about a
+    tenth of the ETF's time.
+
+    Args:
+        image: float32 (H, W) or (H, W, 3) RGB in [0, 1].
+        sigma: Gaussian pre-smoothing before the gradient, pixels, in [0, 64] (0 = none).
+        tensor_sigma: scale of the tensor's smoothing, pixels, in (0, 64]; larger = smoother,
+            more coherent flow, less detail in its corners.
+
+    Returns:
+        (tangent, magnitude) as :func:`edge_tangent_flow`: float32 (H, W, 2) unit tangents
+        (zero where the image is flat) and the normalized edge strength (the square root of
+        the major eigenvalue) in [0, 1].
+
+    Reference: J. E. Kyprianidis, J. Döllner, "Image Abstraction by Structure Adaptive
+    Filtering", EG UK TPCG 2008.
+
+    Example:
+        >>> import numpy as np
+        >>> from filters import structure_tensor_flow
+        >>> img = np.zeros((32, 32), np.float32); img[:, 16:] = 1.0
+        >>> t, g = structure_tensor_flow(img)
+        >>> [round(float(v), 3) for v in np.abs(t[16, 16])]  # along the vertical edge
+        [0.0, 1.0]
+    """
+    sigma = check_sigma(sigma, "sigma", allow_zero=True)
+    tensor_sigma = check_sigma(tensor_sigma, "tensor_sigma")
+    img = check_gray(image)
+    sm = gaussian(img, sigma)
+    gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8)
+    gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8)
+    e = gaussian(gx * gx, tensor_sigma, "tensor_sigma")
+    f = gaussian(gx * gy, tensor_sigma, "tensor_sigma")
+    g = gaussian(gy * gy, tensor_sigma, "tensor_sigma")
+    theta = np.arctan2(2 * f, e - g)  # twice the angle of the gradient (major eigenvector)
+    theta *= 0.5
+    root = np.sqrt((e - g) ** 2 + 4 * f * f)
+    major = 0.5 * (e + g + root)  # the major eigenvalue
+    ok = (e + g) > 1e-12
+    tangent = np.zeros(img.shape + (2,), np.float32)
+    tangent[..., 0] = np.where(ok, -np.sin(theta), 0.0)
+    tangent[..., 1] = np.where(ok, np.cos(theta), 0.0)
+    strength = np.sqrt(np.maximum(major, 0.0))
+    smax = float(strength.max())
+    return tangent, (strength / smax if smax > 0 else strength).astype(np.float32)
 
 
 #: from this many pixels the flow's passes run as compiled kernels (:mod:`filters._etf_jit`)
@@ -193,6 +247,28 @@ def _along_flow(resp, gm, grid, tx, ty) -> np.ndarray:
     return acc
 
 
+def _along_flow_atrous(resp, sigma_m, grid, tx, ty) -> np.ndarray:
+    """Gaussian of scale ``sigma_m`` along the flow as a cascade of 3-tap binomial filters
+    ``[1, 2, 1] / 4`` at doubling steps ``d = 1, 2, 4, ...`` along each pixel's own tangent (the
+    last step sized so the variances ``d² / 2`` add up to ``sigma_m²``): two bilinear samples
+    per level (6 for ``sigma_m = 3``) where the traced curve takes 50. The long steps follow the
+    straight tangent, not the curve, which rounds sharp bends a little."""
+    xs, ys = grid
+    var, d, out = float(sigma_m) ** 2, 1.0, resp
+    while var > 1e-6:
+        step = d if d * d / 2 <= var else float(np.sqrt(2 * var))
+        sx, sy = np.float32(step) * tx, np.float32(step) * ty
+        fwd = cv2.remap(out, xs + sx, ys + sy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        back = cv2.remap(out, xs - sx, ys - sy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        fwd += back
+        fwd *= np.float32(0.25)
+        out = np.float32(0.5) * out
+        out += fwd
+        var -= step * step / 2
+        d *= 2
+    return out
+
+
 def fdog(
     image: np.ndarray,
     *,
@@ -208,6 +284,9 @@ def fdog(
     iterations: int = 1,
     threshold: str = "soft",
     flow=None,
+    flow_field: str = "etf",
+    tensor_sigma: float = 2.0,
+    along: str = "trace",
 ) -> np.ndarray:
     """Flow-based difference-of-Gaussians line drawing of Kang, Lee & Chui (2007).
 
@@ -235,7 +314,15 @@ def fdog(
         threshold: ``"soft"`` for an anti-aliased ink map ``-tanh(phi H)`` where
             ``H < 0``, ``"hard"`` for the binary map of the paper, ``"none"`` for the raw,
             unbounded filter response ``H`` itself (negative = ink; an edge strength).
-        flow: optional precomputed ``(tangent, magnitude)`` from :func:`edge_tangent_flow`.
+        flow: optional precomputed ``(tangent, magnitude)`` from :func:`edge_tangent_flow`
+            or :func:`structure_tensor_flow`.
+        flow_field: the flow computed when ``flow`` is not given: ``"etf"`` (the paper's
+            edge tangent flow, ``etf_*`` parameters) or ``"tensor"`` (the smoothed structure
+            tensor, :func:`structure_tensor_flow` with ``tensor_sigma``; a tenth of the time).
+        tensor_sigma: smoothing of the structure tensor, pixels, in (0, 64] (``"tensor"`` only).
+        along: the smoothing along the flow: ``"trace"`` (the paper's: the flow curve traced
+            with unit steps both ways) or ``"atrous"`` (doubling steps along each pixel's
+            tangent, 6 samples instead of 50 for ``sigma_m = 3``).
 
     Returns:
         float32 (H, W) ink map in [0, 1] (1 = full ink); the raw response for
@@ -256,14 +343,25 @@ def fdog(
         sigma_c, rho, sigma_m, tau, phi, pre_sigma, iterations, threshold)
     etf_radius, etf_iterations, _, etf_sigma = _check_etf(etf_radius, etf_iterations, 1.0, etf_sigma,
                                                           prefix="etf_")
-    img = as_gray(check_image(image))
+    check_in(flow_field, "flow_field", ("etf", "tensor"))
+    check_in(along, "along", ("trace", "atrous"))
+    tensor_sigma = check_sigma(tensor_sigma, "tensor_sigma")
+    img = check_gray(image)
     tangent = _check_flow(flow, img.shape) if flow is not None else None
     img = gaussian(img, pre_sigma, "pre_sigma")
-    if tangent is None:
+    if tangent is None and flow_field == "tensor":
+        # on the luminance already smoothed by pre_sigma (etf_sigma is the ETF's own)
+        tangent, _ = structure_tensor_flow(img, sigma=0.0, tensor_sigma=tensor_sigma)
+    elif tangent is None:
         tangent, _ = edge_tangent_flow(img, radius=etf_radius, iterations=etf_iterations,
                                        sigma=etf_sigma)
-    tx = np.ascontiguousarray(tangent[..., 0])
-    ty = np.ascontiguousarray(tangent[..., 1])
+    return _fdog_passes(img, np.ascontiguousarray(tangent[..., 0]),
+                        np.ascontiguousarray(tangent[..., 1]), sigma_c, rho, sigma_m, tau, phi,
+                        iterations, threshold, along)
+
+
+def _fdog_passes(img, tx, ty, sigma_c, rho, sigma_m, tau, phi, iterations, threshold, along):
+    """:func:`fdog` on the smoothed luminance ``img`` with the tangent field ``(tx, ty)``."""
     h, w = img.shape
     grid = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
     sigma_s = 1.6 * sigma_c
@@ -276,7 +374,11 @@ def fdog(
     src = img
     ink = None
     for _ in range(iterations):
-        acc = _along_flow(_across_flow(src, f, grid, tx, ty), gm, grid, tx, ty)
+        resp = _across_flow(src, f, grid, tx, ty)
+        if along == "atrous":
+            acc = _along_flow_atrous(resp, sigma_m, grid, tx, ty)
+        else:
+            acc = _along_flow(resp, gm, grid, tx, ty)
         if threshold == "none" and iterations == 1:
             return acc
         soft = np.where(acc < 0, -np.tanh(phi * acc), 0.0).astype(np.float32)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from sketchcore.checks import (KERNEL_MAX, as_gray, check_bool, check_image, check_int, check_range,
+from sketchcore.checks import (KERNEL_MAX, check_bool, check_gray, check_image, check_int, check_range,
                       check_seed, check_sigma, check_weights)
 
 __all__ = ["pencil", "pencil_texture", "pencil_tone_histogram", "line_kernels", "graphite"]
@@ -333,7 +333,7 @@ def pencil(
     tone_blur = check_sigma(tone_blur, "tone_blur", allow_zero=True)
     rng = check_seed(rng, "rng", allow_none=True)
     return_parts = check_bool(return_parts, "return_parts")
-    img = as_gray(check_image(image))
+    img = check_gray(image)
     stroke_ink = _stroke_ink(img, kernel_fraction, directions, line_width, stroke_gamma)
     tone = _pencil_tone(img, tone_blur, weights)
     textured = _textured_tone(tone, rng, texture_angle, texture_lambda)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from sketchcore.checks import as_gray, check_image, check_in, check_int, check_range
+from sketchcore.checks import check_gray, check_image, check_in, check_int, check_range
 
 __all__ = ["guided_filter", "tone_map"]
 
@@ -97,7 +97,7 @@ def tone_map(
         raise ValueError("levels must be 0 (no quantisation) or in [2, 256], got 1")
     softness = check_range(softness, "softness", 0.0, 100.0)
     gamma = check_range(gamma, "gamma", 0.0, 100.0, lo_open=True)
-    img = as_gray(check_image(image))
+    img = check_gray(image)
     if smoothing == "guided":
         lum = guided_filter(img, img, radius=radius, eps=strength)
     elif smoothing == "bilateral":

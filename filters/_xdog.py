@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sketchcore.checks import (SIGMA_MAX, as_gray, check_image, check_in, check_range, check_sigma,
+from sketchcore.checks import (SIGMA_MAX, check_gray, check_in, check_range, check_sigma,
                       gaussian_ksize)
 from ._gauss import gaussian
 
@@ -36,7 +36,7 @@ def dog(image: np.ndarray, *, sigma: float = 0.8, k: float = 1.6, p: float = 20.
         float32 (H, W), roughly in [0, 1] with over/undershoot at edges (not clipped).
     """
     sigma, k, p = _check_dog(sigma, k, p)
-    img = as_gray(check_image(image))
+    img = check_gray(image)
     g1 = gaussian(img, sigma)  # new float32 arrays (sigma > 0): free to change in place
     g2 = gaussian(img, sigma * k, "k * sigma")
     # (1 + p) g1 - p g2, in place: the same float32 operations as the expression, no temporaries
@@ -96,9 +96,14 @@ def xdog(
     if threshold == "hard":
         ink = (s < epsilon).astype(np.float32)
     else:
-        # 1 - (1 + tanh(phi (s - epsilon))) where s < epsilon, 0 (paper) elsewhere: the tanh
-        # only on the ink pixels, with the same float32 operations as on the whole image
-        ink = np.zeros(s.shape, np.float32)
-        m = s < epsilon
-        ink[m] = 1.0 - (1.0 + np.tanh(phi * (s[m] - epsilon)))
+        # 1 - (1 + tanh(phi (s - epsilon))) where s < epsilon, 0 (paper) elsewhere, in place on
+        # s: min(s - epsilon, 0) is 0 on the paper and 1 - (1 + tanh 0) = 0 there, so one pass
+        # over the whole image gives the same float32 values as the masked expression without
+        # the boolean mask and the fancy indexing (3x the time)
+        ink = np.subtract(s, np.float32(epsilon), out=s)
+        np.minimum(ink, np.float32(0.0), out=ink)
+        ink *= np.float32(phi)
+        np.tanh(ink, out=ink)
+        ink += np.float32(1.0)
+        np.subtract(np.float32(1.0), ink, out=ink)
     return np.clip(ink, 0.0, 1.0, out=ink)

@@ -23,7 +23,8 @@ import numbers
 import numpy as np
 
 __all__ = ["check_image", "check_positive", "check_in", "check_range", "check_int", "check_sigma",
-           "check_seed", "check_bool", "check_weights", "check_number", "as_gray", "gaussian_ksize",
+           "check_seed", "check_bool", "check_weights", "check_number", "as_gray", "check_gray",
+           "gaussian_ksize",
            "SIGMA_MAX", "KERNEL_MAX", "SEED_MAX"]
 
 #: largest Gaussian scale (standard deviation) any filter parameter may take, pixels
@@ -59,12 +60,25 @@ def check_image(image, *, name: str = "image", channels=(1, 3)) -> np.ndarray:
             "use sketchify.load_image() or divide by the dtype maximum"
         )
     image = image.astype(np.float32, copy=False)
-    if not np.all(np.isfinite(image)):
-        raise ValueError(f"{name} contains NaN or infinite values")
+    # min and max propagate NaN and keep an infinity: one finiteness test on two numbers
+    # instead of a pass of its own over the image
     lo, hi = float(image.min()), float(image.max())
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise ValueError(f"{name} contains NaN or infinite values")
     if lo < -1e-4 or hi > 1 + 1e-4:
         raise ValueError(f"{name} values must lie in [0, 1], got range [{lo:.4g}, {hi:.4g}]")
     return np.clip(image, 0.0, 1.0)
+
+
+def check_gray(image, *, name: str = "image") -> np.ndarray:
+    """:func:`check_image` then :func:`as_gray`, a new float32 (H, W) array: the same values,
+    without the clipped copy of an RGB image that is already in [0, 1] (the luma is new)."""
+    if isinstance(image, np.ndarray) and image.ndim == 3 and image.shape[2] == 3 \
+            and image.dtype == np.float32:
+        lo, hi = float(image.min()), float(image.max())
+        if 0.0 <= lo and hi <= 1.0:  # in range and finite: clipping would change nothing
+            return as_gray(image)
+    return as_gray(check_image(image, name=name))
 
 
 def _fmt(x) -> str:

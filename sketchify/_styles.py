@@ -110,7 +110,14 @@ def _sigma(allow_zero=False):
 _FDOG = dict(sigma_c=_sigma(), rho=_real(0, 1), sigma_m=_sigma(True), tau=_real(0, 1),
              phi=_real(0, 1e4, lo_open=True), pre_sigma=_sigma(True),
              etf_radius=Param("int", 1, 64, unit="px"), etf_iterations=Param("int", 0, 50),
-             threshold=Param("option", options=("soft", "hard", "none")))
+             threshold=Param("option", options=("soft", "hard", "none")),
+             flow_field=Param("option", options=("etf", "tensor")), tensor_sigma=_sigma(),
+             along=Param("option", options=("trace", "atrous")))
+#: the ink and shaded styles' flow (2026-12-20): the smoothed structure tensor and the along-flow
+#: cascade instead of the paper's ETF and traced curves, 6.3x faster on BSDS500 photos and F
+#: 0.500 against 0.485 on the first 20 train photos (docs/results.md, "The ink style's flow");
+#: ``--set flow_field=etf --set along=trace`` gives the paper's filter
+_FAST_FLOW = dict(flow_field="tensor", tensor_sigma=2.0, along="atrous")
 _PENCIL = dict(kernel_fraction=_real(1e-3, 0.5, "of the longer side"),
                line_width=_real(0, 16, "px", lo_open=True), stroke_gamma=_real(0, 10, lo_open=True),
                directions=Param("int", 2, 64), weights=Param("weights"),
@@ -234,9 +241,9 @@ STYLES: dict[str, Style] = {
     for s in [
         Style(
             "ink",
-            "clean pen lines: flow-based DoG (Kang et al. 2007) along the edge tangent flow",
+            "clean pen lines: flow-based DoG (Kang et al. 2007) along the structure-tensor flow",
             dict(sigma_c=1.0, rho=0.995, sigma_m=3.0, tau=0.5, phi=40.0, pre_sigma=0.8,
-                 etf_radius=5, etf_iterations=2, threshold="soft"),
+                 etf_radius=5, etf_iterations=2, threshold="soft", **_FAST_FLOW),
             _ink,
             "portraits and objects; the default line extractor, good input for vectorizing",
             _FDOG,
@@ -271,7 +278,7 @@ STYLES: dict[str, Style] = {
             "shaded",
             "ink lines over three soft tone levels (FDoG + guided-filter tone map)",
             dict(sigma_c=1.0, rho=0.995, sigma_m=3.0, tau=0.5, phi=40.0, pre_sigma=0.8,
-                 etf_radius=5, etf_iterations=2, threshold="soft", tone_levels=4,
+                 etf_radius=5, etf_iterations=2, threshold="soft", **_FAST_FLOW, tone_levels=4,
                  tone_weight=0.45, tone_gamma=1.3),
             _shaded,
             "illustrations that need light and shade with clean lines",
