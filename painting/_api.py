@@ -30,17 +30,18 @@ class Painting(NamedTuple):
 
 
 def paint(image: np.ndarray, params, *, perceptual=None, init=None, progress: bool = False,
-          backend: str = "auto", colours: str = "given") -> Painting:
+          backend: str = "auto", colours: str = "given", estimate=None) -> Painting:
     """Paint a float32 RGB photo (H, W, 3) in [0, 1] with the settings ``params``
     (:class:`painting.PaintParams`); ``perceptual(pred, target)`` an optional extra loss,
     ``init`` (T, 13) optional initial strokes (a painter network's: then ``params.steps`` is
     the fine-tune; ``colours="solve"`` gives them their least-squares colours first). See
-    :func:`painting.paint_optimize`; ``info["seconds"]`` is the time."""
+    :func:`painting.paint_optimize` (``estimate``: its early guess of the seconds);
+    ``info["seconds"]`` is the time."""
     from ._optimize import paint_optimize
 
     t0 = time.perf_counter()
     s, info = paint_optimize(image, params, perceptual=perceptual, init=init, progress=progress,
-                             backend=backend, colours=colours)
+                             backend=backend, colours=colours, estimate=estimate)
     info["seconds"] = time.perf_counter() - t0
     info.pop("params", None)
     return Painting(s, info)

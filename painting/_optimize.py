@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import torch
@@ -100,9 +101,24 @@ def _step_loss(p, tgt, w, h, params: PaintParams, every, perceptual, backend):
     return loss, canvas
 
 
+#: the steps timed for :func:`paint_optimize`'s ``estimate``
+ESTIMATE_STEPS = 3
+
+
+def _remaining(elapsed, done, n_steps, n_coarse, fine_ratio):
+    """The whole optimisation's seconds from ``done`` steps in ``elapsed`` s: the coarse steps
+    at their pace, the fine ones at that pace times ``fine_ratio`` (their canvas's pixels over
+    the coarse canvas's) when the steps timed were coarse ones."""
+    pace = elapsed / done
+    if done <= n_coarse:
+        return pace * n_coarse + pace * fine_ratio * (n_steps - n_coarse)
+    return pace * n_steps
+
+
 def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, perceptual=None,
                    init: torch.Tensor | None = None, progress: bool = False, device=None,
-                   callback=None, backend: str = "auto", colours: str = "given") -> tuple[StrokeSet, dict]:
+                   callback=None, backend: str = "auto", colours: str = "given",
+                   estimate=None) -> tuple[StrokeSet, dict]:
     """Paint ``image`` (float32 RGB (H, W, 3) in [0, 1]) with ``params.strokes`` strokes.
 
     The photo is resized so that its longer side is ``params.size`` (aspect kept); the strokes
@@ -112,7 +128,9 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
     least-squares colours on the canvas (:func:`painting.solve_colours`; ``"given"`` keeps
     them). ``perceptual(pred, target)`` on (1, 3, h, w) tensors adds ``lam_perc`` times it.
     ``backend`` is that of :func:`painting.paint_guidance` (the fused numba kernel on CPU
-    where numba is installed, else torch).
+    where numba is installed, else torch). ``estimate(seconds)``, when given, is called once,
+    after the first :data:`ESTIMATE_STEPS` steps, with the time the whole optimisation will
+    take at their pace (the coarse steps' pace times the pixel ratio for the fine steps).
 
     Returns:
         (strokes in pixels of the optimisation canvas with ``meta`` width/height/brush, info
@@ -144,7 +162,11 @@ def paint_optimize(image: np.ndarray, params: PaintParams = PaintParams(), *, pe
     hist = []
     moved = 0
     R = int(params.relocate_every)
+    t_start = time.perf_counter()
     for step in tqdm(range(n_steps), desc="paint", disable=not progress):
+        if estimate is not None and step == min(ESTIMATE_STEPS, n_steps - 1) and step:
+            estimate(_remaining(time.perf_counter() - t_start, step, n_steps, n_coarse,
+                                (w * h) / (w_c * h_c) if n_coarse else 1.0))
         t_s, w_s, h_s = (tgt_c, w_c, h_c) if step < n_coarse else (tgt, w, h)
         if params.lr_schedule == "cosine":
             for g in opt.param_groups:

@@ -82,8 +82,11 @@ class BatchReport:
 
     def summary(self) -> str:
         s = (f"{self.done} done, {self.skipped} skipped (already done), {len(self.failed)} failed of "
-             f"{self.total} in {self.seconds:.1f} s ({self.photos_per_second:.2f} photos/s on "
-             f"{self.workers} worker(s))")
+             f"{self.total} in {self.seconds:.1f} s")
+        if self.workers:
+            s += f" ({self.photos_per_second:.2f} photos/s on {self.workers} worker(s))"
+        elif self.total and self.skipped == self.total:
+            s += " (nothing to do: every input was already done)"
         if self.retried:
             s += f"; {self.retried} needed a retry"
         return s

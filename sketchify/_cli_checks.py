@@ -83,7 +83,8 @@ def paper_options(a) -> "PaperOptions":
     from ._options import PaperOptions
 
     return PaperOptions(paper=a.paper, margin_mm=a.margin_mm, pen_width_mm=a.pen_width,
-                        stroke_width=a.stroke_width, width_mode=a.width_mode, layers=a.layers)
+                        stroke_width=a.stroke_width, width_mode=a.width_mode, layers=a.layers,
+                        ink=getattr(a, "ink", None))
 
 
 def check_vector_args(a) -> None:

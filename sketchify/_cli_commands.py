@@ -252,7 +252,7 @@ def cmd_paint(a) -> int:
     if missing:
         return fail(prog, f"painting {missing}")
     from sketchcore.io import load_image
-    from ._paint import paint, save_painting
+    from ._paint import ESTIMATE_NOTE_SECONDS, paint, save_painting
 
     try:
         plan, texture = _paint_plan(a)
@@ -266,9 +266,16 @@ def cmd_paint(a) -> int:
     def work(f, target, notes):
         img = load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
         check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
+        def estimate(seconds):  # one line, as the work starts, when it will take a while
+            if seconds > ESTIMATE_NOTE_SECONDS and not a.quiet:
+                print(f"note: painting {f.name} will take about {seconds:.0f} s ({a.strokes} strokes, "
+                      f"{a.steps} steps at {a.size} px; fewer --steps or a smaller --size is faster)",
+                      file=sys.stderr, flush=True)
+
         p = paint(img, strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, perceptual=a.perceptual,
                   vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
-                  progress=not quiet_bar, painter_colours=a.painter_colours, render_width=a.width)
+                  progress=not quiet_bar, painter_colours=a.painter_colours, render_width=a.width,
+                  estimate=estimate)
         anim = None
         if a.animation:
             anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
@@ -339,8 +346,8 @@ def cmd_batch(a) -> int:
                        progress=not a.quiet, dashboard=a.dashboard)
     except (ValueError, TypeError, OSError, SketchifyError) as exc:
         return fail(prog, exc)
-    if not a.quiet:
-        print(f"{prog}: {report.summary()}; manifest in {report.out}/.sketchify-batch/")
+    # the summary even with -q (which hides the progress bar): it is the batch's result
+    print(f"{prog}: {report.summary()}; manifest in {report.out}/.sketchify-batch/")
     return report_failures(prog, report.failed, report.total)
 
 

@@ -69,6 +69,9 @@ def vector_options(ap, title: str) -> None:
                    help="densest hatching line spacing, source px (0.5..1000; default longer side / 200, >= 2)")
     g.add_argument("--hatch-direction", default="fixed", choices=["fixed", "flow"],
                    help="hatching at fixed angles, or along the edge tangent flow")
+    g.add_argument("--ink", default="black", choices=["black", "preview"],
+                   help="stroke colours: black (default: as the pen plots it), or preview (each plotter "
+                        "layer in its own colour, to tell them apart on screen)")
     g.add_argument("--layers", default=None, metavar="NAMES",
                    help="Inkscape/vpype layers to write: 'all', 'one', or names among outlines, detail, "
                         "hatching, comma-separated (default: all with --paper, else one)")

@@ -114,6 +114,8 @@ class PaperOptions:
             ``pen_width_mm`` is given, else the writer's default).
         layers: which layers to write: ``"all"``, ``"one"`` or comma-separated names
             (:func:`vectorize.parse_layers`; None: all with a paper, else one).
+        ink: ``"black"``, ``"preview"`` (layer colours on screen) or None (the writer's
+            default: black with a pen, the strokes' own colours otherwise); ``to_svg``'s ``ink``.
     """
 
     paper: str | None = None
@@ -122,6 +124,7 @@ class PaperOptions:
     stroke_width: float | None = None
     width_mode: str | None = None
     layers: str | None = None
+    ink: str | None = None
 
     def __post_init__(self):
         from vectorize import PAPER_SIZES_MM
@@ -136,6 +139,7 @@ class PaperOptions:
         from vectorize import WIDTH_MODES
 
         _option("width_mode", self.width_mode, tuple(WIDTH_MODES), optional=True)
+        _option("ink", self.ink, ("black", "preview"), optional=True)
 
     def hatch_kwargs(self) -> dict:
         """The paper and pen the hatching is spaced for, as :func:`sketchify.vectorize` keywords
@@ -150,7 +154,7 @@ class PaperOptions:
         if mode is None and self.pen_width_mm is not None:
             mode = "pen"
         return dict(paper=self.paper, margin_mm=self.margin_mm, stroke_width=self.stroke_width,
-                    pen_width_mm=self.pen_width_mm, width_mode=mode, layers=self.layers)
+                    pen_width_mm=self.pen_width_mm, width_mode=mode, layers=self.layers, ink=self.ink)
 
     @property
     def hatches_for_the_pen(self) -> bool:

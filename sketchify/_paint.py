@@ -140,7 +140,7 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
           lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
           finetune_steps: int = 100, seed: int = 0, progress: bool = False,
           relocate_every: int = 25, backend: str = "auto", style: str | None = None,
-          painter_colours: str = "solve", render_width: int | None = None):
+          painter_colours: str = "solve", render_width: int | None = None, estimate=None):
     """Paint a photo with ``strokes`` brush strokes.
 
     Every argument is checked before any work (a ValueError names it): ``image`` a path or a
@@ -176,6 +176,9 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         style: deprecated name of ``brush`` (a DeprecationWarning).
         render_width: the width the painting will be drawn at (:func:`save_painting`); when
             given, the memory of drawing it is checked with the painting's, before any work.
+        estimate: optional ``estimate(seconds)``, called once after the first optimisation
+            steps with the time the whole optimisation will take at their pace (the command
+            line prints it when it is more than :data:`ESTIMATE_NOTE_SECONDS`).
 
     Returns:
         :class:`painting.Painting` (strokes and info: loss history, final L1, seconds).
@@ -213,7 +216,7 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
         init, params = _network_start(painter, img, params, finetune_steps, path)
     colours = "solve" if painter is not None and painter_colours == "solve" else "given"
     result = _optimise(img, params, perceptual=perceptual, vgg_weights=vgg_weights, init=init, progress=progress,
-                       backend=backend, colours=colours, path=path)
+                       backend=backend, colours=colours, path=path, estimate=estimate)
     result.info["seconds"] = time.perf_counter() - t0
     return result
 
@@ -256,7 +259,12 @@ def _network_start(painter, img: np.ndarray, params, finetune_steps: int, path):
     return init, params.replace(strokes=net.strokes, steps=finetune_steps)
 
 
-def _optimise(img: np.ndarray, params, *, perceptual, vgg_weights, init, progress, backend, colours, path):
+#: a paint whose optimisation will take longer than this (seconds) says so when it starts
+ESTIMATE_NOTE_SECONDS = 10.0
+
+
+def _optimise(img: np.ndarray, params, *, perceptual, vgg_weights, init, progress, backend, colours, path,
+              estimate=None):
     """:func:`painting.paint` (with the ``perceptual`` loss of :func:`_perceptual`), an
     out-of-memory error turned into :class:`sketchcore.errors.MemoryLimitError` (with
     :data:`PAINT_MEMORY_HINT`)."""
@@ -264,7 +272,7 @@ def _optimise(img: np.ndarray, params, *, perceptual, vgg_weights, init, progres
 
     try:
         return painting.paint(img, params, perceptual=_perceptual(perceptual, vgg_weights), init=init,
-                              progress=progress, backend=backend, colours=colours)
+                              progress=progress, backend=backend, colours=colours, estimate=estimate)
     except (RuntimeError, MemoryError) as exc:  # torch.OutOfMemoryError is a RuntimeError
         if not _is_oom(exc):
             raise

@@ -197,8 +197,8 @@ class Style:
         unknown = sorted(set(overrides) - set(self.params), key=str)
         if unknown:
             raise ValueError(
-                f"unknown parameter(s) {', '.join(map(repr, unknown))} for style {self.name!r}; "
-                f"valid: {', '.join(sorted(self.params))}"
+                f"unknown parameter(s) {', '.join(map(repr, unknown))} for style {self.name!r}"
+                f"{did_you_mean(unknown[0], self.params)}; valid: {', '.join(sorted(self.params))}"
             )
         params = {**self.params, **overrides}
         for k in overrides:
@@ -332,8 +332,17 @@ def get_style(name: str) -> Style:
     """The preset called ``name``; a clear ValueError lists the valid names."""
     try:
         return STYLES[name]
-    except KeyError:
-        raise ValueError(f"style must be one of {', '.join(map(repr, STYLES))}, got {name!r}") from None
+    except (KeyError, TypeError):
+        raise ValueError(f"style must be one of {', '.join(map(repr, STYLES))}, got {name!r}"
+                         f"{did_you_mean(name, STYLES)}") from None
+
+
+def did_you_mean(name, choices) -> str:
+    """`` (did you mean 'ink'?)`` for the choice closest to a misspelt ``name``, else ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def default_style() -> str:

@@ -45,9 +45,50 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "PLUGIN_COMMANDS", "UsageError
            "cmd_train_painter"]
 
 
+class HelpDefaults(argparse.HelpFormatter):
+    """Each option's help ends with its default, unless it has none or already says it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if (not action.option_strings or "default" in text or action.help == argparse.SUPPRESS
+                or action.default in (None, False, True, argparse.SUPPRESS)):
+            return text
+        return text + " (default: %(default)s)"
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with :class:`HelpDefaults` and a "did you mean" for a misspelt option or choice."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", HelpDefaults)
+        super().__init__(*args, **kwargs)
+
+    def _options(self) -> set:
+        opts = set()
+        for action in self._actions:
+            opts.update(o for o in action.option_strings if o.startswith("--"))
+            for sub in (action.choices or {}).values() if isinstance(action, argparse._SubParsersAction) else ():
+                opts |= sub._options() if isinstance(sub, Parser) else set()
+        return opts
+
+    def error(self, message):
+        import re
+
+        from ._styles import did_you_mean
+
+        if message.startswith("unrecognized arguments:"):
+            hints = [f"{tok.split('=')[0]}: {hint.strip(' ()')}" for tok in message.split(":", 1)[1].split()
+                     if tok.startswith("--") and (hint := did_you_mean(tok.split("=")[0], self._options()))]
+            message += "".join(f" ({h})" for h in hints)
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)$", message)
+        if m:
+            message += did_you_mean(m.group(1), re.findall(r"'([^']*)'", m.group(2)) or m.group(2).split(", "))
+        super().error(message)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The whole command line: ``sketchify [sketch] INPUT... -o OUT`` and its subcommands."""
-    ap = argparse.ArgumentParser(
+    ap = Parser(
         prog="sketchify",
         description="Turn photos into pencil and ink sketches, SVG line art and paintings. "
                     "'sketchify INPUT... -o OUT' is short for 'sketchify sketch INPUT... -o OUT'.")

@@ -19,14 +19,14 @@ from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
 from ._order import chain_ends, order_chains, pen_travel
 from ._svg_read import SVGReadError, read_svg
-from ._svg_write import (DEFAULT_PEN_WIDTH_MM, DETAIL_FRACTION, LAYER_COLORS, LAYER_NAMES, PAPER_SIZES_MM, WIDTH_MODES,
+from ._svg_write import (DEFAULT_PEN_WIDTH_MM, DETAIL_FRACTION, INK_MODES, LAYER_COLORS, LAYER_NAMES, PAPER_SIZES_MM, WIDTH_MODES,
                          assign_layers, parse_layers, to_svg, write_svg)
 from ._vpype import to_line_collection, to_vpype_document
 from ._trace import TracedPath, binarize, trace_paths
 
 __all__ = ["StrokeSet", "to_line_collection", "to_vpype_document", "hatch", "HATCH_ANGLES", "line_thresholds", "pen_px", "pen_spacing", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
            "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg", "SVGReadError",
-           "order_chains", "pen_travel", "PAPER_SIZES_MM", "LAYER_NAMES", "LAYER_COLORS",
+           "order_chains", "pen_travel", "PAPER_SIZES_MM", "LAYER_NAMES", "LAYER_COLORS", "INK_MODES",
            "DEFAULT_PEN_WIDTH_MM", "WIDTH_MODES", "assign_layers", "parse_layers", "DETAIL_FRACTION", "chain_ends", "vectorize_ink", "DETAIL_LEVELS", "DetailLevel",
            "detail_params", "bezier", "rasterize", "rasterize_dense", "Rasterizer", "closest_t", "bezier_points",
            "coverage", "near_pairs", "background_canvas", "check_strokes"]

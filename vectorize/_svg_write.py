@@ -25,20 +25,25 @@ import numpy as np
 from ._order import order_chains
 from ._strokes import StrokeSet
 
-__all__ = ["to_svg", "write_svg", "PAPER_SIZES_MM", "LAYER_NAMES", "LAYER_COLORS", "DEFAULT_PEN_WIDTH_MM",
+__all__ = ["to_svg", "write_svg", "PAPER_SIZES_MM", "LAYER_NAMES", "LAYER_COLORS", "INK_MODES", "DEFAULT_PEN_WIDTH_MM",
            "WIDTH_MODES", "DETAIL_FRACTION", "assign_layers", "parse_layers"]
 
 PAPER_SIZES_MM = {"a3": (297.0, 420.0), "a4": (210.0, 297.0), "a5": (148.0, 210.0),
                   "a6": (105.0, 148.0), "letter": (215.9, 279.4), "legal": (215.9, 355.6)}
 #: plotter layer id -> name (vpype reads each as a layer; Inkscape shows them as layers)
 LAYER_NAMES = {1: "outlines", 2: "detail", 3: "hatching"}
-#: preview colour of each plotter layer in ``width_mode="pen"``
+#: the colour choices of :func:`to_svg` (``ink``)
+INK_MODES = (None, "black", "preview")
+#: preview colour of each plotter layer in ``width_mode="pen"`` with ``ink="preview"``
 LAYER_COLORS = {1: "#000000", 2: "#1f5fbf", 3: "#b03a2e"}
 #: pen width (mm) of SVG written with a paper size, unless another is given
 DEFAULT_PEN_WIDTH_MM = 0.3
 WIDTH_MODES = ("pen", "variable")
 #: fraction of the longer image side below which an outline chain counts as fine detail
 DETAIL_FRACTION = 0.08
+#: the note about blobs wider than the pen comes when more than this share of the paths (and
+#: more than 2) are such blobs: one stray blob in an outline drawing is not worth a note
+WIDE_SHARE = 0.02
 #: who has been warned about blobs wider than the pen (once per style and process)
 _WARNED: set = set()
 
@@ -117,7 +122,7 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
            paper_size_mm=None, margin_mm: float = 10.0, precision: int = 2,
            layers=None, stroke_width: float | None = None, pen_width_mm: float | None = None,
            width_mode: str | None = None, detail_length: float | None = None, order: bool = True,
-           title: str = "sketchify") -> tuple[str, dict]:
+           title: str = "sketchify", ink: str | None = None) -> tuple[str, dict]:
     """SVG text for a stroke set (and a report with the pen travel before/after ordering).
 
     One ``<path>`` per chain with ``M x y Q x1 y1 x2 y2 ...`` commands; round caps and joins.
@@ -128,7 +133,7 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
 
     Widths (``width_mode``): ``"pen"`` (the default with a paper size) draws every path with
     one pen of ``pen_width_mm`` (default 0.3 mm; without a paper size 1 px = 1/96 inch) and
-    colours each layer with its preview colour (:data:`LAYER_COLORS`); the ``<desc>`` and the
+    draws in black (``ink="preview"``: each layer in its colour, :data:`LAYER_COLORS`); the ``<desc>`` and the
     layers' ``data-pen-width-mm`` state the width in mm. ``"variable"`` (the default without a
     paper size) gives each path twice its chain's mean radius (or ``stroke_width`` px for all)
     and the strokes' own colours. In pen mode, paths much wider than the pen (blobs: over 4 px
@@ -144,7 +149,13 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
             for the pen separately.
         pen_width_mm: the pen, mm (> 0); only with ``width_mode="pen"``.
         width_mode: ``"pen"`` or ``"variable"`` (see above).
+        ink: the stroke colours: ``"black"`` (every path black, as a pen plots it),
+            ``"preview"`` (pen mode: each layer in its preview colour, :data:`LAYER_COLORS`, to
+            tell the layers apart on screen) or None (the default: black in pen mode, each
+            chain's own colour in variable mode, e.g. a painting's).
     """
+    if ink not in INK_MODES:
+        raise ValueError(f"ink must be one of {', '.join(map(repr, INK_MODES))}, got {ink!r}")
     physical = paper is not None or paper_size_mm is not None
     width_mode = _check_options(strokes, width, height, physical=physical, precision=precision,
                                 stroke_width=stroke_width, paper_size_mm=paper_size_mm,
@@ -156,12 +167,12 @@ def to_svg(strokes: StrokeSet, width: int, height: int, *, paper: str | None = N
     pen_mm = (DEFAULT_PEN_WIDTH_MM if pen_width_mm is None else float(pen_width_mm)) if width_mode == "pen" else None
     strokes, lay, labels = _split_layers(strokes, sel, width, height, detail_length)
     by_layer, report = _order_layers(strokes, lay, order)
-    ink = _Ink(precision, page.mm_per_unit, pen_mm, stroke_width)
+    ink = _Ink(precision, page.mm_per_unit, pen_mm, stroke_width, ink)
     # "one" / an int array: the layer groups inside one drawing group, as before
     nested = isinstance(sel, str) or not isinstance(sel, tuple)
     lines, n_paths, wide, widest = _document(by_layer, labels, page, ink, width, height, title, nested)
-    if wide:
-        _warn_wide(strokes.meta.get("style"), pen_mm)
+    if wide > max(2, WIDE_SHARE * n_paths):
+        _warn_wide(strokes.meta.get("style"), pen_mm, wide, n_paths, widest)
     report.update(paths=n_paths, segments=sum(len(v) for v in by_layer.values()), wide_paths=wide,
                   widest_mm=round(widest, 3), layers=[labels.get(k, f"layer {k}") for k in sorted(by_layer)],
                   pen_width_mm=pen_mm)
@@ -316,6 +327,7 @@ class _Ink:
     mm_per_unit: float
     pen_mm: float | None
     stroke_width: float | None
+    colours: str | None = None  # to_svg's ``ink``
 
     @property
     def pen_px(self) -> float | None:
@@ -394,26 +406,27 @@ def _path(sub: StrokeSet, c, k: int, ink: _Ink) -> tuple[str, float]:
         d.append(f"Q{f(seg[1, 0])} {f(seg[1, 1])} {f(seg[2, 0])} {f(seg[2, 1])}")
     own = 2.0 * float(sub.radius[c].mean())
     if ink.pen_mm is not None:
-        col = LAYER_COLORS.get(k, _hex(sub.color[c[0]]))
+        col = LAYER_COLORS.get(k, _hex(sub.color[c[0]])) if ink.colours == "preview" else "#000000"
         sw_text, extra = _fmt(ink.pen_px, 5), ""
     else:
         sw = ink.stroke_width if ink.stroke_width is not None else own
-        col = _hex(sub.color[c[0]])
+        col = "#000000" if ink.colours == "black" else _hex(sub.color[c[0]])
         op = float(sub.opacity[c].mean())
         sw_text = _width(sw)
         extra = f' stroke-opacity="{_fmt(op, 3)}"' if op < 0.999 else ""
     return f'<path d="{" ".join(d)}" stroke="{col}" stroke-width="{sw_text}"{extra}/>', own
 
 
-def _warn_wide(style, pen_mm) -> None:
+def _warn_wide(style, pen_mm, wide, n_paths, widest) -> None:
     """Step 6 of :func:`to_svg`: warn, once per style and process (a batch says it once), that
-    some paths are filled areas the pen draws only along their centre lines."""
+    many paths are filled areas the pen draws only along their centre lines, and what to do."""
     who = f"style {style!r}" if style else "this drawing"
     if who in _WARNED:
         return
     import warnings
 
     _WARNED.add(who)
-    warnings.warn(f"{who}: some paths are filled areas much wider than the {_fmt(pen_mm, 4)} mm pen; "
-                  f"the pen draws only their centre lines (width_mode='variable' keeps their widths)",
-                  UserWarning, stacklevel=3)  # the caller of to_svg
+    warnings.warn(f"{who}: {wide} of {n_paths} paths are filled areas up to {widest:.1f} mm wide; the "
+                  f"{_fmt(pen_mm, 4)} mm pen draws only their centre lines (to keep their widths: "
+                  f"--width-mode variable, width_mode='variable' in Python; or plot them with a wider "
+                  f"pen, --pen-width)", UserWarning, stacklevel=3)  # the caller of to_svg

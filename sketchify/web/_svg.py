@@ -70,7 +70,9 @@ def svg_options(paper: str, pen_mm: float | None, width: int, height: int) -> di
             raise WebError(400, "a pen width in mm needs a paper size (pick one)")
         stroke_width = pen_width_px(paper, pen_mm, width, height)
     # the same paper record as the CLI and the API use
-    return sketchify.PaperOptions(paper=None if paper == "none" else paper, stroke_width=stroke_width).svg_kwargs()
+    # the page shows the plotter layers in their preview colours (the CLI writes black)
+    return sketchify.PaperOptions(paper=None if paper == "none" else paper, stroke_width=stroke_width,
+                                  ink="preview").svg_kwargs()
 
 
 @router.post("/api/jobs/svg")

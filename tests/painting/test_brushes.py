@@ -88,3 +88,17 @@ def test_train_painter_owns_its_loss(tmp_path, photo):
     assert torch.is_tensor(net(torch.rand(1, 3, 32, 32)))
 
 
+
+
+def test_paint_estimates_its_time_once_from_its_first_steps():
+    import painting
+    from painting._optimize import _remaining
+
+    img = np.random.default_rng(0).random((24, 32, 3)).astype(np.float32)
+    seen = []
+    painting.paint(img, painting.PaintParams(strokes=8, size=32, steps=12), estimate=seen.append)
+    assert len(seen) == 1 and seen[0] > 0
+    # the coarse steps' pace, times the pixel ratio for the fine ones
+    assert _remaining(3.0, 3, 10, 5, 4.0) == pytest.approx(5 * 1.0 + 5 * 4.0)
+    assert _remaining(3.0, 3, 10, 0, 1.0) == pytest.approx(10.0)
+    assert _remaining(6.0, 6, 10, 5, 4.0) == pytest.approx(10.0)  # timed on fine steps already

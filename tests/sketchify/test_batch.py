@@ -228,6 +228,8 @@ def test_resume_after_an_interrupt(tmp_path):
     assert r.returncode == 0, r.stderr
     done_now = len(_rows(out))
     assert done_now == n and len(list(out.glob("*.png"))) == n
+    # -q hides the progress bar, not the result
+    assert f"{n_before} skipped (already done), 0 failed of {n}" in r.stdout, r.stdout
     _valid(out)
     lines = (out / BATCH_DIR / "attempts.jsonl").read_text().splitlines()
     # every photo written before the interrupt was recorded and not redone
@@ -277,3 +279,13 @@ def test_ctrl_c_to_the_process_group_prints_no_worker_traceback(tmp_path):
     assert "interrupted" in err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err and "CancelledError" not in err, err
     _valid(out)
+
+
+def test_the_summary_of_a_batch_with_nothing_left_to_do(tmp_path):
+    from sketchify._batch import BatchReport
+
+    idle = BatchReport(out=tmp_path, total=4, skipped=4, seconds=0.01).summary()
+    assert "0 done, 4 skipped (already done), 0 failed of 4" in idle
+    assert "worker" not in idle and "nothing to do" in idle
+    busy = BatchReport(out=tmp_path, total=4, done=3, skipped=1, seconds=2.0, workers=2).summary()
+    assert "1.50 photos/s on 2 worker(s)" in busy

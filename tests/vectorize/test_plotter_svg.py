@@ -57,12 +57,24 @@ def test_pen_width_in_mm_on_a4():
 
 def test_layers_inkscape_attributes_and_choice():
     s = _strokes()
-    svg, rep = to_svg(s, 100, 80, paper="a4", detail_length=10)
+    svg, rep = to_svg(s, 100, 80, paper="a4", detail_length=10, ink="preview")
     assert _layers(svg) == [("outlines", "1"), ("detail", "2"), ("hatching", "3")]
     assert rep["layers"] == ["outlines", "detail", "hatching"]
     for k, col in vectorize.LAYER_COLORS.items():  # a preview colour per layer
         block = svg.split(f'id="layer{k}"')[1].split("</g>\n</g>")[0]
         assert set(re.findall(r'stroke="(#[0-9a-f]{6})"', block)) == {col}
+    # by default (and with ink="black") a pen drawing is black, as the pen plots it
+    for kw in ({}, {"ink": "black"}):
+        black, _ = to_svg(s, 100, 80, paper="a4", detail_length=10, **kw)
+        assert set(re.findall(r'stroke="(#[0-9a-f]{6})"', black)) == {"#000000"}
+        assert black.replace("#000000", "") != svg.replace("#000000", "")  # the colours moved
+    colored = StrokeSet(s.control, s.radius, color=np.tile([0.8, 0.2, 0.1], (len(s), 1)), group=s.group)
+    own, _ = to_svg(colored, 100, 80)  # variable mode keeps a chain's own colour (paintings)
+    assert set(re.findall(r'stroke="(#[0-9a-f]{6})"', own)) == {"#cc331a"}
+    forced, _ = to_svg(colored, 100, 80, ink="black")
+    assert set(re.findall(r'stroke="(#[0-9a-f]{6})"', forced)) == {"#000000"}
+    with pytest.raises(ValueError, match="ink"):
+        to_svg(s, 100, 80, ink="red")
     counts = {k: svg.split(f'id="layer{k}"')[1].split("</g>\n</g>")[0].count("<path") for k in (1, 2, 3)}
     assert counts == {1: 2, 2: 3, 3: 2}
     only, rep = to_svg(s, 100, 80, paper="a4", layers="outlines,hatching", detail_length=10)
@@ -86,9 +98,20 @@ def test_byte_stable_and_warns_about_blobs():
     assert a.encode() == to_svg(_strokes(), 100, 80, paper="a4")[0].encode()
     vectorize._svg_write._WARNED.discard("style 'xdog'")
     fat = StrokeSet(s.control, np.full((len(s), 2), 6.0, np.float32), group=s.group, layer=s.layer, meta={"style": "xdog"})
-    with pytest.warns(UserWarning, match="xdog.*wider than the 0.3 mm pen"):
+    with pytest.warns(UserWarning, match=r"xdog': 5 of \d+ paths are filled areas up to .* mm wide; "
+                                         r"the 0.3 mm pen .*--width-mode variable.*--pen-width"):
         _, rep = to_svg(fat, 100, 80, paper="a4")
     assert rep["wide_paths"] == 5  # outlines and detail; hatching is drawn with the pen anyway
+    # one stray blob among many thin paths is counted but not worth a note
+    vectorize._svg_write._WARNED.discard("style 'xdog'")
+    many = StrokeSet.concat([fat.subset(np.arange(4))] + [s] * 60)  # one fat chain, 420 thin
+    many.meta["style"] = "xdog"
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _, rep = to_svg(many, 100, 80, paper="a4")
+    assert rep["wide_paths"] >= 1
 
 
 def test_vpype_reads_layers_and_pen_width(tmp_path):
