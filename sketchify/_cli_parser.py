@@ -68,7 +68,10 @@ def vector_options(ap, title: str) -> None:
     g.add_argument("--hatch-spacing", type=float, default=None, metavar="PX",
                    help="densest hatching line spacing, source px (0.5..1000; default longer side / 200, >= 2)")
     g.add_argument("--hatch-direction", default="fixed", choices=["fixed", "flow"],
-                   help="hatching at fixed angles, or along the edge tangent flow")
+                   help="hatching at fixed angles, or as continuous streamlines along the photo's flow")
+    g.add_argument("--tone", default="hatch", choices=["hatch", "stipple", "single-line"],
+                   help="the tone as hatching, as stipples (dots a pen can plot), or as one continuous "
+                        "line through the stipples")
     g.add_argument("--ink", default="black", choices=["black", "preview"],
                    help="stroke colours: black (default: as the pen plots it), or preview (each plotter "
                         "layer in its own colour, to tell them apart on screen)")

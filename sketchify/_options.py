@@ -15,11 +15,13 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-__all__ = ["TraceOptions", "PaperOptions", "DETAIL_LEVELS", "HATCHING_MODES", "HATCH_DIRECTIONS"]
+__all__ = ["TraceOptions", "PaperOptions", "DETAIL_LEVELS", "HATCHING_MODES", "HATCH_DIRECTIONS", "TONE_STROKES"]
 
 DETAIL_LEVELS = ("low", "medium", "high")
 HATCHING_MODES = ("auto", "on", "off")
 HATCH_DIRECTIONS = ("fixed", "flow")
+#: how a tone becomes strokes: hatching, stipples (dots), or one continuous line through them
+TONE_STROKES = ("hatch", "stipple", "single-line")
 
 
 def _number(name, value, lo, hi, *, lo_open=False, integer=False, optional=True, unit=""):
@@ -58,7 +60,11 @@ class TraceOptions:
         hatching: ``"auto"`` (the tone styles hatch their tone), ``"on"``, ``"off"``.
         hatch_spacing: px between hatching lines at the densest (None: from the size, or from
             the pen on the paper).
-        hatch_direction: ``"fixed"`` angles or ``"flow"`` (along the edge tangent flow).
+        hatch_direction: ``"fixed"`` angles or ``"flow"`` (continuous streamlines along the
+            photo's flow, evenly spaced by the tone: :func:`vectorize.streamline_hatch`).
+        tone: how the tone is drawn: ``"hatch"`` (hatching), ``"stipple"`` (weighted Voronoi
+            stippling, :func:`vectorize.stipple`) or ``"single-line"`` (one continuous path
+            through the stipples, TSP-ordered).
     """
 
     detail: str = "medium"
@@ -71,6 +77,7 @@ class TraceOptions:
     hatching: str = "auto"
     hatch_spacing: float | None = None
     hatch_direction: str = "fixed"
+    tone: str = "hatch"
 
     def __post_init__(self):
         _option("detail", self.detail, DETAIL_LEVELS)
@@ -82,6 +89,7 @@ class TraceOptions:
         _option("hatching", self.hatching, HATCHING_MODES)
         _number("hatch_spacing", self.hatch_spacing, 0.5, 1000, unit="px")
         _option("hatch_direction", self.hatch_direction, HATCH_DIRECTIONS)
+        _option("tone", self.tone, TONE_STROKES)
 
     def kwargs(self) -> dict:
         """The options as keywords (of :func:`sketchify.trace`, which takes them one by one)."""

@@ -81,21 +81,27 @@ def _style_parts(image, style, params):
     return c(ink), c(lines), c(tone)
 
 
-def _hatch(tone, image, *, spacing, direction, pen=None):
-    """Hatching of ``tone``: every ``spacing`` px at the densest, or (``pen``: the pen width in
-    source px, and no ``spacing``) spaced so that the pen's ink covers the paper like the tone."""
-    from vectorize import hatch
+def _hatch(tone, image, *, spacing, direction, pen=None, kind="hatch"):
+    """The strokes of ``tone``: hatching every ``spacing`` px at the densest, or (``pen``: the
+    pen width in source px, and no ``spacing``) spaced so that the pen's ink covers the paper
+    like the tone; ``kind`` ``"stipple"`` / ``"single-line"``: stipples (or one line through
+    them) about ``spacing`` px apart at the darkest (default: the longer side / 150, >= 3 px)."""
+    import vectorize
 
+    if kind != "hatch":
+        if spacing is None and pen is None:
+            spacing = max(3.0, round(max(tone.shape) / 150, 1))
+        kw = dict(pen=float(pen)) if spacing is None else dict(spacing=float(spacing))
+        return vectorize.stipple(tone, tsp=kind == "single-line", **kw)
     if spacing is None and pen is None:
         spacing = max(2.0, round(max(tone.shape) / 200, 1))
-    flow = None
-    if direction == "flow":
-        from filters import edge_tangent_flow
+    kw = dict(pen=float(pen)) if spacing is None else dict(spacing=float(spacing))
+    if direction == "flow":  # continuous streamlines along the photo's flow (no tiles)
+        from filters import structure_tensor_flow
 
-        flow = edge_tangent_flow(image if image is not None else 1.0 - tone)[0]
-    if spacing is None:
-        return hatch(tone, pen=float(pen), flow=flow)
-    return hatch(tone, spacing=float(spacing), flow=flow)
+        flow = structure_tensor_flow(image if image is not None else 1.0 - tone, tensor_sigma=3.0)[0]
+        return vectorize.streamline_hatch(tone, flow, **kw)
+    return vectorize.hatch(tone, **kw)
 
 
 def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):
@@ -248,7 +254,7 @@ def vectorize(image, *, style: str | None = None, options: TraceOptions | None =
             pen = pen_px(tone.shape[1], tone.shape[0], paper=paper.paper, margin_mm=paper.margin_mm,
                          pen_width_mm=DEFAULT_PEN_WIDTH_MM if paper.pen_width_mm is None else paper.pen_width_mm)
         strokes = _with_hatching(strokes, _hatch(tone, img, spacing=opts.hatch_spacing,
-                                                 direction=opts.hatch_direction, pen=pen))
+                                                 direction=opts.hatch_direction, pen=pen, kind=opts.tone))
     else:
         res = sketch(image, style=style, max_side=max_side, **overrides)
         ink = res.ink

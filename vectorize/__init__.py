@@ -15,6 +15,8 @@ from . import bezier
 from ._api import DETAIL_LEVELS, DetailLevel, detail_params, vectorize_ink
 from ._fit import FitParams, fit_path, fit_paths
 from ._hatch import HATCH_ANGLES, hatch, line_thresholds, pen_px, pen_spacing
+from ._stipple import pen_up_travel, stipple, stipple_points, stipple_tone_error, tsp_order
+from ._streamlines import streamline_hatch
 from ._refine import RefineParams, refine
 from ._strokes import StrokeSet
 from ._order import chain_ends, order_chains, pen_travel
@@ -24,7 +26,8 @@ from ._svg_write import (DEFAULT_PEN_WIDTH_MM, DETAIL_FRACTION, INK_MODES, LAYER
 from ._vpype import to_line_collection, to_vpype_document
 from ._trace import TracedPath, binarize, trace_paths
 
-__all__ = ["StrokeSet", "to_line_collection", "to_vpype_document", "hatch", "HATCH_ANGLES", "line_thresholds", "pen_px", "pen_spacing", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
+__all__ = ["StrokeSet", "to_line_collection", "to_vpype_document", "hatch", "streamline_hatch", "stipple",
+           "stipple_points", "stipple_tone_error", "tsp_order", "pen_up_travel", "HATCH_ANGLES", "line_thresholds", "pen_px", "pen_spacing", "trace_paths", "binarize", "TracedPath", "fit_path", "fit_paths",
            "FitParams", "refine", "RefineParams", "to_svg", "write_svg", "read_svg", "SVGReadError",
            "order_chains", "pen_travel", "PAPER_SIZES_MM", "LAYER_NAMES", "LAYER_COLORS", "INK_MODES",
            "DEFAULT_PEN_WIDTH_MM", "WIDTH_MODES", "assign_layers", "parse_layers", "DETAIL_FRACTION", "chain_ends", "vectorize_ink", "DETAIL_LEVELS", "DetailLevel",

@@ -38,7 +38,7 @@ HEX = math.sqrt(3.0) / 2.0
 #: is given
 DEFAULT_SPACING = 3.0
 #: with a pen, the spacing is chosen so that the darkest tone gets this mean ink coverage
-#: (dots about 1.3 pen widths apart; 0.907 would be touching discs)
+#: (dots 1.2 to 1.7 pen widths apart, the segment counted; 0.907 would be touching discs)
 PEN_STIPPLE_DARKEST = 0.6
 #: length of a dot's straight segment as a fraction of ``dot_size`` (its round caps add the
 #: radius at each end, so a dot's footprint is 1.5 x 1 ``dot_size`` with the default radius)
@@ -48,8 +48,8 @@ DOT_LENGTH = 0.5
 #: grid is supersampled (each pixel split into f x f equal samples, f <= :data:`MAX_SUPERSAMPLE`)
 #: or area-averaged down (coarse grid only) to get them
 FINE_SAMPLES = 16
-COARSE_SAMPLES = 4
-FINE_ITERATIONS = 5
+COARSE_SAMPLES = 8
+FINE_ITERATIONS = 10
 MAX_SUPERSAMPLE = 4
 #: at most this many grid samples (the grid is area-averaged down further above it)
 MAX_GRID = 2 ** 21
@@ -198,13 +198,13 @@ def stipple_points(tone: np.ndarray, *, n_dots: int | None = None, spacing: floa
     pixels, uniform inside a pixel, from ``numpy.random.default_rng(rng)``), then ``iterations``
     steps of weighted Lloyd relaxation move each dot to the tone-weighted centroid of its
     Voronoi cell. The cells are found with a k-d tree (``scipy.spatial.cKDTree``) over the
-    centres of the inked samples of a grid: the last 5 steps on a fine grid, whose cells at the
+    centres of the inked samples of a grid: the last 10 steps on a fine grid, whose cells at the
     darkest tone hold about 16 samples (the pixel grid, or each pixel split into f x f equal
     samples, f <= 4, when the dots are closer than about 4 px), the steps before on a coarse
-    one with about 4 (area-averaged down where the dots are far apart); at most 2**21
-    samples. Each grid stage stops early when no dot moves more than 0.001 px. A dot whose cell holds no
-    ink stays where it is and is dropped at the end (so slightly fewer than ``n_dots`` may
-    come back; dots then always lie inside the convex hull of the inked pixels).
+    one with about 8 (area-averaged down where the dots are far apart); at most 2**21
+    samples. Each grid stage stops early when no dot moves more than 0.001 px. A dot whose
+    cell holds no ink stays where it is and is dropped at the end (so slightly fewer than
+    ``n_dots`` may come back; the dots always lie inside the convex hull of the inked pixels).
 
     Args:
         tone: float (H, W) ink in [0, 1] (1 = full ink), e.g. :func:`filters.tone_map`.
@@ -298,6 +298,10 @@ def stipple(tone: np.ndarray, *, n_dots: int | None = None, spacing: float | Non
     pen order improves on it). With ``tsp=True`` the dots become ONE chain instead: straight
     strokes from dot to dot in :func:`tsp_order` (each stroke's P0 is the previous one's P2).
 
+    Measured (2 slow, shared cores) on ``filters.tone_map(skimage.data.camera())`` (512 x 512):
+    5 000 dots in 2.5 s (``tsp=True`` 3.2-4.4 s); the default 3 px spacing asks for 16 585
+    dots and a supersampled grid, 12 s.
+
     Args:
         tone: float (H, W) ink in [0, 1] (1 = full ink), e.g. :func:`filters.tone_map`.
         n_dots: number of dots (integer >= 0), or by the dot-count law from ``spacing``.
@@ -388,10 +392,11 @@ def tsp_order(points, *, rng=0, two_opt: bool = True, or_opt: bool = True, max_p
     deterministic: the same points give the same order, with or without numba (which compiles
     the kernels; without it they run as plain Python, slower).
 
-    Measured on 5 000 uniform random points in 512 x 512 px (2 slow cores): the tour 0.8 s,
-    the search 0.2 s with numba (plain Python: 7 s with Or-opt, 1.3 s without); the path is
-    about 15 % shorter than the nearest-neighbour tour (and about 5 % above the expected
-    optimal tour, 0.7124 sqrt(N A)).
+    Measured on 5 000 uniform random points in 512 x 512 px (2 slow, shared cores): 0.7 s in
+    all with numba loaded (the tour 0.5 s, the search 0.2 s; numba's first load in a process
+    adds about 0.8 s), 8.5-9.5 s as plain Python (1.3 s with ``or_opt=False``); the path is
+    16 % shorter than the nearest-neighbour tour (26 980 px against 31 936) and about 5 %
+    above the expected optimal tour, 0.7124 sqrt(N A).
 
     Args:
         points: (N, 2) finite positions (px).

@@ -35,6 +35,8 @@ SPARSEST = 4.0
 CROSS_TONE = 0.5
 _FALLBACK = (math.sqrt(0.5), -math.sqrt(0.5))  # 45 deg on screen (y down) where the flow is zero
 _KINK = 0.5  # cos of the largest turn of one step (60 deg): sharper turns end the streamline
+_CONE = math.cos(math.radians(70))  # a line within 70 deg of one direction never meets itself
+_CANDIDATES = 0.5  # seed candidates every 0.5 spacing px along an accepted line
 _SEED_SLACK = 0.95  # a seed is valid at >= 0.95 d_sep from the others (curved parents)
 _BIG = 1e6
 _KEY = 1 << 20
@@ -98,14 +100,23 @@ def _check(tone, flow, spacing, min_tone, min_length, families, step, region, wi
     return np.clip(a.astype(np.float32), 0, 1), f.astype(np.float64), region
 
 
+def _view(a):
+    """A flat float64 memoryview of an array: Python floats by index, as fast as a list and
+    8 bytes an item."""
+    return memoryview(np.ascontiguousarray(a, np.float64).ravel())
+
+
 class _Field:
     """Distances from raster nodes (node (i, j) at (j res, i res) px) to the nearest stamped
-    point of the accepted streamlines of one family; ``_BIG`` where none is near."""
+    point of the accepted streamlines of one family; ``_BIG`` where none is near. A margin of
+    ``m`` nodes on every side (stored at (i + m, j + m)) takes the stamps without clipping."""
 
-    def __init__(self, h, w, res):
+    def __init__(self, h, w, res, max_rad):
         self.res, self.inv = res, 1.0 / res
-        self.nw, self.nh = int(math.ceil(w / res)) + 2, int(math.ceil(h / res)) + 2
-        self.a = np.full(self.nw * self.nh, _BIG)
+        self.m = int(math.ceil(max_rad * self.inv)) + 3
+        self.nw, self.nh = int(math.ceil(w / res)) + 2 + 2 * self.m, int(math.ceil(h / res)) + 2 + 2 * self.m
+        self.off = self.m * self.nw + self.m  # flat index of node (0, 0)
+        self.a = np.full(self.nw * self.nh, _BIG, np.float32)
         self.mv = memoryview(self.a)
         self._discs = {}
 
@@ -113,28 +124,47 @@ class _Field:
         """Bilinear distance at (x, y) (inside the image)."""
         u, v, mv, nw = x * self.inv, y * self.inv, self.mv, self.nw
         j, i = int(u), int(v)
-        a, b, q = u - j, v - i, int(v) * nw + j
+        a, b, q = u - j, v - i, i * nw + j + self.off
         return (mv[q] * (1 - a) + mv[q + 1] * a) * (1 - b) + (mv[q + nw] * (1 - a) + mv[q + nw + 1] * a) * b
 
+    def at_many(self, pts):
+        """:meth:`at` for many points (n, 2) inside the image."""
+        u = pts * self.inv
+        j = np.floor(u).astype(np.int64)
+        f = (u - j).astype(np.float32)
+        q = j[:, 1] * self.nw + j[:, 0] + self.off
+        a, nw = self.a, self.nw
+        return ((a[q] * (1 - f[:, 0]) + a[q + 1] * f[:, 0]) * (1 - f[:, 1])
+                + (a[q + nw] * (1 - f[:, 0]) + a[q + nw + 1] * f[:, 0]) * f[:, 1])
+
     def _disc(self, c):
+        """Offsets (x, y and flat) from a point's floor node to the nodes that can lie within
+        ``c`` cells of it (of any point in that cell): ``|o - (1/2, 1/2)| <= c + sqrt(1/2)``."""
         if c not in self._discs:
-            r = c + 1.5  # the nodes within c cells of a point lie within c + 1.5 of its floor node
-            oy, ox = np.mgrid[-c - 1:c + 3, -c - 1:c + 3]
-            keep = (ox - 0.5) ** 2 + (oy - 0.5) ** 2 <= r * r
-            self._discs[c] = (oy[keep], ox[keep])
+            oy, ox = np.mgrid[-c:c + 2, -c:c + 2]
+            keep = (ox - 0.5) ** 2 + (oy - 0.5) ** 2 <= (c + 0.7072) ** 2
+            oy, ox = oy[keep], ox[keep]
+            self._discs[c] = (ox.astype(np.float32), oy.astype(np.float32), oy * self.nw + ox)
         return self._discs[c]
 
     def stamp(self, pts, rad):
-        """Record the points (n, 2) at every node within ``rad`` (n,) px of them."""
+        """Record the points (n, 2) at every node within ``rad`` (n,) px of them (``rad`` at
+        most the ``max_rad`` of the constructor)."""
+        u = pts * self.inv
+        base = np.floor(u).astype(np.int64)
+        frac = (u - base).astype(np.float32)  # in cells, from the floor node
+        r2 = (rad * self.inv).astype(np.float32) ** 2
+        flat = base[:, 1] * self.nw + base[:, 0] + self.off
         cells = np.ceil(rad * self.inv).astype(np.int64)
-        base = np.floor(pts * self.inv).astype(np.int64)
-        for c in np.unique(cells):
-            sel = cells == c
-            oy, ox = self._disc(int(c))
-            jj, ii = base[sel, 0, None] + ox, base[sel, 1, None] + oy
-            ok = (jj >= 0) & (jj < self.nw) & (ii >= 0) & (ii < self.nh)
-            d = np.hypot(jj * self.res - pts[sel, 0, None], ii * self.res - pts[sel, 1, None])
-            np.minimum.at(self.a, (ii * self.nw + jj)[ok], d[ok])
+        classes = np.unique(cells)
+        for c in classes:
+            sel = slice(None) if len(classes) == 1 else cells == c
+            ox, oy, of = self._disc(int(c))
+            dx, dy = ox - frac[sel, 0, None], oy - frac[sel, 1, None]
+            d2 = dx * dx
+            d2 += dy * dy
+            keep = d2 <= r2[sel, None]
+            np.minimum.at(self.a, (flat[sel, None] + of)[keep], np.sqrt(d2[keep]) * np.float32(self.res))
 
 
 def _sampler(flow, w, h):
@@ -142,30 +172,26 @@ def _sampler(flow, w, h):
     interpolated bilinearly (a tangent's sign does not matter there), halved, and turned onward
     (towards (rx, ry)); the fallback direction where all four are zero; None where they cancel."""
     tx, ty = flow[..., 0].astype(np.float64), flow[..., 1].astype(np.float64)
-    cc, ss = (tx * tx - ty * ty).ravel().tolist(), (2 * tx * ty).ravel().tolist()
-    w1, h1 = w - 1, h - 1
+    # one pixel of edge padding: pixel (i, j) at (i + 1, j + 1), bilinear without clamping
+    cc, ss = (_view(np.pad(v, 1, mode="edge")) for v in (tx * tx - ty * ty, 2 * tx * ty))
+    wp = w + 2
     hyp, sqrt = math.hypot, math.sqrt
 
     def sample(x, y, rx, ry):
-        fx, fy = x - 0.5, y - 0.5
-        fx = 0.0 if fx < 0.0 else (w1 if fx > w1 else fx)
-        fy = 0.0 if fy < 0.0 else (h1 if fy > h1 else fy)
+        fx, fy = x + 0.5, y + 0.5  # inside the image: in [0.5, w + 0.5) x [0.5, h + 0.5)
         j, i = int(fx), int(fy)
         a, b = fx - j, fy - i
         a1, b1 = 1.0 - a, 1.0 - b
-        k00 = i * w + j
-        k01 = k00 + 1 if j < w1 else k00
-        k10 = k00 + w if i < h1 else k00
-        k11 = k10 + (k01 - k00)
-        c = (cc[k00] * a1 + cc[k01] * a) * b1 + (cc[k10] * a1 + cc[k11] * a) * b
-        s = (ss[k00] * a1 + ss[k01] * a) * b1 + (ss[k10] * a1 + ss[k11] * a) * b
+        k = i * wp + j
+        c = (cc[k] * a1 + cc[k + 1] * a) * b1 + (cc[k + wp] * a1 + cc[k + wp + 1] * a) * b
+        s = (ss[k] * a1 + ss[k + 1] * a) * b1 + (ss[k + wp] * a1 + ss[k + wp + 1] * a) * b
         n = hyp(c, s)
         if n > 1e-3:
-            c /= n
-            ux, uy = sqrt(max(0.5 + 0.5 * c, 0.0)), sqrt(max(0.5 - 0.5 * c, 0.0))
+            c = 0.5 * c / n  # in [-0.5, 0.5]: the half angle's cosine and sine
+            ux, uy = sqrt(0.5 + c), sqrt(0.5 - c)
             if s < 0.0:
                 uy = -uy
-        elif any(cc[k] or ss[k] for k in (k00, k01, k10, k11)):
+        elif any(cc[q] or ss[q] for q in (k, k + 1, k + wp, k + wp + 1)):
             return None
         else:
             ux, uy = _FALLBACK
@@ -181,17 +207,24 @@ class _Tracer:
         h, w = allow.shape
         self.h, self.w, self.step, self.cap = h, w, step, cap
         self.sample = _sampler(flow, w, h)
+        self.allow_np = allow
         self.allow = np.ascontiguousarray(allow, np.uint8).tobytes()
         self.dsep = dsep
-        self.dsep_l = dsep.ravel().tolist()
-        self.dtest_l = (0.5 * dsep).ravel().tolist()
-        from scipy.ndimage import maximum_filter
+        self.dsep_l, self.dtest_l = _view(dsep), _view(0.5 * dsep)
+        self.dt_max = 0.5 * SPARSEST * spacing
+        from scipy.ndimage import maximum_filter, minimum_filter
 
         # the largest separation within reach: stamping that far serves every query near
         size = 2 * int(math.ceil(SPARSEST * spacing)) + 3
         self.res = min(1.0, spacing / 2.0)
         self.reach = maximum_filter(dsep, size=size, mode="nearest") + 1.5 * self.res
-        self.field = _Field(h, w, self.res)
+        self.field = _Field(h, w, self.res, float(self.reach.max()))
+        # the walk skips the field's test while the distance that it found exceeds the largest
+        # d_test within ``size // 2`` px (dt_near) by more than the steps made since; the field
+        # holds every line within ``sure`` px of a point (stamped at least that far)
+        self.dt_near = _view(0.5 * maximum_filter(dsep, size=size, mode="nearest"))
+        self.sure = _view(minimum_filter(self.reach, size=size, mode="nearest") - 1.5 * self.res)
+        self.skip_max = max(0, int((size // 2) / step) - 1)
 
     def valid(self, x, y):
         if not (0.0 <= x < self.w and 0.0 <= y < self.h):
@@ -205,37 +238,46 @@ class _Tracer:
         if d is None:
             return np.array([[sx, sy]])
         dt = self.dtest_l[int(sy) * self.w + int(sx)]
-        # the own line is tested from 3 d_test behind along it, in cells of d_test (at the seed)
-        lag, cs = max(2, int(math.ceil(3.0 * dt / self.step))), max(dt, self.step)
+        # the own line is tested from 3 d_test behind along it, in cells of 2 d_test (at the seed)
+        lag, cs = max(2, int(math.ceil(3.0 * dt / self.step))), max(min(2 * dt, self.dt_max), self.step)
         seed = (sx, sy)
-        fwd = self._walk(sx, sy, d[0], d[1], [seed], lag, cs, self.cap)
-        bwd = self._walk(sx, sy, -d[0], -d[1], [seed] + fwd, lag, cs, self.cap - len(fwd))
+        fwd, cone = self._walk(sx, sy, d[0], d[1], [seed], lag, cs, self.cap, True)
+        bwd, _ = self._walk(sx, sy, -d[0], -d[1], [seed] + fwd, lag, cs, self.cap - len(fwd), cone)
         return np.array(bwd[::-1] + [seed] + fwd)
 
-    def _walk(self, x, y, rx, ry, opp, lag, cs, n_max):
+    def _walk(self, x, y, rx, ry, opp, lag, cs, n_max, cone):
         """Midpoint (RK2) steps from (x, y) onward along (rx, ry) until a stop rule: the image's
         edge, a disallowed pixel, another streamline nearer than d_test, the own line (points
-        at least ``lag`` steps away along it) nearer than d_test, a kink, or ``n_max`` steps."""
+        at least ``lag`` steps away along it, ``opp`` the other half) nearer than d_test, a
+        kink, or ``n_max`` steps. While the whole line stays within 70 degrees of its first
+        direction (``cone``) it cannot come back near itself and the own test is skipped.
+        Returns the points (without the start) and whether it stayed in the cone."""
         w, h, step, half, sample = self.w, self.h, self.step, 0.5 * self.step, self.sample
-        allow, dtest = self.allow, self.dtest_l
-        fmv, fnw, finv = self.field.mv, self.field.nw, self.field.inv
+        allow, dtest, dt_near, sure, skip_max = self.allow, self.dtest_l, self.dt_near, self.sure, self.skip_max
+        skip_inv = 1.0 / (math.sqrt(2.0) * step)
+        fmv, fnw, finv, foff = self.field.mv, self.field.nw, self.field.inv, self.field.off
         ics, own, n_opp, near_own = 1.0 / cs, {}, len(opp), self._near_own
 
         def put(p):
             u, v = p[0] * ics, p[1] * ics
             own.setdefault(int(v) * _KEY + int(u), []).append((u, v))
 
-        for p in opp[lag:]:
-            put(p)
+        ax, ay, far = rx, ry, lag * step * _CONE
+        if not cone:
+            for p in opp[lag:]:
+                put(p)
         out = []
-        while len(out) < n_max:
+        add = out.append
+        free = 0  # the field's test holds for the steps up to this one without a look
+        for n in range(1, n_max + 1):  # n: the index of the new point along this walk (the seed is 0)
             d1 = sample(x, y, rx, ry)
             if d1 is None:
                 break
-            mx, my = x + half * d1[0], y + half * d1[1]
+            ux, uy = d1
+            mx, my = x + half * ux, y + half * uy
             if not (0.0 <= mx < w and 0.0 <= my < h):
                 break
-            d2 = sample(mx, my, d1[0], d1[1])
+            d2 = sample(mx, my, ux, uy)
             if d2 is None:
                 break
             bx, by = d2
@@ -246,21 +288,32 @@ class _Tracer:
             if not allow[k]:
                 break
             dt = dtest[k]
-            u, v = nx * finv, ny * finv
-            j, i = int(u), int(v)
-            a, b, q = u - j, v - i, i * fnw + j
-            if (fmv[q] * (1 - a) + fmv[q + 1] * a) * (1 - b) + (fmv[q + fnw] * (1 - a) + fmv[q + fnw + 1] * a) * b < dt:
+            if n > free:
+                u, v = nx * finv, ny * finv
+                j, i = int(u), int(v)
+                a, b, q = u - j, v - i, i * fnw + j + foff
+                f = (fmv[q] * (1 - a) + fmv[q + 1] * a) * (1 - b) + (fmv[q + fnw] * (1 - a) + fmv[q + fnw + 1] * a) * b
+                if f < dt:
+                    break
+                # the distance is at least min(f, sure) and falls by at most a step a step (by
+                # sqrt(2) for some slack), d_test is at most dt_near nearby: no stop before ``free``
+                free = n + min(int(((f if f < sure[k] else sure[k]) - dt_near[k]) * skip_inv), skip_max)
+            if not cone:
+                if 0 <= lag - n < n_opp:
+                    put(opp[lag - n])
+                if n - lag >= 1:
+                    put(out[n - lag - 1])
+            elif bx * ax + by * ay < _CONE or dt > far:  # from here on the own test counts
+                cone = False
+                for p in opp[max(0, lag - n):]:
+                    put(p)
+                for p in out[:max(0, n - lag)]:
+                    put(p)
+            if own and not cone and near_own(own, nx * ics, ny * ics, dt * ics):
                 break
-            n = len(out) + 1  # the index of (nx, ny) along this walk (the seed is 0)
-            if 0 <= lag - n < n_opp:
-                put(opp[lag - n])
-            if n - lag >= 1:
-                put(out[n - lag - 1])
-            if own and near_own(own, nx * ics, ny * ics, dt * ics):
-                break
-            out.append((nx, ny))
+            add((nx, ny))
             x, y, rx, ry = nx, ny, bx, by
-        return out
+        return out, cone
 
     @staticmethod
     def _near_own(own, u, v, r):
@@ -291,19 +344,22 @@ class _Tracer:
         self.field.stamp(pts, self.reach[iy, ix])
 
     def candidates(self, pts, every):
-        """Seed candidates d_sep away on both sides of every ``every``-th point: [d_sep there, x, y]."""
-        if len(pts) < 2:
+        """Seed candidates d_sep away on both sides of every ``every``-th point, less those
+        that are invalid already (the field only shrinks): [d_sep there, x, y]."""
+        n = len(pts)
+        if n < 2:
             return []
-        tan = np.gradient(pts, axis=0)
-        tan /= np.maximum(np.linalg.norm(tan, axis=1, keepdims=True), 1e-12)
-        p, t = pts[::every], tan[::every]
-        ix = np.clip(p[:, 0].astype(np.int64), 0, self.w - 1)
-        iy = np.clip(p[:, 1].astype(np.int64), 0, self.h - 1)
-        off = np.stack([-t[:, 1], t[:, 0]], 1) * self.dsep[iy, ix][:, None]
-        c = np.stack([p + off, p - off], 1).reshape(-1, 2)
-        cx = np.clip(c[:, 0], 0, self.w - 1).astype(np.int64)
-        cy = np.clip(c[:, 1], 0, self.h - 1).astype(np.int64)
-        return np.column_stack([self.dsep[cy, cx], c]).tolist()
+        i = np.arange(0, n, every)
+        tan = pts[np.minimum(i + 1, n - 1)] - pts[np.maximum(i - 1, 0)]
+        p = pts[i]
+        d = self.dsep[p[:, 1].astype(np.int64), p[:, 0].astype(np.int64)]
+        off = np.stack([-tan[:, 1], tan[:, 0]], 1) * (d / np.maximum(np.hypot(tan[:, 0], tan[:, 1]), 1e-12))[:, None]
+        c = np.concatenate([p + off, p - off])
+        c = c[(c[:, 0] >= 0) & (c[:, 0] < self.w) & (c[:, 1] >= 0) & (c[:, 1] < self.h)]
+        cx, cy = c[:, 0].astype(np.int64), c[:, 1].astype(np.int64)
+        d = self.dsep[cy, cx]
+        ok = self.allow_np[cy, cx] & (self.field.at_many(c) >= _SEED_SLACK * d)
+        return np.column_stack([d, c])[ok].tolist()
 
     def dsep_at(self, x, y):
         return self.dsep_l[min(int(y), self.h - 1) * self.w + min(int(x), self.w - 1)]
@@ -314,7 +370,7 @@ def _family(tr, seeds, min_length, spacing, step):
     streamlines, darkest (smallest ``d_sep``) first and first in first out among equals, then
     the next initial seed (darkest first). Returns the streamlines."""
     lines, failed, heap, order = [], set(), [], itertools.count()
-    every = max(1, int(round(0.5 * spacing / step)))
+    every = max(1, int(round(_CANDIDATES * spacing / step)))
     fail_inv = 2.0 / spacing
     seeds = sorted(seeds, key=lambda p: tr.dsep_at(p[0], p[1]))  # stable: random among equals
     for seed in seeds:
@@ -338,10 +394,12 @@ def _family(tr, seeds, min_length, spacing, step):
 
 
 def _seed_grid(h, w, cell, rng):
-    """A jittered grid, one seed per ``cell`` x ``cell`` px, in random order."""
+    """A jittered grid, one seed per ``cell`` x ``cell`` px (cut at the image's edges), in
+    random order."""
     gy, gx = np.mgrid[0:int(math.ceil(h / cell)), 0:int(math.ceil(w / cell))]
-    pts = (np.stack([gx.ravel(), gy.ravel()], 1) + rng.random((gx.size, 2))) * cell
-    pts = pts[(pts[:, 0] < w) & (pts[:, 1] < h)]
+    lo = np.stack([gx.ravel(), gy.ravel()], 1) * cell
+    size = np.minimum(cell, np.array([w, h]) - lo)
+    pts = lo + rng.random((len(lo), 2)) * size
     return pts[rng.permutation(len(pts))].tolist()
 
 

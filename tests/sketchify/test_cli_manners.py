@@ -72,3 +72,25 @@ def test_help_shows_defaults(capsys):
 
     help_text = " ".join(build_parser().format_help().split())
     assert all(m in help_text for m in METHODS) and "see the report" not in help_text
+
+
+@pytest.mark.parametrize("flags", [["--tone", "stipple"], ["--tone", "single-line"], ["--hatch-direction", "flow"]])
+def test_tone_as_stipples_one_line_or_streamlines(tmp_path, photo_file, flags):
+    import sketchify
+
+    out = tmp_path / "t.svg"
+    assert main([str(photo_file), "-o", str(out), "--style", "pencil", "--paper", "a6", "-q", *flags]) == 0
+    text = out.read_text()
+    assert 'inkscape:label="hatching"' in text and text.split('id="layer3"')[1].count("<path") > 0
+    key = flags[0].lstrip("-").replace("-", "_")
+    strokes, _ = sketchify.vectorize(sketchify.load_image(photo_file), style="pencil", **{key: flags[1]})
+    tone = strokes.subset(np.nonzero(strokes.layer == 3)[0])
+    assert 0 < len(tone) < len(strokes)  # the tone layer beside the outlines
+    chains = tone.chains()
+    if flags[1] == "single-line":
+        assert len(chains) == 1 and len(chains[0]) == len(tone)  # one pen-down path
+    elif flags[1] == "stipple":
+        assert len(chains) == len(tone) and float(tone.lengths().max()) < 2.0  # dots
+    else:
+        lengths = [float(tone.lengths()[c].sum()) for c in chains]
+        assert min(lengths) >= 6.0 - 0.5 and np.median([len(c) for c in chains]) > 1  # curves, no ticks
