@@ -8,12 +8,16 @@ dense where dark, sparse where light.
 
 Neighbour queries go through a distance raster (one node every ``min(1, spacing / 2)`` px) that
 holds, at each node, the exact distance to the nearest stamped point of the accepted
-streamlines, stamped (vectorised, ``np.minimum.at``) within the largest separation of the
-neighbourhood only when a streamline is accepted; a query is then a bilinear lookup, O(1). The
-tracing is pure Python (RK2 steps), the whole roughly linear in the length drawn. Measured
-(2 slow cores, 2026-12): a 512 x 512 ramp tone (0 -> 1) with circular flow, ``spacing=3``, about
-2.4 s for ``families=1`` and 3.2 s for ``families=2``; a uniform full-ink tone (the worst case,
-about 87,000 px of lines) about 4.3 s for ``families=1``.
+streamlines of the family, stamped (vectorised, ``np.minimum.at``) within the largest separation
+of the neighbourhood when a streamline is accepted; a query is then a bilinear lookup, O(1).
+The tracing is pure Python (RK2 steps), the whole roughly linear in the length drawn.
+
+Measured on this project's 2-core CPU (2026-12, shared: the spread is its load), 512 x 512,
+``spacing=3``: a ramp tone (0 -> 1) with circular flow 3.0-4.3 s for ``families=1`` and
+4.1-7.8 s for ``families=2``; a uniform full-ink tone (the most line, about 87,000 px)
+3.3-5.5 s for one family; a synthetic photo (:func:`filters.tone_map`,
+:func:`filters.structure_tensor_flow`) 3.4-5.6 s and 4.6-8.7 s. Memory: a few float64 maps of
+the image's size per family (``ufunc.at`` is fast from NumPy 1.25).
 """
 
 from __future__ import annotations
@@ -62,6 +66,8 @@ def separation(tone, spacing: float = 2.0, *, min_tone: float = 0.05) -> np.ndar
         >>> [round(float(v), 3) for v in separation([1.0, 0.05, 0.0], 2.0)]
         [2.0, 8.0, 8.0]
     """
+    if not 0 <= min_tone < 1:
+        raise ValueError(f"min_tone must be in [0, 1), got {min_tone!r}")
     t = np.clip((np.asarray(tone, np.float64) - min_tone) / (1.0 - min_tone), 0.0, 1.0)
     return spacing / (1.0 / SPARSEST + (1.0 - 1.0 / SPARSEST) * t)
 
@@ -212,19 +218,13 @@ class _Tracer:
         self.dsep = dsep
         self.dsep_l, self.dtest_l = _view(dsep), _view(0.5 * dsep)
         self.dt_max = 0.5 * SPARSEST * spacing
-        from scipy.ndimage import maximum_filter, minimum_filter
+        from scipy.ndimage import maximum_filter
 
         # the largest separation within reach: stamping that far serves every query near
         size = 2 * int(math.ceil(SPARSEST * spacing)) + 3
         self.res = min(1.0, spacing / 2.0)
         self.reach = maximum_filter(dsep, size=size, mode="nearest") + 1.5 * self.res
         self.field = _Field(h, w, self.res, float(self.reach.max()))
-        # the walk skips the field's test while the distance that it found exceeds the largest
-        # d_test within ``size // 2`` px (dt_near) by more than the steps made since; the field
-        # holds every line within ``sure`` px of a point (stamped at least that far)
-        self.dt_near = _view(0.5 * maximum_filter(dsep, size=size, mode="nearest"))
-        self.sure = _view(minimum_filter(self.reach, size=size, mode="nearest") - 1.5 * self.res)
-        self.skip_max = max(0, int((size // 2) / step) - 1)
 
     def valid(self, x, y):
         if not (0.0 <= x < self.w and 0.0 <= y < self.h):
@@ -253,8 +253,7 @@ class _Tracer:
         direction (``cone``) it cannot come back near itself and the own test is skipped.
         Returns the points (without the start) and whether it stayed in the cone."""
         w, h, step, half, sample = self.w, self.h, self.step, 0.5 * self.step, self.sample
-        allow, dtest, dt_near, sure, skip_max = self.allow, self.dtest_l, self.dt_near, self.sure, self.skip_max
-        skip_inv = 1.0 / (math.sqrt(2.0) * step)
+        allow, dtest = self.allow, self.dtest_l
         fmv, fnw, finv, foff = self.field.mv, self.field.nw, self.field.inv, self.field.off
         ics, own, n_opp, near_own = 1.0 / cs, {}, len(opp), self._near_own
 
@@ -268,7 +267,6 @@ class _Tracer:
                 put(p)
         out = []
         add = out.append
-        free = 0  # the field's test holds for the steps up to this one without a look
         for n in range(1, n_max + 1):  # n: the index of the new point along this walk (the seed is 0)
             d1 = sample(x, y, rx, ry)
             if d1 is None:
@@ -288,16 +286,11 @@ class _Tracer:
             if not allow[k]:
                 break
             dt = dtest[k]
-            if n > free:
-                u, v = nx * finv, ny * finv
-                j, i = int(u), int(v)
-                a, b, q = u - j, v - i, i * fnw + j + foff
-                f = (fmv[q] * (1 - a) + fmv[q + 1] * a) * (1 - b) + (fmv[q + fnw] * (1 - a) + fmv[q + fnw + 1] * a) * b
-                if f < dt:
-                    break
-                # the distance is at least min(f, sure) and falls by at most a step a step (by
-                # sqrt(2) for some slack), d_test is at most dt_near nearby: no stop before ``free``
-                free = n + min(int(((f if f < sure[k] else sure[k]) - dt_near[k]) * skip_inv), skip_max)
+            u, v = nx * finv, ny * finv
+            j, i = int(u), int(v)
+            a, b, q = u - j, v - i, i * fnw + j + foff
+            if (fmv[q] * (1 - a) + fmv[q + 1] * a) * (1 - b) + (fmv[q + fnw] * (1 - a) + fmv[q + fnw + 1] * a) * b < dt:
+                break
             if not cone:
                 if 0 <= lag - n < n_opp:
                     put(opp[lag - n])
@@ -442,6 +435,10 @@ def streamline_hatch(tone: np.ndarray, flow: np.ndarray, *, spacing: float = 2.0
     streamlines (every ``spacing / 2`` px, first in first out), then a jittered grid of one seed
     per ``4 spacing`` px (from ``rng``) for the parts that the growth does not reach. Where the
     flow is zero at all four pixels around a point (a flat image) the lines run at 45 degrees.
+    As in Jobard & Lefer, a line goes on until its neighbours are nearer than ``d_sep / 2``, so
+    where it runs from dark into lighter tone the local spacing lies anywhere between
+    ``d_sep / 2`` and ``2 d_sep``: the density follows the tone in steps of up to two, not
+    exactly (seeds are taken darkest first, so dark areas get their full density).
 
     Args:
         tone: float (H, W) ink in [0, 1] (1 = full ink), e.g. :func:`filters.tone_map`.

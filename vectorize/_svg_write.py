@@ -347,7 +347,9 @@ def _document(by_layer, labels, page: _Page, ink: _Ink, width, height, title, ne
     if nested:
         out.append(drawing_open.format(""))
     n_paths, wide, widest = 0, 0, 0.0
-    for k in sorted(by_layer):
+    # the hatching first: the outlines and the detail lie above it on screen and are plotted
+    # after it, so the tone never covers a feature line
+    for k in sorted(by_layer, key=lambda k: (k != 3, k)):
         pen_attr = f' data-pen-width-mm="{_fmt(ink.pen_mm, 4)}"' if ink.pen_mm is not None else ""
         out.append(f'<g inkscape:groupmode="layer" inkscape:label="{labels.get(k, f"layer {k}")}" '
                    f'id="layer{k}"{pen_attr}>')

@@ -58,7 +58,8 @@ def test_pen_width_in_mm_on_a4():
 def test_layers_inkscape_attributes_and_choice():
     s = _strokes()
     svg, rep = to_svg(s, 100, 80, paper="a4", detail_length=10, ink="preview")
-    assert _layers(svg) == [("outlines", "1"), ("detail", "2"), ("hatching", "3")]
+    # the hatching is written first: the feature lines lie above it and are plotted after it
+    assert _layers(svg) == [("hatching", "3"), ("outlines", "1"), ("detail", "2")]
     assert rep["layers"] == ["outlines", "detail", "hatching"]
     for k, col in vectorize.LAYER_COLORS.items():  # a preview colour per layer
         block = svg.split(f'id="layer{k}"')[1].split("</g>\n</g>")[0]
@@ -78,7 +79,7 @@ def test_layers_inkscape_attributes_and_choice():
     counts = {k: svg.split(f'id="layer{k}"')[1].split("</g>\n</g>")[0].count("<path") for k in (1, 2, 3)}
     assert counts == {1: 2, 2: 3, 3: 2}
     only, rep = to_svg(s, 100, 80, paper="a4", layers="outlines,hatching", detail_length=10)
-    assert [k for _, k in _layers(only)] == ["1", "3"] and rep["paths"] == 4
+    assert [k for _, k in _layers(only)] == ["3", "1"] and rep["paths"] == 4
     one, _ = to_svg(s, 100, 80, paper="a4", layers="one")
     assert _layers(one) == [("layer 0", "0")]
     screen, _ = to_svg(s, 100, 80)  # no paper: one layer, as before

@@ -94,6 +94,16 @@ def test_radial_field_gives_long_continuous_arcs_kept_apart():
     assert np.median(cos[far]) < 0.1
 
 
+@pytest.mark.parametrize("value", [0.2, 0.6, 1.0])
+def test_flat_tone_and_straight_flow_give_whole_lines_d_sep_apart(value):
+    h, w = 60, 80
+    s = streamline_hatch(np.full((h, w), value, np.float32), _constant(h, w, 1.0, 0.0), spacing=2.0, families=1)
+    assert np.allclose(s.control[:, :, 1], s.control[:, :1, 1], atol=1e-4)  # horizontal chains
+    ys = np.sort(s.control[[c[0] for c in s.chains()], 0, 1])
+    assert np.allclose(np.diff(ys), separation(value, 2.0), atol=1e-3)
+    assert s.meta["mean_length"] == pytest.approx(w - 0.5, abs=0.6)  # across the image
+
+
 def _stays_in(mask, pts, slack=0.5):
     """Whether every point lies within ``slack`` px of a pixel of the mask."""
     h, w = mask.shape
