@@ -1,7 +1,9 @@
 """SVG jobs: ``POST /api/jobs/svg`` ``{"photo", "style", "params", "detail"}`` queues the
 tracing of the drawing into pen strokes (202, ``{"id"}``); ``GET /api/jobs/{id}/svg`` writes
-the strokes as SVG, ``?paper=a4&pen_mm=0.5`` fitted on a paper size with a pen width in mm,
-``&download=1`` as an attachment."""
+the strokes as SVG, ``?paper=a4&pen_mm=0.3`` fitted on a paper size with a pen width in mm (the CLI's pen mode),
+``&ink=black`` in black (default: the layers' preview colours), ``&download=1`` as an
+attachment. The job takes the tone's strokes too: ``"tone"`` (hatch, stipple, single-line) and
+``"hatch_direction"`` (fixed, flow)."""
 
 from __future__ import annotations
 
@@ -38,14 +40,14 @@ def pen_width_px(paper: str, pen_mm: float, width: int, height: int, margin_mm: 
     return pen_mm / mm_per_px
 
 
-def svg_work(job: Job, photo: Photo, st, over: dict, detail: str) -> dict:
-    """The job: trace ``photo`` drawn in style ``st``; the strokes are kept for the SVG."""
+def svg_work(job: Job, photo: Photo, st, over: dict, options) -> dict:
+    """The job: trace ``photo`` drawn in style ``st`` with the tracing ``options``
+    (:class:`sketchify.TraceOptions`); the strokes are kept for the SVG."""
     job.report(None, f"tracing the {st.name} drawing")
     img = photo.image
     t0 = time.perf_counter()
     # the style's parameters apart from the tracer's options (both have a min_length)
-    strokes, _ink = sketchify.vectorize(img, style=st.name, options=sketchify.TraceOptions(detail=detail),
-                                        params=over)
+    strokes, _ink = sketchify.vectorize(img, style=st.name, options=options, params=over)
     job.report(None, "writing SVG")
     h, w = img.shape[:2]
     from vectorize import to_svg
@@ -55,24 +57,25 @@ def svg_work(job: Job, photo: Photo, st, over: dict, detail: str) -> dict:
             "paths": int(rep.get("paths", 0)), "seconds": round(time.perf_counter() - t0, 3)}
 
 
-def svg_options(paper: str, pen_mm: float | None, width: int, height: int) -> dict:
-    """The keywords of :func:`vectorize.to_svg` for ``?paper=&pen_mm=`` (checked: 400s), from a
-    :class:`sketchify.PaperOptions`."""
+def svg_options(paper: str, pen_mm: float | None, width: int, height: int, ink: str = "preview") -> dict:
+    """The keywords of :func:`vectorize.to_svg` for ``?paper=&pen_mm=&ink=`` (checked: 400s),
+    from a :class:`sketchify.PaperOptions`: on a paper, the CLI's pen mode (one pen in mm, the
+    default 0.3 mm, ``data-pen-width-mm`` on every layer); the page previews the layers in
+    their colours unless ``ink=black``."""
     from vectorize import PAPER_SIZES_MM
 
     if paper != "none" and paper not in PAPER_SIZES_MM:
         raise WebError(400, f"paper must be none or one of {', '.join(PAPER_SIZES_MM)}, got {paper!r}")
-    stroke_width = None
+    if ink not in ("preview", "black"):
+        raise WebError(400, f"ink must be preview or black, got {ink!r}")
     if pen_mm is not None:
         if not (math.isfinite(pen_mm) and 0.05 <= pen_mm <= 10):
             raise WebError(400, f"pen_mm must be a width in [0.05, 10] mm, got {pen_mm!r}")
         if paper == "none":
             raise WebError(400, "a pen width in mm needs a paper size (pick one)")
-        stroke_width = pen_width_px(paper, pen_mm, width, height)
     # the same paper record as the CLI and the API use
-    # the page shows the plotter layers in their preview colours (the CLI writes black)
-    return sketchify.PaperOptions(paper=None if paper == "none" else paper, stroke_width=stroke_width,
-                                  ink="preview").svg_kwargs()
+    return sketchify.PaperOptions(paper=None if paper == "none" else paper, pen_width_mm=pen_mm,
+                                  ink=ink).svg_kwargs()
 
 
 @router.post("/api/jobs/svg")
@@ -83,15 +86,20 @@ async def svg_job(request: Request, state: State):
     detail = body.get("detail", "medium")
     if detail not in DETAIL_LEVELS:
         raise WebError(400, f"detail must be one of {', '.join(DETAIL_LEVELS)}, got {detail!r}")
-    return queue_job(state, "svg", svg_work, photo, st, over, detail)
+    try:  # the tone's strokes: the same record and checks as the CLI's --tone / --hatch-direction
+        options = sketchify.TraceOptions(detail=detail, tone=body.get("tone", "hatch"),
+                                         hatch_direction=body.get("hatch_direction", "fixed"))
+    except (TypeError, ValueError) as exc:
+        raise WebError(400, str(exc)) from None
+    return queue_job(state, "svg", svg_work, photo, st, over, options)
 
 
 @router.get("/api/jobs/{jid}/svg")
 async def job_svg(jid: str, state: State, paper: str = "none", pen_mm: float | None = None,
-                  download: int = 0):
+                  ink: str = "preview", download: int = 0):
     from vectorize import to_svg
 
     res = finished(state, jid, "svg")
-    kw = svg_options(paper, pen_mm, res["width"], res["height"])
+    kw = svg_options(paper, pen_mm, res["width"], res["height"], ink)
     text, _ = to_svg(res["_strokes"], res["width"], res["height"], **kw)
     return send(text.encode(), "image/svg+xml", "sketch.svg", bool(download))

@@ -4,6 +4,7 @@ strokes) and saves a screenshot as a test artifact (its path is printed)."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import time
 from pathlib import Path
@@ -97,6 +98,22 @@ def test_page_upload_ink_slider_svg_download(browser, live_server, quarter_mp_jp
     assert 'width="297mm"' in svg.read_text()
     assert svg.name == "coffee-ink.svg"
     assert drv.find_element(By.ID, "message").get_attribute("hidden")  # no error shown
+
+    # the pencil style's tone as stipples, downloaded and read back
+    old_stats = drv.find_element(By.ID, "svg-stats").text
+    Select(drv.find_element(By.ID, "tone")).select_by_value("stipple")
+    Select(drv.find_element(By.ID, "ink")).select_by_value("black")
+    Select(drv.find_element(By.ID, "style")).select_by_value("pencil")
+    _wait(drv, lambda d: d.find_element(By.ID, "dl-svg").is_enabled()
+          and d.find_element(By.ID, "svg-stats").text not in ("", old_stats), 120, "the stippled SVG")
+    drv.find_element(By.ID, "dl-svg").click()
+    _wait(drv, lambda d: [p for p in drv.downloads.glob("coffee-pencil*.svg")], 30, "the stipple download")
+    time.sleep(0.2)
+    dots_svg = next(drv.downloads.glob("coffee-pencil*.svg"))
+    text = dots_svg.read_text()
+    assert 'data-pen-width-mm="0.3"' in text and set(re.findall(r'stroke="(#[0-9a-f]{6})"', text)) == {"#000000"}
+    dots = text.split('id="layer3"')[1].split("</g>\n</g>")[0].count("<path")
+    assert dots > 200, dots  # one short path per stipple
 
     shot = tmp_path / "sketchify-serve.png"
     drv.execute_script("window.scrollTo(0, 0)")

@@ -14,6 +14,8 @@ import threading
 import time
 from pathlib import Path
 
+import re
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -260,7 +262,30 @@ def test_svg_download_with_paper_and_pen_width(client, svg_job):
     assert np.allclose(2 * strokes.radius, 0.7 / mm_per_px, rtol=0.01)
 
 
+def test_svg_on_paper_has_the_cli_pen_attributes_and_black_ink_on_request(client, svg_job):
+    text = client.get(f"/api/jobs/{svg_job['id']}/svg?paper=a4").text
+    assert 'data-pen-width-mm="0.3"' in text  # the CLI's default pen and attributes
+    black = client.get(f"/api/jobs/{svg_job['id']}/svg?paper=a4&ink=black").text
+    assert set(re.findall(r'stroke="(#[0-9a-f]{6})"', black)) == {"#000000"}
+
+
+def test_svg_job_draws_the_tone_as_stipples_or_one_line(client, photo_id, wait_job):
+    for tone, chains in (("stipple", "many"), ("single-line", "one")):
+        r = client.post("/api/jobs/svg", json={"photo": photo_id, "style": "pencil", "tone": tone})
+        assert r.status_code == 202, r.text
+        st = wait_job(client, r.json()["id"])
+        assert st["state"] == "done", st
+        text = client.get(f"/api/jobs/{st['id']}/svg?paper=a5").text
+        tone_layer = text.split('id="layer3"')[1].split("</g>\n</g>")[0]
+        n = tone_layer.count("<path")
+        assert (n == 1) if chains == "one" else (n > 50), (tone, n)
+    assert_error(client.post("/api/jobs/svg", json={"photo": photo_id, "tone": "dots"}), 400, "tone")
+    assert_error(client.post("/api/jobs/svg", json={"photo": photo_id, "hatch_direction": "up"}), 400,
+                 "hatch_direction")
+
+
 BAD_SVG = [
+    ("bad ink", "ink=red", 400, ["ink must be"]),
     ("unknown paper", "paper=b5", 400, ["paper must be"]),
     ("pen too thin", "paper=a4&pen_mm=0", 400, ["pen_mm"]),
     ("pen too wide", "paper=a4&pen_mm=50", 400, ["pen_mm"]),

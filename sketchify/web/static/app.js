@@ -231,6 +231,7 @@ function svgQuery(download) {
   const paper = $("paper").value;
   const q = new URLSearchParams({ paper });
   if (paper !== "none") q.set("pen_mm", $("pen").value);
+  q.set("ink", $("ink").value);
   if (download) q.set("download", "1");
   return q.toString();
 }
@@ -241,7 +242,8 @@ async function startSvg() {
   $("svg-busy").hidden = false; $("svg-msg").textContent = "queued…";
   try {
     const job = await (await postJSON("/api/jobs/svg", {
-      photo: S.photo.id, style: S.style, params: S.values, detail: $("detail").value })).json();
+      photo: S.photo.id, style: S.style, params: S.values, detail: $("detail").value,
+      tone: $("tone").value, hatch_direction: $("hatch-dir").value })).json();
     if (seq !== S.svgSeq) return;
     const st = await poll(job.id, (s) => { if (seq === S.svgSeq) $("svg-msg").textContent = s.message + "…"; });
     if (seq !== S.svgSeq) return;
@@ -376,6 +378,9 @@ async function init() {
   buildControls();
 
   $("detail").addEventListener("change", () => refresh());
+  $("tone").addEventListener("change", () => refresh());
+  $("hatch-dir").addEventListener("change", () => refresh());
+  $("ink").addEventListener("change", () => showSvg());
   $("paper").addEventListener("change", () => {
     $("pen").disabled = $("paper").value === "none";
     $("pen-hint").textContent = $("pen").disabled
