@@ -81,11 +81,27 @@ def _style_parts(image, style, params):
     return c(ink), c(lines), c(tone)
 
 
-def _hatch(tone, image, *, spacing, direction, pen=None, kind="hatch"):
+def _outside_lines(lines, gap: int = 1):
+    """Where the tone's strokes may go: away from the drawn lines (``lines > 0.5``, grown by
+    ``gap`` px), so that no hatching line crosses an outline; None when there are no lines."""
+    if lines is None:
+        return None
+    import cv2
+
+    drawn = (np.asarray(lines) > 0.5).astype(np.uint8)
+    if not drawn.any():
+        return None
+    if gap > 0:
+        drawn = cv2.dilate(drawn, np.ones((2 * gap + 1, 2 * gap + 1), np.uint8))
+    return drawn == 0
+
+
+def _hatch(tone, image, *, spacing, direction, pen=None, kind="hatch", lines=None):
     """The strokes of ``tone``: hatching every ``spacing`` px at the densest, or (``pen``: the
     pen width in source px, and no ``spacing``) spaced so that the pen's ink covers the paper
     like the tone; ``kind`` ``"stipple"`` / ``"single-line"``: stipples (or one line through
-    them) about ``spacing`` px apart at the darkest (default: the longer side / 150, >= 3 px)."""
+    them) about ``spacing`` px apart at the darkest (default: the longer side / 150, >= 3 px).
+    With ``lines`` (the drawing's line map), hatching stops at the lines: none crosses one."""
     import vectorize
 
     if kind != "hatch":
@@ -100,8 +116,8 @@ def _hatch(tone, image, *, spacing, direction, pen=None, kind="hatch"):
         from filters import structure_tensor_flow
 
         flow = structure_tensor_flow(image if image is not None else 1.0 - tone, tensor_sigma=3.0)[0]
-        return vectorize.streamline_hatch(tone, flow, **kw)
-    return vectorize.hatch(tone, **kw)
+        return vectorize.streamline_hatch(tone, flow, region=_outside_lines(lines), **kw)
+    return vectorize.hatch(tone, region=_outside_lines(lines), **kw)
 
 
 def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):
@@ -253,7 +269,7 @@ def vectorize(image, *, style: str | None = None, options: TraceOptions | None =
 
             pen = pen_px(tone.shape[1], tone.shape[0], paper=paper.paper, margin_mm=paper.margin_mm,
                          pen_width_mm=DEFAULT_PEN_WIDTH_MM if paper.pen_width_mm is None else paper.pen_width_mm)
-        strokes = _with_hatching(strokes, _hatch(tone, img, spacing=opts.hatch_spacing,
+        strokes = _with_hatching(strokes, _hatch(tone, img, spacing=opts.hatch_spacing, lines=lines,
                                                  direction=opts.hatch_direction, pen=pen, kind=opts.tone))
     else:
         res = sketch(image, style=style, max_side=max_side, **overrides)

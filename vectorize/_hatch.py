@@ -139,7 +139,7 @@ def _family(tone, thr, theta_deg, spacing, sublevels, min_length, box, region=No
 
 def hatch(tone: np.ndarray, *, spacing: float = 2.0, angles=HATCH_ANGLES, sublevels: int = 4,
           min_tone: float = 0.05, min_length: float = 3.0, width: float = 1.0, flow=None,
-          flow_cell: int = 24, pen: float | None = None) -> StrokeSet:
+          flow_cell: int = 24, pen: float | None = None, region=None) -> StrokeSet:
     """Hatch a tone map: families of parallel straight strokes, denser and crossed where darker.
 
     Family ``f`` (direction ``angles[f]``) has lines every ``spacing`` px; each line is drawn
@@ -162,6 +162,9 @@ def hatch(tone: np.ndarray, *, spacing: float = 2.0, angles=HATCH_ANGLES, sublev
             cell's mean tangent direction and the others at the same offsets as ``angles``
             (straight strokes clipped to the cell: the hatching turns with the flow cell by cell).
 
+        region: optional (H, W) bool mask: strokes only inside it, every run cut where it
+            leaves the mask (e.g. the drawing's outlines taken out, so that no hatching line
+            crosses an outline).
         pen: optional pen width in source px (:func:`pen_px` for a paper and a pen in mm): the
             spacing becomes :func:`pen_spacing` (``spacing`` is ignored) and the tone is remapped
             so that on paper the pen's mean coverage matches it (the darkest tone covers
@@ -185,11 +188,15 @@ def hatch(tone: np.ndarray, *, spacing: float = 2.0, angles=HATCH_ANGLES, sublev
     if pen is not None:
         tone = _pen_tone(tone, len(angles), min_tone, float(pen) / spacing)
     h, w = tone.shape
+    if region is not None:
+        region = np.asarray(region)
+        if region.shape != (h, w) or region.dtype != bool:
+            raise ValueError(f"region must be a bool array of shape ({h}, {w}), got {region.dtype} {region.shape}")
     thr = line_thresholds(len(angles), sublevels=sublevels, min_tone=min_tone)
     segs = []
     if flow is None:
         for f, ang in enumerate(angles):
-            sg, _ = _family(tone, thr[f], ang, spacing, sublevels, min_length, (0, 0, w, h))
+            sg, _ = _family(tone, thr[f], ang, spacing, sublevels, min_length, (0, 0, w, h), region)
             segs.append(sg)
     else:
         flow = np.asarray(flow, np.float32)
@@ -209,7 +216,7 @@ def hatch(tone: np.ndarray, *, spacing: float = 2.0, angles=HATCH_ANGLES, sublev
                 base = -a  # image y is down; hatch angles are counter-clockwise as on screen
                 for f, ang in enumerate(angles):
                     sg, _ = _family(tone, thr[f], base + ang - angles[0], spacing, sublevels, min_length,
-                                    (x, y, min(w, x + cell), min(h, y + cell)))
+                                    (x, y, min(w, x + cell), min(h, y + cell)), region)
                     segs.append(sg)
     segs = [s for s in segs if len(s)]
     if not segs:

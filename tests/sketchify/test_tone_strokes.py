@@ -1,0 +1,57 @@
+"""The tone's strokes stop at the drawing's outlines (issue "plotter drawings ... an artist
+would sign": "hatching clipped to regions, never past an outline")."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+import sketchify
+import vectorize
+from vectorize import bezier
+
+
+def _disc_outline(n=120, r=40):
+    lines = np.zeros((n, n), np.float32)
+    cv2.circle(lines, (n // 2, n // 2), r, 1.0, 2)
+    return lines
+
+
+def _points(strokes, k=16):
+    t = np.linspace(0, 1, k)
+    return np.concatenate([bezier.evaluate(strokes.control, tt) for tt in t]) if len(strokes) else np.zeros((0, 2))
+
+
+@pytest.mark.parametrize("direction", ["fixed", "flow"])
+def test_no_hatching_line_crosses_an_outline(direction):
+    n, r = 120, 40
+    lines = _disc_outline(n, r)
+    tone = np.full((n, n), 0.6, np.float32)
+    photo = np.ones((n, n, 3), np.float32)
+    photo[lines > 0] = 0.0
+    free = sketchify.hatch_tone(tone, photo, spacing=3.0, direction=direction)
+    clipped = sketchify.hatch_tone(tone, photo, spacing=3.0, direction=direction, lines=lines)
+    assert len(clipped) > 20
+
+    def crossings(strokes):
+        count = 0
+        for c in strokes.chains():
+            p = _points(strokes.subset(c))
+            d = np.hypot(p[:, 0] - n / 2, p[:, 1] - n / 2)
+            count += bool((d < r - 1.5).any() and (d > r + 1.5).any())
+        return count
+
+    assert crossings(free) > 0  # without the outline the hatching runs through it (the test can fail)
+    assert crossings(clipped) == 0
+    # and nothing is drawn on the outline itself
+    p = _points(clipped)
+    d = np.hypot(p[:, 0] - n / 2, p[:, 1] - n / 2)
+    assert not ((np.abs(d - r) < 0.5).any())
+
+
+def test_hatch_region_is_checked():
+    with pytest.raises(ValueError, match="region"):
+        vectorize.hatch(np.full((8, 8), 0.5, np.float32), region=np.ones((4, 4), bool))
+    with pytest.raises(ValueError, match="region"):
+        vectorize.hatch(np.full((8, 8), 0.5, np.float32), region=np.ones((8, 8), np.uint8))
