@@ -81,6 +81,11 @@ def _style_parts(image, style, params):
     return c(ink), c(lines), c(tone)
 
 
+#: the shortest hatching line, in densest spacings (2026-12-20: shorter runs were the stray
+#: ticks of the crosshatching)
+MIN_HATCH_SPACINGS = 2.0
+
+
 def _outside_lines(lines, gap: int = 1):
     """Where the tone's strokes may go: away from the drawn lines (``lines > 0.5``, grown by
     ``gap`` px), so that no hatching line crosses an outline; None when there are no lines."""
@@ -112,12 +117,17 @@ def _hatch(tone, image, *, spacing, direction, pen=None, kind="hatch", lines=Non
     if spacing is None and pen is None:
         spacing = max(2.0, round(max(tone.shape) / 200, 1))
     kw = dict(pen=float(pen)) if spacing is None else dict(spacing=float(spacing))
+    families = 2 if direction == "flow" else len(vectorize.HATCH_ANGLES)
+    densest = float(spacing) if spacing is not None else vectorize.pen_spacing(float(pen), families)
+    # no hatching line shorter than MIN_HATCH_SPACINGS spacings: no stray ticks
+    min_length = MIN_HATCH_SPACINGS * densest
     if direction == "flow":  # continuous streamlines along the photo's flow (no tiles)
         from filters import structure_tensor_flow
 
         flow = structure_tensor_flow(image if image is not None else 1.0 - tone, tensor_sigma=3.0)[0]
-        return vectorize.streamline_hatch(tone, flow, region=_outside_lines(lines), **kw)
-    return vectorize.hatch(tone, region=_outside_lines(lines), **kw)
+        return vectorize.streamline_hatch(tone, flow, region=_outside_lines(lines),
+                                          min_length=max(6.0, min_length), **kw)
+    return vectorize.hatch(tone, region=_outside_lines(lines), min_length=max(3.0, min_length), **kw)
 
 
 def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):

@@ -55,3 +55,19 @@ def test_hatch_region_is_checked():
         vectorize.hatch(np.full((8, 8), 0.5, np.float32), region=np.ones((4, 4), bool))
     with pytest.raises(ValueError, match="region"):
         vectorize.hatch(np.full((8, 8), 0.5, np.float32), region=np.ones((8, 8), np.uint8))
+
+
+@pytest.mark.parametrize("direction", ["fixed", "flow"])
+def test_no_hatching_line_is_a_tick(direction):
+    from sketchify._vector import MIN_HATCH_SPACINGS
+
+    rng = np.random.default_rng(0)
+    tone = cv2.GaussianBlur(rng.random((96, 96)).astype(np.float32), (0, 0), 4)
+    tone = np.clip((tone - tone.min()) / (tone.max() - tone.min()), 0, 1)  # patchy tone: many short runs
+    spacing = 3.0
+    strokes = sketchify.hatch_tone(tone, None, spacing=spacing, direction=direction)
+    lengths = strokes.lengths()
+    per_chain = np.array([lengths[c].sum() for c in strokes.chains()])
+    assert len(per_chain) > 10 and per_chain.min() >= MIN_HATCH_SPACINGS * spacing - 0.6
+    loose = vectorize.hatch(tone, spacing=spacing, min_length=0.0)  # without the floor: ticks (can fail)
+    assert (loose.lengths() < MIN_HATCH_SPACINGS * spacing - 0.6).any()
