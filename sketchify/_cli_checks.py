@@ -74,7 +74,7 @@ def trace_options(a, **change) -> "TraceOptions":
     kw = dict(detail=a.detail, min_length=a.min_length, tolerance=a.tolerance, lam_len=a.lam_len,
               lam_curv=a.lam_curv, lam_count=a.lam_count, refine_steps=a.refine_steps, hatching=a.hatching,
               hatch_spacing=a.hatch_spacing, hatch_direction=a.hatch_direction,
-              tone=getattr(a, "tone", "hatch"))
+              tone_as=getattr(a, "tone", "hatch"))
     return TraceOptions(**{**kw, **change})
 
 

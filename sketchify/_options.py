@@ -62,7 +62,7 @@ class TraceOptions:
             the pen on the paper).
         hatch_direction: ``"fixed"`` angles or ``"flow"`` (continuous streamlines along the
             photo's flow, evenly spaced by the tone: :func:`vectorize.streamline_hatch`).
-        tone: how the tone is drawn: ``"hatch"`` (hatching), ``"stipple"`` (weighted Voronoi
+        tone_as: how the tone is drawn: ``"hatch"`` (hatching), ``"stipple"`` (weighted Voronoi
             stippling, :func:`vectorize.stipple`) or ``"single-line"`` (one continuous path
             through the stipples, TSP-ordered).
     """
@@ -77,7 +77,7 @@ class TraceOptions:
     hatching: str = "auto"
     hatch_spacing: float | None = None
     hatch_direction: str = "fixed"
-    tone: str = "hatch"
+    tone_as: str = "hatch"
 
     def __post_init__(self):
         _option("detail", self.detail, DETAIL_LEVELS)
@@ -89,7 +89,7 @@ class TraceOptions:
         _option("hatching", self.hatching, HATCHING_MODES)
         _number("hatch_spacing", self.hatch_spacing, 0.5, 1000, unit="px")
         _option("hatch_direction", self.hatch_direction, HATCH_DIRECTIONS)
-        _option("tone", self.tone, TONE_STROKES)
+        _option("tone_as", self.tone_as, TONE_STROKES)
 
     def kwargs(self) -> dict:
         """The options as keywords (of :func:`sketchify.trace`, which takes them one by one)."""

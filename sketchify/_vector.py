@@ -18,9 +18,10 @@ HATCH_STYLES = ("pencil", "shaded", "learned-pencil", "xdog")
 FILL_RADIUS = 2
 
 
-def _check_hatch(hatching, hatch_spacing, hatch_direction):
+def _check_hatch(hatching, hatch_spacing, hatch_direction, tone_as="hatch"):
     """trace()'s hatching options, checked by the one record that checks them (:class:`TraceOptions`)."""
-    TraceOptions(hatching=hatching, hatch_spacing=hatch_spacing, hatch_direction=hatch_direction)
+    TraceOptions(hatching=hatching, hatch_spacing=hatch_spacing, hatch_direction=hatch_direction,
+                 tone_as=tone_as)
 
 
 def _fill_split(ink: np.ndarray, radius: int = FILL_RADIUS):
@@ -141,7 +142,7 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
           threshold="otsu", tolerance: float | None = None, lam_len: float | None = None,
           lam_curv: float | None = None, lam_count: float | None = None,
           refine_steps: int = 0, max_side: int | None = None, hatching: str = "auto",
-          hatch_spacing: float | None = None, hatch_direction: str = "fixed"):
+          hatch_spacing: float | None = None, hatch_direction: str = "fixed", tone_as: str = "hatch"):
     """Vectorize an existing line drawing (dark lines on light paper: a scan, a sketch).
 
     Args:
@@ -150,7 +151,7 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
         tolerance, lam_len, lam_curv, lam_count: fitting weights (:class:`vectorize.FitParams`).
         hatching: ``"on"`` hatches the drawing's filled areas (wider than 5 px) instead of
             tracing them as wide strokes; ``"auto"`` and ``"off"`` trace everything.
-        hatch_spacing, hatch_direction: see :func:`vectorize` (this module).
+        hatch_spacing, hatch_direction, tone_as: see :func:`vectorize` (this module).
 
     Returns:
         (strokes, ink): the :class:`vectorize.StrokeSet` and the ink map it came from.
@@ -163,7 +164,7 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
     from sketchcore.photo import prepare_image
     from vectorize import vectorize_ink
 
-    _check_hatch(hatching, hatch_spacing, hatch_direction)
+    _check_hatch(hatching, hatch_spacing, hatch_direction, tone_as)
     # the decode and the tracing's memory checked from a file's header, again at the working size
     img, path = prepare_image(drawing, max_side=max_side, stage="trace", mode="gray", name="drawing")
     ink = np.clip(1.0 - img, 0, 1).astype(np.float32)
@@ -172,7 +173,8 @@ def trace(drawing, *, detail: str = "medium", min_length: float | None = None,
     strokes = vectorize_ink(lines, detail=detail, min_length=min_length, threshold=threshold, fit=fit,
                             refine_steps=refine_steps)
     if tone is not None:
-        strokes = _with_hatching(strokes, _hatch(tone, None, spacing=hatch_spacing, direction=hatch_direction))
+        strokes = _with_hatching(strokes, _hatch(tone, None, spacing=hatch_spacing, direction=hatch_direction,
+                                                 kind=tone_as, lines=lines))
     return strokes, ink
 
 
@@ -280,7 +282,7 @@ def vectorize(image, *, style: str | None = None, options: TraceOptions | None =
             pen = pen_px(tone.shape[1], tone.shape[0], paper=paper.paper, margin_mm=paper.margin_mm,
                          pen_width_mm=DEFAULT_PEN_WIDTH_MM if paper.pen_width_mm is None else paper.pen_width_mm)
         strokes = _with_hatching(strokes, _hatch(tone, img, spacing=opts.hatch_spacing, lines=lines,
-                                                 direction=opts.hatch_direction, pen=pen, kind=opts.tone))
+                                                 direction=opts.hatch_direction, pen=pen, kind=opts.tone_as))
     else:
         res = sketch(image, style=style, max_side=max_side, **overrides)
         ink = res.ink

@@ -87,7 +87,7 @@ async def svg_job(request: Request, state: State):
     if detail not in DETAIL_LEVELS:
         raise WebError(400, f"detail must be one of {', '.join(DETAIL_LEVELS)}, got {detail!r}")
     try:  # the tone's strokes: the same record and checks as the CLI's --tone / --hatch-direction
-        options = sketchify.TraceOptions(detail=detail, tone=body.get("tone", "hatch"),
+        options = sketchify.TraceOptions(detail=detail, tone_as=body.get("tone", "hatch"),
                                          hatch_direction=body.get("hatch_direction", "fixed"))
     except (TypeError, ValueError) as exc:
         raise WebError(400, str(exc)) from None

@@ -82,7 +82,7 @@ def test_tone_as_stipples_one_line_or_streamlines(tmp_path, photo_file, flags):
     assert main([str(photo_file), "-o", str(out), "--style", "pencil", "--paper", "a6", "-q", *flags]) == 0
     text = out.read_text()
     assert 'inkscape:label="hatching"' in text and text.split('id="layer3"')[1].count("<path") > 0
-    key = flags[0].lstrip("-").replace("-", "_")
+    key = {"--tone": "tone_as", "--hatch-direction": "hatch_direction"}[flags[0]]
     strokes, _ = sketchify.vectorize(sketchify.load_image(photo_file), style="pencil", **{key: flags[1]})
     tone = strokes.subset(np.nonzero(strokes.layer == 3)[0])
     assert 0 < len(tone) < len(strokes)  # the tone layer beside the outlines
