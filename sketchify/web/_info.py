@@ -11,6 +11,7 @@ from fastapi import APIRouter
 from fastapi.responses import FileResponse
 
 import sketchify
+from sketchify._labels import param_label
 
 from ._paint import PAINT_STYLES
 from ._state import Limits, State
@@ -46,7 +47,8 @@ def style_info() -> list:
             params.append({"name": k, "default": list(default) if isinstance(default, tuple) else default,
                            "kind": p.kind, "lo": p.lo, "hi": p.hi, "lo_open": p.lo_open,
                            "hi_open": p.hi_open, "options": list(p.options), "unit": p.unit,
-                           "range": p.describe(), "key": k in KEY_PARAMS.get(st.name, ())})
+                           "range": p.describe(), "key": k in KEY_PARAMS.get(st.name, ()),
+                           "label": param_label(k)[0], "meaning": param_label(k)[1]})
         out.append({"name": st.name, "description": st.description, "best_for": st.best_for,
                     "params": params})
     return out

@@ -76,6 +76,9 @@ def test_page_upload_ink_slider_svg_download(browser, live_server, quarter_mp_jp
     assert "flow-based DoG" in drv.find_element(By.ID, "style-desc").text
     _wait(drv, lambda d: d.find_element(By.ID, "dl-svg").is_enabled(), 60, "the first SVG")
 
+    # human labels beside the sliders, the parameter's own name and meaning under them
+    label = drv.find_element(By.CSS_SELECTOR, "label[for='p-phi']")
+    assert label.text == "line sharpness" and "phi" in label.get_attribute("title")
     # drag the phi slider (live previews while dragging, full size and a new SVG on release)
     slider = drv.find_element(By.ID, "p-phi")
     before = slider.get_attribute("value")
@@ -114,6 +117,8 @@ def test_page_upload_ink_slider_svg_download(browser, live_server, quarter_mp_jp
     assert 'data-pen-width-mm="0.3"' in text and set(re.findall(r'stroke="(#[0-9a-f]{6})"', text)) == {"#000000"}
     dots = text.split('id="layer3"')[1].split("</g>\n</g>")[0].count("<path")
     assert dots > 200, dots  # one short path per stipple
+    ranges = " ".join(e.text for e in drv.find_elements(By.CSS_SELECTOR, "#sliders .range"))
+    assert "kernel_fraction, default 0.03333" in ranges and "0.0333333" not in ranges  # no raw floats
 
     shot = tmp_path / "sketchify-serve.png"
     drv.execute_script("window.scrollTo(0, 0)")

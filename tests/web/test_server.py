@@ -451,3 +451,15 @@ def test_main_serves_until_interrupted():
         p.send_signal(signal.SIGINT)
         rc = p.wait(15)
     assert rc == 0, p.stderr.read()
+
+
+def test_every_slider_has_a_human_label(client):
+    from sketchify._labels import PARAM_LABELS
+    from sketchify.web._info import KEY_PARAMS
+
+    info = client.get("/api/info").json()
+    for st in info["styles"]:
+        for p in st["params"]:
+            if p["key"]:
+                assert p["label"] == PARAM_LABELS[p["name"]][0] and p["meaning"], (st["name"], p["name"])
+    assert all(k in PARAM_LABELS for keys in KEY_PARAMS.values() for k in keys)

@@ -96,7 +96,8 @@ function buildControls() {
     const top = document.createElement("div");
     top.className = "top";
     const name = document.createElement("label");
-    name.className = "name"; name.textContent = p.name; name.htmlFor = `p-${p.name}`;
+    name.className = "name"; name.textContent = p.label || p.name; name.htmlFor = `p-${p.name}`;
+    name.title = `${p.name}${p.meaning ? ": " + p.meaning : ""}`;
     top.append(name);
     div.append(top);
     if (p.kind === "option") {
@@ -129,7 +130,9 @@ function buildControls() {
       div.append(rng);
     }
     const r = document.createElement("div");
-    r.className = "range"; r.textContent = `default ${p.default} · ${p.range}`;
+    const shown = typeof p.default === "number" ? Number(p.default.toPrecision(4)) : p.default;
+    r.className = "range";
+    r.textContent = `${p.meaning ? p.meaning + " · " : ""}${p.name}, default ${shown} · ${p.range}`;
     div.append(r);
     box.append(div);
   }
