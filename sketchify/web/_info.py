@@ -58,7 +58,8 @@ def limits_info(limits: Limits) -> dict:
     """The limits the page shows and checks before sending."""
     return {"max_upload_bytes": limits.max_upload_bytes, "max_pixels": limits.max_pixels,
             "work_side": limits.work_side, "paint_strokes": limits.paint_strokes,
-            "paint_steps": limits.paint_steps, "paint_size": limits.paint_size}
+            "paint_steps": limits.paint_steps, "paint_size": limits.paint_size,
+            "paint_render_width": limits.paint_render_width}
 
 
 @router.get("/", include_in_schema=False)

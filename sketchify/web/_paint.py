@@ -40,15 +40,27 @@ PAINT_STYLES = {
 }
 
 
+#: the paint textures the page offers (raster output; the SVG keeps flat strokes)
+PAINT_TEXTURES = ("none", "oil", "impasto", "knife")
+
+
 def paint_options(body: dict, limits: Limits) -> dict:
     """The keywords of :func:`paint_work` from a request body, each checked (400s)."""
     style = body.get("style", "medium")
     if style not in PAINT_STYLES:
         raise WebError(400, f"style must be one of {', '.join(PAINT_STYLES)}, got {style!r}")
+    texture = body.get("texture", "none")
+    if texture not in PAINT_TEXTURES:
+        raise WebError(400, f"texture must be one of {', '.join(PAINT_TEXTURES)}, got {texture!r}")
+    painter = body.get("painter", False)
+    if not isinstance(painter, bool):
+        raise WebError(400, f"painter must be true or false, got {painter!r}")
     return dict(strokes=int_field(body, "strokes", min(300, limits.paint_strokes), 1, limits.paint_strokes),
                 steps=int_field(body, "steps", min(300, limits.paint_steps), 0, limits.paint_steps),
                 size=int_field(body, "size", min(128, limits.paint_size), 16, limits.paint_size),
-                seed=int_field(body, "seed", 0, 0, 2**31 - 1), style=style)
+                seed=int_field(body, "seed", 0, 0, 2**31 - 1), style=style,
+                width=int_field(body, "width", min(768, limits.paint_render_width), 64, limits.paint_render_width),
+                texture=texture, painter=painter)
 
 
 def _paint_with_progress(job: Job, img: np.ndarray, *, strokes, style, steps, size, seed):
@@ -66,23 +78,33 @@ def _paint_with_progress(job: Job, img: np.ndarray, *, strokes, style, steps, si
     return sketchify.Painting(s, info)
 
 
-def paint_work(job: Job, photo: Photo, opts: dict, width: int = 384) -> dict:
-    """The job: paint ``photo``; the PNG, SVG and GIF are kept for the page to fetch."""
+def paint_work(job: Job, photo: Photo, opts: dict) -> dict:
+    """The job: paint ``photo`` (from the grid, or from the shipped painter network's strokes
+    with ``painter``), drawn ``width`` px wide with its ``texture``; the PNG, SVG and GIF are
+    kept for the page to fetch."""
     job.report(0.0, "starting")
+    opts = dict(opts)
+    width, texture, painter = opts.pop("width"), opts.pop("texture"), opts.pop("painter")
     img = photo.at(max(256, opts["size"] * 2))
-    painting = _paint_with_progress(job, img, **opts)
+    if painter:  # the network's strokes, then the steps as a fine-tune (no per-step progress)
+        job.report(0.05, "the painter network's strokes, then the fine-tune")
+        painting = sketchify.paint(img, strokes=opts["strokes"], brush=opts["style"], size=opts["size"],
+                                   seed=opts["seed"], painter="default", finetune_steps=opts["steps"])
+    else:
+        painting = _paint_with_progress(job, img, **opts)
     job.report(0.92, "rendering the painting and its process, stroke by stroke")
     tmp = tempfile.mkdtemp(prefix="sketchify-web-")
     try:
         png, gif, svg = (os.path.join(tmp, n) for n in ("p.png", "p.gif", "p.svg"))
         every = max(1, opts["strokes"] // 30)  # about 30 frames
-        sketchify.save_painting(png, painting, width=width, animation=gif, frames_every=every)
+        sketchify.save_painting(png, painting, width=width, animation=gif, frames_every=every,
+                                texture=None if texture == "none" else texture)
         sketchify.save_painting(svg, painting, width=width)
         out = {n: Path(p).read_bytes() for n, p in (("_png", png), ("_gif", gif), ("_svg", svg))}
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     l1 = painting.info.get("final_l1", painting.info.get("l1"))
-    out.update(strokes=opts["strokes"], steps=opts["steps"],
+    out.update(strokes=len(painting.strokes), steps=opts["steps"], width=width, texture=texture,
                seconds=round(float(painting.info.get("seconds", 0.0)), 2))
     if isinstance(l1, (int, float)) and math.isfinite(l1):
         out["l1"] = round(float(l1), 4)
@@ -99,7 +121,7 @@ async def paint_job(request: Request, state: State):
     except ImportError:
         raise WebError(501, "painting needs PyTorch, which this server does not have: "
                             "pip install 'sketchify[torch]'") from None
-    return queue_job(state, "paint", paint_work, photo, opts, state.limits.paint_render_width)
+    return queue_job(state, "paint", paint_work, photo, opts)
 
 
 @router.get("/api/jobs/{jid}/painting.png")

@@ -37,7 +37,7 @@ class Limits:
     paint_strokes: int = 2000
     paint_steps: int = 2000
     paint_size: int = 256
-    paint_render_width: int = 384
+    paint_render_width: int = 2048  # the widest painting the page may ask for (default 768)
 
 
 @dataclass(frozen=True)

@@ -335,7 +335,26 @@ def test_paint_job_reports_progress_and_gives_png_gif_svg(client, photo_id):
     assert_error(client.get(f"/api/jobs/{jid}/svg"), 404, "not a svg job")
 
 
+def test_paint_job_at_the_users_width_with_a_texture(client, photo_id, wait_job):
+    r = client.post("/api/jobs/paint", json={"photo": photo_id, "strokes": 16, "steps": 4, "size": 32,
+                                              "width": 80, "texture": "oil"})
+    assert r.status_code == 202, r.text
+    st = wait_job(client, r.json()["id"])
+    assert st["state"] == "done", st
+    assert st["result"]["width"] == 80 and st["result"]["texture"] == "oil"
+    textured = png(client.get(f"/api/jobs/{st['id']}/painting.png").content)
+    assert textured.shape == (60, 80, 3)
+    r = client.post("/api/jobs/paint", json={"photo": photo_id, "strokes": 16, "steps": 4, "size": 32,
+                                              "width": 80})
+    flat = png(client.get(f"/api/jobs/{wait_job(client, r.json()['id'])['id']}/painting.png").content)
+    assert np.abs(flat.astype(float) - textured.astype(float)).mean() > 0.5  # the texture shows
+
+
 BAD_PAINT = [
+    ("width too small", {"width": 10}, ["width"]),
+    ("width too large", {"width": 97}, ["width"]),
+    ("unknown texture", {"texture": "velvet"}, ["texture"]),
+    ("painter not a bool", {"painter": "yes"}, ["painter"]),
     ("no strokes", {"strokes": 0}, ["strokes", "[1, 64]"]),
     ("too many strokes", {"strokes": 65}, ["strokes"]),
     ("strokes not int", {"strokes": 2.5}, ["strokes"]),
@@ -463,3 +482,12 @@ def test_every_slider_has_a_human_label(client):
             if p["key"]:
                 assert p["label"] == PARAM_LABELS[p["name"]][0] and p["meaning"], (st["name"], p["name"])
     assert all(k in PARAM_LABELS for keys in KEY_PARAMS.values() for k in keys)
+
+
+def test_paint_job_from_the_painter_network(client, photo_id, wait_job):
+    r = client.post("/api/jobs/paint", json={"photo": photo_id, "steps": 2, "size": 32, "width": 64,
+                                              "painter": True})
+    assert r.status_code == 202, r.text
+    st = wait_job(client, r.json()["id"], timeout=120)
+    assert st["state"] == "done", st
+    assert st["result"]["strokes"] > 0 and png(client.get(f"/api/jobs/{st['id']}/painting.png").content).shape[1] == 64

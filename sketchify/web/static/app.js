@@ -289,7 +289,8 @@ const baseName = () => (S.photo ? S.photo.name.replace(/\.[^.]*$/, "") : "sketch
 async function paint() {
   clearMessage();
   const body = { photo: S.photo.id, strokes: Number($("p-strokes").value), style: $("p-style").value,
-    steps: Number($("p-steps").value), size: Number($("p-size").value) };
+    steps: Number($("p-steps").value), size: Number($("p-size").value),
+    width: Number($("p-width").value), texture: $("p-texture").value, painter: $("p-painter").checked };
   $("p-go").disabled = true; $("p-cancel").hidden = false;
   $("p-progress").hidden = false; $("p-bar").style.width = "0"; $("p-msg").textContent = "queued…";
   const bar = $("p-bar").parentElement;
@@ -368,6 +369,7 @@ async function init() {
   for (const p of S.info.paint_styles) $("p-style").add(new Option(`${p.name} — ${p.description}`, p.name));
   const lim = S.info.limits;
   $("p-strokes").max = lim.paint_strokes; $("p-steps").max = lim.paint_steps; $("p-size").max = lim.paint_size;
+  if (lim.paint_render_width) $("p-width").max = lim.paint_render_width;
   $("limits").textContent = `JPEG, PNG, TIFF, WebP… up to ${(lim.max_upload_bytes / 1048576).toFixed(0)} MB; ` +
     `large photos are worked on at ${lim.work_side} px.`;
   for (const st of S.info.styles) {
