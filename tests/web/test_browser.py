@@ -69,6 +69,8 @@ def test_page_upload_ink_slider_svg_download(browser, live_server, quarter_mp_jp
     import sketchify
 
     assert styles == list(sketchify.STYLES)
+    texts = [o.text for o in Select(drv.find_element(By.ID, "style")).options]
+    assert texts == list(sketchify.STYLES)  # names only: nothing cut off in the menu
 
     drv.find_element(By.ID, "file").send_keys(str(photo))
     _wait(drv, lambda d: "578×433" in d.find_element(By.ID, "photo-info").text, 30, "the upload")

@@ -360,7 +360,10 @@ async function init() {
     S.info = await (await api("/api/info")).json();
   } catch (e) { showError(`Cannot reach the server: ${e.message}`); return; }
   const sel = $("style");
-  for (const st of S.info.styles) sel.add(new Option(`${st.name} — ${st.description}`, st.name));
+  // the name alone in the menu (a long description was cut off); the description below it
+  for (const st of S.info.styles) {
+    const o = new Option(st.name, st.name); o.title = st.description; sel.add(o);
+  }
   S.style = S.info.default_style || S.info.styles[0].name;
   sel.value = S.style;
   sel.addEventListener("change", () => { S.style = sel.value; buildControls(); refresh(); });
