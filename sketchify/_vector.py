@@ -24,14 +24,25 @@ def _check_hatch(hatching, hatch_spacing, hatch_direction, tone_as="hatch"):
                  tone_as=tone_as)
 
 
+#: a filled area smaller than this many hatch spacings squared stays a stroke: hatched, it was
+#: an "asterisk" of crossing lines (2026-12-20)
+MIN_FILL_SPACINGS = 3.0
+
+
 def _fill_split(ink: np.ndarray, radius: int = FILL_RADIUS):
-    """(lines, fill): the filled areas (wider than ``2 radius + 1`` px) of an ink map apart from
-    its lines, so that fills become hatching and lines stay strokes."""
+    """(lines, fill): the filled areas (wider than ``2 radius + 1`` px, and larger than
+    :data:`MIN_FILL_SPACINGS` default hatch spacings squared) of an ink map apart from its
+    lines, so that fills become hatching and lines, dots and small fills stay strokes."""
     import cv2
 
     solid = (ink > 0.5).astype(np.uint8)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
-    fill = cv2.morphologyEx(solid, cv2.MORPH_OPEN, k).astype(bool)
+    fill = cv2.morphologyEx(solid, cv2.MORPH_OPEN, k)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(fill, connectivity=8)
+    spacing = max(2.0, round(max(ink.shape) / 200, 1))  # the default hatch spacing
+    small = stats[:, cv2.CC_STAT_AREA] < (MIN_FILL_SPACINGS * spacing) ** 2
+    small[0] = True  # the background
+    fill = ~small[labels]
     lines = np.where(fill, 0.0, ink).astype(np.float32)
     tone = np.where(fill, ink, 0.0).astype(np.float32)
     return lines, tone

@@ -71,3 +71,17 @@ def test_no_hatching_line_is_a_tick(direction):
     assert len(per_chain) > 10 and per_chain.min() >= MIN_HATCH_SPACINGS * spacing - 0.6
     loose = vectorize.hatch(tone, spacing=spacing, min_length=0.0)  # without the floor: ticks (can fail)
     assert (loose.lengths() < MIN_HATCH_SPACINGS * spacing - 0.6).any()
+
+
+def test_small_fills_stay_strokes_large_ones_are_hatched():
+    from sketchify._vector import MIN_FILL_SPACINGS, _fill_split
+
+    ink = np.zeros((600, 600), np.float32)  # the default hatch spacing: 3 px
+    cv2.circle(ink, (50, 50), 4, 1.0, -1)  # a pupil, 9 px across: under 3 spacings squared
+    cv2.rectangle(ink, (300, 300), (400, 400), 1.0, -1)  # a big dark area
+    cv2.line(ink, (10, 580), (90, 580), 1.0, 1)  # a line
+    assert np.count_nonzero(ink[40:61, 40:61]) < (MIN_FILL_SPACINGS * 3.0) ** 2
+    lines, tone = _fill_split(ink)
+    assert tone[50, 50] == 0 and lines[50, 50] == 1  # the small fill is drawn as a stroke
+    assert tone[350, 350] == 1 and lines[350, 350] == 0  # the large one is hatched
+    assert tone[580, 50] == 0 and lines[580, 50] == 1
