@@ -311,6 +311,23 @@ def _say_dashboard(client, say) -> None:
         say("note: the Dask dashboard needs bokeh: pip install 'sketchify[batch]'")
     say(f"Dask dashboard: {client.dashboard_link}")
 
+#: a batch that will take longer than this (seconds) says so once its first photos are done
+ESTIMATE_NOTE_SECONDS = 10.0
+
+
+def eta_note(done: int, task_seconds: float, left: int, slots: int) -> str | None:
+    """The one-line estimate a batch prints after its first photos: the time left at the pace
+    of ``done`` photos that took ``task_seconds`` in all, on ``slots`` worker threads, when
+    that is over :data:`ESTIMATE_NOTE_SECONDS`."""
+    if done < 1 or left < 1:
+        return None
+    seconds = task_seconds / done * left / max(1, slots)
+    if seconds <= ESTIMATE_NOTE_SECONDS:
+        return None
+    return (f"note: about {seconds:.0f} s left for {left} photo(s) (at the pace of {done} photo(s) "
+            f"on {slots} worker thread(s))")
+
+
 def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, progress, out):
     from dask.distributed import wait
     from tqdm import tqdm
@@ -323,6 +340,8 @@ def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, p
     running: dict = {}  # future -> submit time
     names: dict = {}  # Dask key -> output key
     bar = tqdm(total=len(jobs), desc="batch", unit="img", disable=not progress, file=sys.stderr)
+    estimated: list = []
+    first_wave: list = []  # (photos, their task seconds) once the first wave is done
 
     def record(key, status, error=None, files=None, seconds=None):
         j = by_key[key]
@@ -331,6 +350,16 @@ def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, p
         if status == "done":
             report.done += 1
             report.task_seconds += seconds or 0.0
+            # once, when the second wave of photos is done, at its pace (the first wave's
+            # includes each worker's start: imports, the model's load)
+            if report.done == slots:
+                first_wave.extend([report.done, report.task_seconds])
+            elif progress and first_wave and not estimated and report.done == 2 * slots:
+                estimated.append(True)
+                note = eta_note(report.done - first_wave[0], report.task_seconds - first_wave[1],
+                                len(jobs) - report.done - len(report.failed), slots)
+                if note:
+                    bar.write(note, file=sys.stderr)
         else:
             report.failed.append((Path(j["input"]), error))
         bar.update(1)

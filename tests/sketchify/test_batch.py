@@ -295,3 +295,14 @@ def test_the_summary_of_a_batch_with_nothing_left_to_do(tmp_path):
     assert "worker" not in idle and "nothing to do" in idle
     busy = BatchReport(out=tmp_path, total=4, done=3, skipped=1, seconds=2.0, workers=2).summary()
     assert "1.50 photos/s on 2 worker(s)" in busy
+
+
+def test_a_long_batch_says_how_long_it_will_take():
+    from sketchify._batch import ESTIMATE_NOTE_SECONDS, eta_note
+
+    note = eta_note(done=2, task_seconds=6.0, left=40, slots=2)  # 3 s a photo, 2 at a time: 60 s
+    assert note == "note: about 60 s left for 40 photo(s) (at the pace of 2 photo(s) on 2 worker thread(s))"
+    assert eta_note(done=2, task_seconds=0.2, left=40, slots=2) is None  # 2 s: not worth a note
+    assert eta_note(done=0, task_seconds=0.0, left=40, slots=2) is None
+    assert eta_note(done=4, task_seconds=4.0, left=0, slots=2) is None
+    assert ESTIMATE_NOTE_SECONDS == 10.0
