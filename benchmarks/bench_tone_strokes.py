@@ -18,25 +18,18 @@ length (px), and the seconds from tone to strokes. The last row per photo is the
 from __future__ import annotations
 
 import argparse
-import io
 import os
+import sys
 import time
+from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench_hatching beside it
 
 import numpy as np  # noqa: E402
 
 KINDS = [("hatch, fixed angles", "fixed", "hatch"), ("hatch, flow streamlines", "flow", "hatch"),
          ("stipple", "fixed", "stipple"), ("single line (TSP)", "fixed", "single-line")]
-
-
-def render(svg: str, w: int, h: int) -> np.ndarray:
-    """Ink (1 - grey) of an SVG rendered at w x h with cairosvg."""
-    import cairosvg
-    from PIL import Image
-
-    png = cairosvg.svg2png(bytestring=svg.encode(), output_width=w, output_height=h, background_color="#ffffff")
-    return 1.0 - np.asarray(Image.open(io.BytesIO(bytes(png))).convert("L"), np.float32) / 255.0
 
 
 def main(argv=None) -> int:
@@ -47,6 +40,7 @@ def main(argv=None) -> int:
     ap.add_argument("--pen-mm", type=float, default=0.3)
     a = ap.parse_args(argv)
     import cv2
+    from bench_hatching import render  # the same cairosvg render as the hatching benchmark
     from scipy import ndimage as ndi
 
     cv2.setNumThreads(1)

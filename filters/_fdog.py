@@ -139,8 +139,11 @@ def structure_tensor_flow(image: np.ndarray, *, sigma: float = 1.0,
     """
     sigma = check_sigma(sigma, "sigma", allow_zero=True)
     tensor_sigma = check_sigma(tensor_sigma, "tensor_sigma")
-    img = check_gray(image)
-    sm = gaussian(img, sigma)
+    return _tensor_flow(gaussian(check_gray(image), sigma), tensor_sigma)
+
+
+def _tensor_flow(sm: np.ndarray, tensor_sigma: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`structure_tensor_flow` of the checked, smoothed luminance ``sm``."""
     gx = cv2.Sobel(sm, cv2.CV_32F, 1, 0, ksize=3, scale=1 / 8)
     gy = cv2.Sobel(sm, cv2.CV_32F, 0, 1, ksize=3, scale=1 / 8)
     e = gaussian(gx * gx, tensor_sigma, "tensor_sigma")
@@ -151,7 +154,7 @@ def structure_tensor_flow(image: np.ndarray, *, sigma: float = 1.0,
     root = np.sqrt((e - g) ** 2 + 4 * f * f)
     major = 0.5 * (e + g + root)  # the major eigenvalue
     ok = (e + g) > 1e-12
-    tangent = np.zeros(img.shape + (2,), np.float32)
+    tangent = np.zeros(sm.shape + (2,), np.float32)
     tangent[..., 0] = np.where(ok, -np.sin(theta), 0.0)
     tangent[..., 1] = np.where(ok, np.cos(theta), 0.0)
     strength = np.sqrt(np.maximum(major, 0.0))
@@ -350,8 +353,8 @@ def fdog(
     tangent = _check_flow(flow, img.shape) if flow is not None else None
     img = gaussian(img, pre_sigma, "pre_sigma")
     if tangent is None and flow_field == "tensor":
-        # on the luminance already smoothed by pre_sigma (etf_sigma is the ETF's own)
-        tangent, _ = structure_tensor_flow(img, sigma=0.0, tensor_sigma=tensor_sigma)
+        # on the luminance already checked and smoothed by pre_sigma (etf_sigma is the ETF's own)
+        tangent, _ = _tensor_flow(img, tensor_sigma)
     elif tangent is None:
         tangent, _ = edge_tangent_flow(img, radius=etf_radius, iterations=etf_iterations,
                                        sigma=etf_sigma)

@@ -42,6 +42,13 @@ def check_image(image, *, name: str = "image", channels=(1, 3)) -> np.ndarray:
     (H, W, 1) array counts as (H, W)), finite values in [0, 1]. Integer arrays are rejected
     (convert with :func:`sketchcore.load_image` or divide by the dtype's maximum first).
     """
+    image, _ = _validated(image, name, channels)
+    return np.clip(image, 0.0, 1.0)
+
+
+def _validated(image, name: str, channels) -> tuple[np.ndarray, bool]:
+    """:func:`check_image`'s checks: (the image as float32, not yet clipped; whether it is
+    already in [0, 1], so that clipping would change nothing)."""
     if not isinstance(image, np.ndarray):
         raise TypeError(f"{name} must be a numpy.ndarray, got {type(image).__name__}")
     if image.ndim == 3 and image.shape[2] == 1:
@@ -67,18 +74,16 @@ def check_image(image, *, name: str = "image", channels=(1, 3)) -> np.ndarray:
         raise ValueError(f"{name} contains NaN or infinite values")
     if lo < -1e-4 or hi > 1 + 1e-4:
         raise ValueError(f"{name} values must lie in [0, 1], got range [{lo:.4g}, {hi:.4g}]")
-    return np.clip(image, 0.0, 1.0)
+    return image, 0.0 <= lo and hi <= 1.0
 
 
 def check_gray(image, *, name: str = "image") -> np.ndarray:
     """:func:`check_image` then :func:`as_gray`, a new float32 (H, W) array: the same values,
     without the clipped copy of an RGB image that is already in [0, 1] (the luma is new)."""
-    if isinstance(image, np.ndarray) and image.ndim == 3 and image.shape[2] == 3 \
-            and image.dtype == np.float32:
-        lo, hi = float(image.min()), float(image.max())
-        if 0.0 <= lo and hi <= 1.0:  # in range and finite: clipping would change nothing
-            return as_gray(image)
-    return as_gray(check_image(image, name=name))
+    image, in_range = _validated(image, name, (1, 3))
+    if image.ndim == 3 and in_range:  # clipping would change nothing; the luma is a new array
+        return as_gray(image)
+    return as_gray(np.clip(image, 0.0, 1.0))
 
 
 def _fmt(x) -> str:

@@ -48,6 +48,7 @@ from pathlib import Path
 
 from sketchcore.errors import SketchifyError
 from sketchcore.io import DEFAULT_MAX_PIXELS
+from ._options import ESTIMATE_NOTE_SECONDS
 from ._batch_cluster import (MIN_WORKER_MEMORY, MIN_WORKER_MEMORY_TORCH, WORKERS_PER_CORE,  # noqa: F401
                              _connect, _dask_settings, local_cluster_size)
 from ._batch_plan import (BATCH_DIR, BatchUsageError, Manifest, _attempts, _params, _params_hash,  # noqa: F401
@@ -311,14 +312,10 @@ def _say_dashboard(client, say) -> None:
         say("note: the Dask dashboard needs bokeh: pip install 'sketchify[batch]'")
     say(f"Dask dashboard: {client.dashboard_link}")
 
-#: a batch that will take longer than this (seconds) says so once its first photos are done
-ESTIMATE_NOTE_SECONDS = 10.0
-
-
 def eta_note(done: int, task_seconds: float, left: int, slots: int) -> str | None:
     """The one-line estimate a batch prints after its first photos: the time left at the pace
     of ``done`` photos that took ``task_seconds`` in all, on ``slots`` worker threads, when
-    that is over :data:`ESTIMATE_NOTE_SECONDS`."""
+    that is over :data:`ESTIMATE_NOTE_SECONDS` (the same threshold as a paint's estimate)."""
     if done < 1 or left < 1:
         return None
     seconds = task_seconds / done * left / max(1, slots)
@@ -340,7 +337,6 @@ def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, p
     running: dict = {}  # future -> submit time
     names: dict = {}  # Dask key -> output key
     bar = tqdm(total=len(jobs), desc="batch", unit="img", disable=not progress, file=sys.stderr)
-    estimated: list = []
     first_wave: list = []  # (photos, their task seconds) once the first wave is done
 
     def record(key, status, error=None, files=None, seconds=None):
@@ -354,8 +350,7 @@ def _run(client, jobs, manifest, report, params, p_sha, retries, task_timeout, p
             # includes each worker's start: imports, the model's load)
             if report.done == slots:
                 first_wave.extend([report.done, report.task_seconds])
-            elif progress and first_wave and not estimated and report.done == 2 * slots:
-                estimated.append(True)
+            elif progress and report.done == 2 * slots:  # done only grows: this comes once
                 note = eta_note(report.done - first_wave[0], report.task_seconds - first_wave[1],
                                 len(jobs) - report.done - len(report.failed), slots)
                 if note:

@@ -20,6 +20,8 @@ __all__ = ["TraceOptions", "PaperOptions", "DETAIL_LEVELS", "HATCHING_MODES", "H
 DETAIL_LEVELS = ("low", "medium", "high")
 HATCHING_MODES = ("auto", "on", "off")
 HATCH_DIRECTIONS = ("fixed", "flow")
+#: a paint or a batch that will take longer than this (seconds) says so, once, as it starts
+ESTIMATE_NOTE_SECONDS = 10.0
 #: how a tone becomes strokes: hatching, stipples (dots), or one continuous line through them
 TONE_STROKES = ("hatch", "stipple", "single-line")
 
@@ -147,7 +149,9 @@ class PaperOptions:
         from vectorize import WIDTH_MODES
 
         _option("width_mode", self.width_mode, tuple(WIDTH_MODES), optional=True)
-        _option("ink", self.ink, ("black", "preview"), optional=True)
+        from vectorize import INK_MODES
+
+        _option("ink", self.ink, tuple(m for m in INK_MODES if m is not None), optional=True)
 
     def hatch_kwargs(self) -> dict:
         """The paper and pen the hatching is spaced for, as :func:`sketchify.vectorize` keywords

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from painting import Painting
+from ._options import ESTIMATE_NOTE_SECONDS  # noqa: F401  (the command line's paint estimate)
 
 __all__ = ["Painting", "paint", "save_painting", "PAINT_MEMORY_HINT", "RENDER_MEMORY_HINT", "check_paint_memory",
            "check_render_memory"]
@@ -257,10 +258,6 @@ def _network_start(painter, img: np.ndarray, params, finetune_steps: int, path):
     check_paint_memory(img.shape, strokes=net.strokes, size=params.size, path=path)
     init = net.paint(img)
     return init, params.replace(strokes=net.strokes, steps=finetune_steps)
-
-
-#: a paint whose optimisation will take longer than this (seconds) says so when it starts
-ESTIMATE_NOTE_SECONDS = 10.0
 
 
 def _optimise(img: np.ndarray, params, *, perceptual, vgg_weights, init, progress, backend, colours, path,

@@ -337,12 +337,18 @@ def get_style(name: str) -> Style:
                          f"{did_you_mean(name, STYLES)}") from None
 
 
-def did_you_mean(name, choices) -> str:
-    """`` (did you mean 'ink'?)`` for the choice closest to a misspelt ``name``, else ``""``."""
+def closest(name, choices) -> str | None:
+    """The choice closest to a misspelt ``name`` (difflib), or None when none is close."""
     import difflib
 
     close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    return close[0] if close else None
+
+
+def did_you_mean(name, choices) -> str:
+    """`` (did you mean 'ink'?)`` for the choice closest to a misspelt ``name``, else ``""``."""
+    match = closest(name, choices)
+    return f" (did you mean {match!r}?)" if match else ""
 
 
 def default_style() -> str:

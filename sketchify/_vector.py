@@ -29,6 +29,11 @@ def _check_hatch(hatching, hatch_spacing, hatch_direction, tone_as="hatch"):
 MIN_FILL_SPACINGS = 3.0
 
 
+def _default_hatch_spacing(shape) -> float:
+    """The densest hatching spacing (px) when none is given: the longer side / 200, >= 2 px."""
+    return max(2.0, round(max(shape[:2]) / 200, 1))
+
+
 def _fill_split(ink: np.ndarray, radius: int = FILL_RADIUS):
     """(lines, fill): the filled areas (wider than ``2 radius + 1`` px, and larger than
     :data:`MIN_FILL_SPACINGS` default hatch spacings squared) of an ink map apart from its
@@ -38,9 +43,8 @@ def _fill_split(ink: np.ndarray, radius: int = FILL_RADIUS):
     solid = (ink > 0.5).astype(np.uint8)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
     fill = cv2.morphologyEx(solid, cv2.MORPH_OPEN, k)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(fill, connectivity=8)
-    spacing = max(2.0, round(max(ink.shape) / 200, 1))  # the default hatch spacing
-    small = stats[:, cv2.CC_STAT_AREA] < (MIN_FILL_SPACINGS * spacing) ** 2
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(fill, connectivity=8)
+    small = stats[:, cv2.CC_STAT_AREA] < (MIN_FILL_SPACINGS * _default_hatch_spacing(ink.shape)) ** 2
     small[0] = True  # the background
     fill = ~small[labels]
     lines = np.where(fill, 0.0, ink).astype(np.float32)
@@ -121,14 +125,12 @@ def _hatch(tone, image, *, spacing, direction, pen=None, kind="hatch", lines=Non
     With ``lines`` (the drawing's line map), hatching stops at the lines: none crosses one."""
     import vectorize
 
-    if kind != "hatch":
-        if spacing is None and pen is None:
-            spacing = max(3.0, round(max(tone.shape) / 150, 1))
-        kw = dict(pen=float(pen)) if spacing is None else dict(spacing=float(spacing))
-        return vectorize.stipple(tone, tsp=kind == "single-line", **kw)
     if spacing is None and pen is None:
-        spacing = max(2.0, round(max(tone.shape) / 200, 1))
+        spacing = (max(3.0, round(max(tone.shape) / 150, 1)) if kind != "hatch"
+                   else _default_hatch_spacing(tone.shape))
     kw = dict(pen=float(pen)) if spacing is None else dict(spacing=float(spacing))
+    if kind != "hatch":
+        return vectorize.stipple(tone, tsp=kind == "single-line", **kw)
     families = 2 if direction == "flow" else len(vectorize.HATCH_ANGLES)
     densest = float(spacing) if spacing is not None else vectorize.pen_spacing(float(pen), families)
     # no hatching line shorter than MIN_HATCH_SPACINGS spacings: no stray ticks

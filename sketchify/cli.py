@@ -64,22 +64,24 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def _options(self) -> set:
-        opts = set()
+        """The long options of this parser and of its subcommands' parsers."""
+        opts = {o for action in self._actions for o in action.option_strings if o.startswith("--")}
         for action in self._actions:
-            opts.update(o for o in action.option_strings if o.startswith("--"))
-            for sub in (action.choices or {}).values() if isinstance(action, argparse._SubParsersAction) else ():
-                opts |= sub._options() if isinstance(sub, Parser) else set()
+            if isinstance(action, argparse._SubParsersAction):
+                for sub in action.choices.values():
+                    opts |= sub._options()
         return opts
 
     def error(self, message):
         import re
 
-        from ._styles import did_you_mean
+        from ._styles import closest, did_you_mean
 
         if message.startswith("unrecognized arguments:"):
-            hints = [f"{tok.split('=')[0]}: {hint.strip(' ()')}" for tok in message.split(":", 1)[1].split()
-                     if tok.startswith("--") and (hint := did_you_mean(tok.split("=")[0], self._options()))]
-            message += "".join(f" ({h})" for h in hints)
+            for flag in (tok.split("=")[0] for tok in message.split(":", 1)[1].split() if tok.startswith("--")):
+                match = closest(flag, self._options())
+                if match:
+                    message += f" ({flag}: did you mean {match!r}?)"
         m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)$", message)
         if m:
             message += did_you_mean(m.group(1), re.findall(r"'([^']*)'", m.group(2)) or m.group(2).split(", "))

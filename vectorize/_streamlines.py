@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from sketchcore.checks import check_range
 from ._hatch import pen_spacing
 from ._strokes import StrokeSet
 
@@ -72,14 +73,6 @@ def separation(tone, spacing: float = 2.0, *, min_tone: float = 0.05) -> np.ndar
     return spacing / (1.0 / SPARSEST + (1.0 - 1.0 / SPARSEST) * t)
 
 
-def _number(v, name, low=0.0, high=math.inf, open_low=True):
-    ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
-    if not ok or (v <= low if open_low else v < low) or v > high:
-        rng = f"{'(' if open_low else '['}{low:g}, {high:g}]"
-        raise ValueError(f"{name} must be a finite number in {rng}, got {v!r}")
-    return float(v)
-
-
 def _check(tone, flow, spacing, min_tone, min_length, families, step, region, width):
     a = np.asarray(tone)
     if a.ndim != 2 or a.size == 0 or not np.issubdtype(a.dtype, np.floating) or not np.all(np.isfinite(a)):
@@ -88,16 +81,16 @@ def _check(tone, flow, spacing, min_tone, min_length, families, step, region, wi
     f = np.asarray(flow)
     if f.shape != (h, w, 2) or not np.issubdtype(f.dtype, np.number) or not np.all(np.isfinite(f)):
         raise ValueError(f"flow must be finite unit tangents of shape ({h}, {w}, 2), got {f.dtype} {f.shape}")
-    if _number(spacing, "spacing") < 0.5:
+    if check_range(spacing, "spacing", 0.0, math.inf, lo_open=True) < 0.5:
         raise ValueError(f"spacing must be >= 0.5 px, got {spacing!r}")
-    _number(width, "width")
-    _number(min_tone, "min_tone", 0.0, 1.0, open_low=False)
+    check_range(width, "width", 0.0, math.inf, lo_open=True)
+    check_range(min_tone, "min_tone", 0.0, 1.0)
     if min_tone >= 1:
         raise ValueError(f"min_tone must be in [0, 1), got {min_tone!r}")
-    _number(min_length, "min_length", 0.0, open_low=False)
+    check_range(min_length, "min_length", 0.0, math.inf)
     if isinstance(families, bool) or families not in (1, 2):
         raise ValueError(f"families must be 1 or 2, got {families!r}")
-    _number(step, "step", 0.0, 2.0)
+    check_range(step, "step", 0.0, 2.0, lo_open=True)
     if region is not None:
         r = np.asarray(region)
         if r.dtype != bool or r.shape != (h, w):
@@ -477,7 +470,7 @@ def streamline_hatch(tone: np.ndarray, flow: np.ndarray, *, spacing: float = 2.0
         (True, 3, True)
     """
     if pen is not None:
-        _number(pen, "pen")
+        check_range(pen, "pen", 0.0, math.inf, lo_open=True)
         if not isinstance(families, bool) and families in (1, 2):
             spacing = pen_spacing(float(pen), int(families))
     tone, flow, region = _check(tone, flow, spacing, min_tone, min_length, families, step, region, width)

@@ -54,7 +54,7 @@ from ._paint import paint_work  # noqa: F401
 from ._photos import UPLOAD_MEMORY_HINT, check_filename, load_upload, upload_limit_hint  # noqa: F401
 from ._previews import render_sketch  # noqa: F401
 from ._store import Photo, PhotoStore  # noqa: F401
-from ._svg import DETAIL_LEVELS, pen_width_px, svg_work  # noqa: F401
+from ._svg import DETAIL_LEVELS, svg_work  # noqa: F401
 
 __all__ = ["create_app", "Limits", "KEY_PARAMS", "PAINT_STYLES"]
 

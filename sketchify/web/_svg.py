@@ -21,23 +21,11 @@ from ._jobs_api import finished, queue_job, send
 from ._state import State
 from ._store import Photo
 
-__all__ = ["router", "DETAIL_LEVELS", "pen_width_px", "svg_work"]
+__all__ = ["router", "DETAIL_LEVELS", "svg_work"]
 
 router = APIRouter()
 
 DETAIL_LEVELS = ("low", "medium", "high")
-
-
-def pen_width_px(paper: str, pen_mm: float, width: int, height: int, margin_mm: float = 10.0) -> float:
-    """The ``stroke_width`` (source pixels) that draws ``pen_mm`` wide on ``paper`` once the
-    drawing is fitted inside the margins as :func:`vectorize.to_svg` fits it."""
-    from vectorize import PAPER_SIZES_MM
-
-    pw, ph = PAPER_SIZES_MM[paper]
-    if (width > height) != (pw > ph):
-        pw, ph = ph, pw
-    mm_per_px = min((pw - 2 * margin_mm) / width, (ph - 2 * margin_mm) / height)
-    return pen_mm / mm_per_px
 
 
 def svg_work(job: Job, photo: Photo, st, over: dict, options) -> dict:
@@ -57,7 +45,7 @@ def svg_work(job: Job, photo: Photo, st, over: dict, options) -> dict:
             "paths": int(rep.get("paths", 0)), "seconds": round(time.perf_counter() - t0, 3)}
 
 
-def svg_options(paper: str, pen_mm: float | None, width: int, height: int, ink: str = "preview") -> dict:
+def svg_options(paper: str, pen_mm: float | None, ink: str = "preview") -> dict:
     """The keywords of :func:`vectorize.to_svg` for ``?paper=&pen_mm=&ink=`` (checked: 400s),
     from a :class:`sketchify.PaperOptions`: on a paper, the CLI's pen mode (one pen in mm, the
     default 0.3 mm, ``data-pen-width-mm`` on every layer); the page previews the layers in
@@ -66,16 +54,17 @@ def svg_options(paper: str, pen_mm: float | None, width: int, height: int, ink: 
 
     if paper != "none" and paper not in PAPER_SIZES_MM:
         raise WebError(400, f"paper must be none or one of {', '.join(PAPER_SIZES_MM)}, got {paper!r}")
-    if ink not in ("preview", "black"):
-        raise WebError(400, f"ink must be preview or black, got {ink!r}")
     if pen_mm is not None:
         if not (math.isfinite(pen_mm) and 0.05 <= pen_mm <= 10):
             raise WebError(400, f"pen_mm must be a width in [0.05, 10] mm, got {pen_mm!r}")
         if paper == "none":
             raise WebError(400, "a pen width in mm needs a paper size (pick one)")
-    # the same paper record as the CLI and the API use
-    return sketchify.PaperOptions(paper=None if paper == "none" else paper, pen_width_mm=pen_mm,
-                                  ink=ink).svg_kwargs()
+    try:  # the same paper record, and its checks, as the CLI and the API use
+        paper_options = sketchify.PaperOptions(paper=None if paper == "none" else paper, pen_width_mm=pen_mm,
+                                               ink=ink)
+    except ValueError as exc:
+        raise WebError(400, str(exc)) from None
+    return paper_options.svg_kwargs()
 
 
 @router.post("/api/jobs/svg")
@@ -100,6 +89,6 @@ async def job_svg(jid: str, state: State, paper: str = "none", pen_mm: float | N
     from vectorize import to_svg
 
     res = finished(state, jid, "svg")
-    kw = svg_options(paper, pen_mm, res["width"], res["height"], ink)
+    kw = svg_options(paper, pen_mm, ink)
     text, _ = to_svg(res["_strokes"], res["width"], res["height"], **kw)
     return send(text.encode(), "image/svg+xml", "sketch.svg", bool(download))
