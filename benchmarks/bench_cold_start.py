@@ -9,7 +9,12 @@ wall time of ``--runs`` whole processes (``python -m sketchify PHOTO -o OUT.png 
 interpreter start, imports, model load, decode, the drawing, the PNG), ``in-process`` the best of
 3 calls of ``sketchify.sketch`` on the same file at the CLI's working size in this (warm)
 process; ``ratio`` = cli / in-process (the cold-start target: at most 2). ``import`` is the
-median time of a process that only imports the CLI and the style's packages.
+median time of a process that only imports the CLI and the style's packages (with
+``--backends onnx``: ONNX Runtime instead of PyTorch for the ``learned`` styles).
+
+``--backends onnx torch`` runs each ``learned`` style on each runtime of its outline network
+(``SKETCHIFY_BACKEND`` of the processes and of this one, :func:`gan.backend_of`), one after the
+other on the same photo.
 """
 
 from __future__ import annotations
@@ -37,6 +42,8 @@ def main(argv=None) -> int:
     ap.add_argument("--mp", nargs="+", type=float, default=[0.25, 1.0, 12.0])
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2, help="OMP_NUM_THREADS of the processes and of this one")
+    ap.add_argument("--backends", nargs="+", default=["auto"], choices=["auto", "onnx", "torch"],
+                    help="runtimes of the learned styles' network (SKETCHIFY_BACKEND)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     env = {**os.environ, "OMP_NUM_THREADS": str(a.threads)}
@@ -44,6 +51,7 @@ def main(argv=None) -> int:
     import torch
     from profile_stages import write_photo  # the same photos as the stage profile (this script's folder)
 
+    import gan
     import sketchify
     from sketchify.cli_tools import DEFAULT_MAX_SIDE
 
@@ -52,8 +60,10 @@ def main(argv=None) -> int:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        for style in a.styles:
-            mods = "sketchify.cli, sketchify._styles" + (", torch, gan" if style.startswith("learned") else "")
+        for style, backend in [(s, b) for s in a.styles for b in (a.backends if s.startswith("learned") else ["-"])]:
+            os.environ["SKETCHIFY_BACKEND"] = env["SKETCHIFY_BACKEND"] = "auto" if backend == "-" else backend
+            net = {"torch": ", torch, gan", "onnx": ", onnxruntime, gan"}.get(gan.backend_of() if backend != "-" else "")
+            mods = "sketchify.cli, sketchify._styles" + (net or "")
             imp = statistics.median(_wall([sys.executable, "-c", f"import {mods}"], env) for _ in range(a.runs))
             for mp in a.mp:
                 photo = write_photo(mp, 0, tmp)
@@ -66,16 +76,16 @@ def main(argv=None) -> int:
                     t0 = time.perf_counter()
                     sketchify.sketch(str(photo), style=style, max_side=DEFAULT_MAX_SIDE)
                     inproc.append(time.perf_counter() - t0)
-                row = dict(style=style, mp=mp, cli_s=statistics.median(cli), cli_runs=cli, import_s=imp,
-                           in_process_s=min(inproc))
+                row = dict(style=style, backend=backend, mp=mp, cli_s=statistics.median(cli), cli_runs=cli,
+                           import_s=imp, in_process_s=min(inproc))
                 row["ratio"] = row["cli_s"] / row["in_process_s"]
                 rows.append(row)
                 print(json.dumps(row), file=sys.stderr, flush=True)
     print(f"\n{a.threads} threads; median of {a.runs} processes; in-process: best of 3 warm calls\n")
-    print("| style | MP | whole CLI process (s) | imports (s) | in-process (s) | CLI / in-process |")
-    print("|---|---|---|---|---|---|")
+    print("| style | network on | MP | whole CLI process (s) | imports (s) | in-process (s) | CLI / in-process |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['style']} | {r['mp']:g} | {r['cli_s']:.2f} | {r['import_s']:.2f} | {r['in_process_s']:.2f} "
+        print(f"| {r['style']} | {r['backend']} | {r['mp']:g} | {r['cli_s']:.2f} | {r['import_s']:.2f} | {r['in_process_s']:.2f} "
               f"| {r['ratio']:.1f} |")
     if a.json:
         from sketchcore import atomic_write_text

@@ -46,13 +46,13 @@ def check_model_overrides(style: str, overrides: dict) -> None:
             check_model_path(key, value)
         except ValueError as e:
             raise UsageError(f"--set {e}") from None
-        if torch_missing():
-            continue  # the style's own check says torch is needed
         import gan
 
+        if key != "edges" and torch_missing():
+            continue  # the style's own check says torch is needed
         try:
             if key == "edges":
-                gan.cached_edge_detector(value)
+                gan.cached_runtime(value)
             else:
                 gan.cached_translator(value)
         except (gan.CheckpointError, ValueError, OSError, RuntimeError) as e:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from sketchcore.errors import SketchifyError
 from ._cli_checks import check_common, check_hatching_layer, check_vector_args, paper_options, style_args, trace_options
-from ._cli_run import fail, load_noting, note_working_size, report_failures, run_each, torch_missing
+from ._cli_run import fail, load_noting, note_working_size, report_failures, run_each, torch_missing, learned_missing
 from .cli_tools import (MAX_SIDE_LIMIT, PAINT_SUFFIXES, SKETCH_SUFFIXES, TRACE_SUFFIXES, OutputPlan, UsageError,
                         check_number, check_paths)
 
@@ -76,7 +76,7 @@ def cmd_styles(a) -> int:
     from ._styles import STYLES, default_style
 
     default = default_style()
-    missing = torch_missing()
+    missing = learned_missing()
     for s in STYLES.values():
         mark = " (default)" if s.name == default else ""
         print(f"{s.name:14s} {s.description}{mark}")
@@ -114,7 +114,7 @@ def cmd_demo(a) -> int:
 
     prog = "sketchify demo"
     styles = None
-    missing = torch_missing()
+    missing = learned_missing()
     if missing:
         from ._styles import STYLES
 

@@ -15,7 +15,7 @@ from sketchcore.errors import SketchifyError
 if TYPE_CHECKING:
     from .cli_tools import OutputPlan
 
-__all__ = ["fail", "report_failures", "torch_missing", "BATCH_ERRORS", "frames_note", "load_noting", "run_each"]
+__all__ = ["fail", "report_failures", "torch_missing", "learned_missing", "BATCH_ERRORS", "frames_note", "load_noting", "run_each"]
 
 
 def fail(prog: str, exc) -> int:
@@ -39,6 +39,18 @@ def torch_missing() -> str | None:
         import torch  # noqa: F401
     except ImportError:
         return "needs PyTorch, which is not installed: pip install 'sketchify[torch]'"
+    return None
+
+
+def learned_missing() -> str | None:
+    """None when the ``learned`` styles can run (ONNX Runtime with the shipped export, or
+    PyTorch; :func:`gan.backend_of`), else the one-line reason, without importing either."""
+    import gan
+
+    try:
+        gan.backend_of()
+    except ValueError as e:
+        return str(e)
     return None
 
 

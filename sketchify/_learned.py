@@ -2,7 +2,9 @@
 faces found, the line head's artists' lines, drawn as whole pen strokes, over the learned
 pencil tone; every head comes from one encoder pass (:func:`gan.predict_heads`).
 
-* outline: :class:`gan.EdgeDetector` (``gan/weights/edges.pt``, see its model card), optionally
+* outline: the outline network (``gan/weights/edges.pt``, see its model card) on ONNX Runtime
+  (its shipped export, :class:`gan.OnnxEdgeDetector`) or PyTorch (:class:`gan.EdgeDetector`),
+  as :func:`gan.cached_runtime` picks; optionally
   at several scales, drawn by :func:`filters.draw_lines` (thin, hysteresis, tangent gap linking,
   short pieces dropped, line weight from the network's confidence);
 * tone (``tone_weight > 0``): the tone head that shares the outline network's encoder (a U-Net
@@ -22,23 +24,28 @@ __all__ = ["learned_render", "learned_parts", "prepare_learned", "MULTISCALE", "
 MULTISCALE = (0.5, 1.0, 1.5)
 
 
-def _gan():
+def _translator(model):
+    """The v1 translator (PyTorch only), a ValueError saying so where torch is missing."""
+    import gan
+
     try:
-        import torch  # noqa: F401 - the networks need it; gan itself imports it lazily
-        import gan
+        import torch  # noqa: F401 - the v1 translator has no ONNX export
     except ImportError as e:
-        raise ValueError("the 'learned' styles need PyTorch, which is not installed: "
+        raise ValueError("the 'learned' styles' v1 translator (the 'model' parameter, or a tone from an "
+                         "outline checkpoint without a tone head) needs PyTorch, which is not installed: "
                          "pip install 'sketchify[torch]'") from e
-    return gan
+    return gan.cached_translator(model)
 
 
 def prepare_learned(p: dict) -> None:
-    """Load the networks once (cached per checkpoint), so a batch fails before any work."""
-    gan = _gan()
+    """Load the networks once (cached per checkpoint), so a batch fails before any work. The
+    outline network runs on ONNX Runtime or PyTorch (:func:`gan.cached_runtime`)."""
+    import gan
+
     try:
-        det = gan.cached_edge_detector(p.get("edges"))
+        det = gan.cached_runtime(p.get("edges"))
         if p.get("tone_weight", 0) > 0 and (p.get("model") is not None or not det.has_tone):
-            gan.cached_translator(p.get("model"))
+            _translator(p.get("model"))
     except gan.CheckpointError as e:
         raise ValueError(str(e)) from e
 
@@ -143,16 +150,17 @@ def learned_parts(img, *, model, edges, line_low, line_high, gap, min_length, li
     detail layer. The tone is flat (``texture`` is applied by :func:`learned_render`, on the
     raster only), the lines at full ink (``line_weight`` is applied by the composition). See
     :func:`learned_render`."""
-    gan = _gan()
+    import gan
+
     draw_args = dict(line_low=line_low, line_high=line_high, gap=gap, min_length=min_length,
                      line_width=line_width, nms=nms, render=render)
     try:
-        det = gan.cached_edge_detector(edges)
+        det = gan.cached_runtime(edges)
         scales = MULTISCALE if multiscale == "on" else (1.0,)
         own_tone = tone_weight > 0 and model is None and det.has_tone
         prob, tone = _strength(det, img, lines, scales, own_tone)  # one encoder pass for all heads
         if tone_weight > 0 and not own_tone:
-            tone = gan.cached_translator(model)(img)["tone"]
+            tone = _translator(model)(img)["tone"]
         ink = _draw(prob, **draw_args)
         if faces == "auto":  # the faces' own hysteresis (the line head's map is calibrated apart)
             fa = {**draw_args, "line_low": line_low if face_low is None else face_low,

@@ -353,7 +353,8 @@ def did_you_mean(name, choices) -> str:
 
 def default_style() -> str:
     """The style ``sketchify photo.jpg``, :func:`sketchify.sketch` and the web page use when
-    none is given: ``learned`` where PyTorch is installed, else ``ink`` (the core install).
+    none is given: ``learned`` where it runs (ONNX Runtime with the network's shipped export,
+    which the core install has, or PyTorch: :func:`gan.backend_of`), else ``ink``.
 
     The measurement behind it (docs/results.md, "Portraits"): since the line head and the faces
     step (2026-12-19) the ``learned`` drawing beats ``ink`` both on the BSDS500 val drawings
@@ -361,9 +362,13 @@ def default_style() -> str:
     held-apart faces of all three CUFS subsets, at full and at half size; the default follows
     the numbers only where a style wins both.
     """
-    import importlib.util
+    import gan
 
-    return "learned" if importlib.util.find_spec("torch") is not None else "ink"
+    try:
+        gan.backend_of()
+    except ValueError:
+        return "ink"
+    return "learned"
 
 
 

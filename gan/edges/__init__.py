@@ -11,7 +11,9 @@ Modules, by what a reader looks for:
   :class:`ToneDecoder`), :mod:`.grow` (:func:`grow_pidinet`), :mod:`.checkpoint`
   (:func:`save_edges`, :func:`load_edges`);
 * on photos: :mod:`.predict` (:func:`predict_heads`, :func:`predict_edges`,
-  :func:`predict_sketch`, :class:`EdgeDetector`);
+  :func:`predict_sketch`, :class:`EdgeDetector`: PyTorch), :mod:`.runtime`
+  (:class:`OnnxEdgeDetector`: ONNX Runtime, no torch; :func:`cached_runtime` picks one),
+  :mod:`.heads` (the scales and tiles both share), :mod:`.export` (:func:`export_onnx`);
 * training data and losses: :mod:`.bsds` (BSDS500 with every annotator, pyEdgeEval scores),
   :mod:`.augment` (scales, rotations, crops), :mod:`.line_data` (the artists' line target,
   faces pasted into scenes, held-apart scores), :mod:`.losses`;
@@ -24,25 +26,35 @@ Modules, by what a reader looks for:
 
 from __future__ import annotations
 
-from .augment import EdgeAugmenter, mixed_batch
-from .bsds import load_bsds_train, load_synth_edges, score_maps, val_names, write_val_maps
-from .checkpoint import DEFAULT_EDGES, load_edges, save_edges
-from .e2e_trainer import E2ETrainConfig, export_lines_e2e, score_vector_held_apart, train_lines_e2e
-from .edge_trainer import EdgeTrainConfig, train_edges
-from .grow import grow_pidinet
-from .line_data import LineAugmenter, cufs_faces, held_apart_scores, line_target, score_held_apart
-from .line_trainer import LineTrainConfig, export_lines, train_lines
-from .losses import consensus_bce, dice_loss, edge_loss, line_loss, soft_bce, soft_dice
-from .network import PiDiNet, ToneDecoder, count_parameters
-from .pdc import PDC_TYPES, PDCConv, pdc_explicit, pdc_kernel
-from .predict import EdgeDetector, cached_edge_detector, predict_edges, predict_heads, predict_sketch
-from .tone_trainer import ToneTrainConfig, train_tone
+from sketchcore.lazy import lazy_exports
 
-__all__ = ["EdgeAugmenter", "mixed_batch", "load_bsds_train", "load_synth_edges", "score_maps", "val_names",
-           "write_val_maps", "DEFAULT_EDGES", "load_edges", "save_edges", "E2ETrainConfig", "export_lines_e2e",
-           "score_vector_held_apart", "train_lines_e2e", "EdgeTrainConfig", "train_edges", "grow_pidinet",
-           "LineAugmenter", "cufs_faces", "held_apart_scores", "line_target", "score_held_apart", "LineTrainConfig",
-           "export_lines", "train_lines", "consensus_bce", "dice_loss", "edge_loss", "line_loss", "soft_bce",
-           "soft_dice", "PiDiNet", "ToneDecoder", "count_parameters", "PDC_TYPES", "PDCConv", "pdc_explicit",
-           "pdc_kernel", "EdgeDetector", "cached_edge_detector", "predict_edges", "predict_heads", "predict_sketch",
-           "ToneTrainConfig", "train_tone"]
+#: every public name -> the module that defines it; torch is imported on the first use of a
+#: name that needs it (the ONNX Runtime path, :mod:`.runtime` and :mod:`.heads`, never does)
+_NAMES = {
+    "EdgeAugmenter": "augment", "mixed_batch": "augment",
+    "load_bsds_train": "bsds", "load_synth_edges": "bsds", "score_maps": "bsds", "val_names": "bsds",
+    "write_val_maps": "bsds",
+    "DEFAULT_EDGES": "runtime", "OnnxEdgeDetector": "runtime", "cached_runtime": "runtime",
+    "onnx_problem": "runtime", "onnx_manifest": "runtime", "BACKENDS": "runtime", "backend_of": "runtime",
+    "load_edges": "checkpoint", "save_edges": "checkpoint",
+    "E2ETrainConfig": "e2e_trainer", "export_lines_e2e": "e2e_trainer",
+    "score_vector_held_apart": "e2e_trainer", "train_lines_e2e": "e2e_trainer",
+    "EdgeTrainConfig": "edge_trainer", "train_edges": "edge_trainer",
+    "grow_pidinet": "grow",
+    "LineAugmenter": "line_data", "cufs_faces": "line_data", "held_apart_scores": "line_data",
+    "line_target": "line_data", "score_held_apart": "line_data",
+    "LineTrainConfig": "line_trainer", "export_lines": "line_trainer", "train_lines": "line_trainer",
+    "consensus_bce": "losses", "dice_loss": "losses", "edge_loss": "losses", "line_loss": "losses",
+    "soft_bce": "losses", "soft_dice": "losses",
+    "PiDiNet": "network", "ToneDecoder": "network", "count_parameters": "network",
+    "PDC_TYPES": "pdc", "PDCConv": "pdc", "pdc_explicit": "pdc", "pdc_kernel": "pdc",
+    "EdgeDetector": "predict", "cached_edge_detector": "predict", "predict_edges": "predict",
+    "predict_heads": "predict", "predict_sketch": "predict",
+    "ToneTrainConfig": "tone_trainer", "train_tone": "tone_trainer",
+    "export_onnx": "export",
+}
+
+__all__ = sorted(_NAMES)
+
+
+__getattr__, __dir__ = lazy_exports(__name__, _NAMES)

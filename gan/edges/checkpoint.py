@@ -7,11 +7,10 @@ from pathlib import Path
 
 from .._training.checkpoints import CheckpointError, jsonable, read_checkpoint, save_checkpoint
 from .network import PiDiNet
+from .runtime import DEFAULT_EDGES
 
 __all__ = ["save_edges", "load_edges", "DEFAULT_EDGES"]
 
-#: the outline network shipped with the package (see gan/weights/MODEL_CARD_edges.md)
-DEFAULT_EDGES = Path(__file__).resolve().parents[1] / "weights" / "edges.pt"
 _FORMAT = "sketchify-edges"
 #: the format of ``python -m gan.train_edges``'s own checkpoints (``last.pt``, ``best.pt``)
 TRAIN_FORMAT = "sketchify-edges-train"

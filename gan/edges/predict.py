@@ -7,10 +7,11 @@ from __future__ import annotations
 import torch
 
 from .checkpoint import DEFAULT_EDGES, load_edges
+from .heads import TILE, TILE_MARGIN, WHOLE_PIXELS, heads_of
 from .network import PiDiNet
 
 __all__ = ["predict_edges", "predict_sketch", "predict_heads", "EdgeDetector", "cached_edge_detector", "TILE",
-           "TILE_MARGIN"]
+           "TILE_MARGIN", "WHOLE_PIXELS"]
 
 
 @torch.no_grad()
@@ -58,57 +59,18 @@ def predict_sketch(net: PiDiNet, image, scales=(1.0,)):
     return prob.astype(np.float32), tone
 
 
-#: the overlap (px) around each tile of :func:`predict_heads`: the shipped network's boundary
-#: logits move by under 1e-4 beyond 146 px from a changed pixel (its tone 82, its lines 88;
-#: measured with a one-pixel change on a photo), so a tile's centre sees all it would see in
-#: the whole photo
-TILE_MARGIN = 160
-#: the tile side (px, the part kept of each tile) for photos too large to run whole: about
-#: 0.6 GB of activations per tile with its margins (1,344 px square), so a 12 MP photo runs
-#: in bounded memory
-TILE = 1024
-#: photos of at most this many pixels (per scale) run whole: the CLI's default working size,
-#: 1600 x 1200 = 1.92 MP, in tiles would cost about 1.5x the network time (the margins), and
-#: whole it needs about 0.7 GB
-WHOLE_PIXELS = 2_100_000
-
-
 def _pass(net, im, want):
     """Logits of one network pass over a (h, w, 3) float32 image."""
     return net.heads(_as_input(im), want=tuple(want))
 
 
-def _tiled_pass(net, im, want, tile: int, margin: int) -> dict:
-    """:func:`_pass` over tiles of ``tile`` px kept (plus ``margin`` px of context each side),
-    stitched: the tiles start on multiples of the network's coarsest stride, so that every
-    stage pools the same pixels as in a whole-photo pass, and the whole photo's own border is
-    each border tile's border; away from a tile's cut the result is the whole pass's (to the
-    network's receptive field: :data:`TILE_MARGIN`)."""
-    stride = 2 ** (int(getattr(net, "stages", 4)) - 1)
-    tile = max(stride, tile // stride * stride)
-    margin = -(-margin // stride) * stride
-    h, w = im.shape[:2]
-    out: dict = {}
-    for y0 in range(0, h, tile):
-        for x0 in range(0, w, tile):
-            ya, xa = max(0, y0 - margin), max(0, x0 - margin)
-            yb, xb = min(h, y0 + tile + margin), min(w, x0 + tile + margin)
-            ye, xe = min(h, y0 + tile), min(w, x0 + tile)
-            for k, v in _pass(net, im[ya:yb, xa:xb], want).items():
-                if k not in out:
-                    out[k] = torch.empty((1, 1, h, w), dtype=v.dtype)
-                out[k][..., y0:ye, x0:xe] = v[..., y0 - ya: ye - ya, x0 - xa: xe - xa]
-    return out
+def _torch_run(net):
+    """The pass of :func:`gan.edges.heads.heads_of` for a PyTorch network: probabilities."""
 
+    def run(im, want):
+        return {k: torch.sigmoid(v)[0, 0].contiguous().numpy() for k, v in _pass(net, im, want).items()}
 
-def _runs_whole(shape, tile: int | None, margin: int) -> bool:
-    """Whether :func:`predict_heads` runs one pass over an image of ``shape``: ``tile=0``, an
-    image no wider and taller than one tile, or (``tile=None``) at most :data:`WHOLE_PIXELS`
-    pixels or one :data:`TILE` tile with its margins."""
-    t = TILE if tile is None else tile
-    if t == 0 or max(shape[:2]) <= t:
-        return True
-    return tile is None and shape[0] * shape[1] <= max(WHOLE_PIXELS, (t + 2 * margin) ** 2)
+    return run
 
 
 @torch.no_grad()
@@ -124,40 +86,10 @@ def predict_heads(net: PiDiNet, image, scales=(1.0,), *, want=("boundary", "line
     each) instead of the whole photo, so that memory stays bounded at any size; the maps equal
     the whole pass's to 1e-4 (``tests/gan/test_tiled_inference.py``). None (default): tiles of
     :data:`TILE` px only where the (scaled) photo has more than :data:`WHOLE_PIXELS` pixels;
-    0: never tile."""
-    import cv2
-    import numpy as np
-    from sketchcore.checks import check_int
-
-    h, w = image.shape[:2]
-    acc: dict = {}
-    tone_scale = 1.0 if 1.0 in tuple(float(s) for s in scales) else float(scales[0])
-    if tile is not None:
-        tile = check_int(tile, "tile", 0)
-    margin = check_int(margin, "margin", 0)
-    for s in scales:
-        if not (0.1 <= float(s) <= 4):
-            raise ValueError(f"scales must be in [0.1, 4], got {s!r}")
-        size = (max(1, round(w * s)), max(1, round(h * s)))
-        im = image if s == 1 else cv2.resize(image, size, interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
-        if im.ndim == 2:
-            im = im[..., None]
-        ph, pw = max(0, 8 - im.shape[0]), max(0, 8 - im.shape[1])
-        if ph or pw:
-            im = np.pad(im, ((0, ph), (0, pw), (0, 0)), mode="edge")
-        whole = _runs_whole(im.shape, tile, margin)
-        out = _pass(net, im, want) if whole else _tiled_pass(net, im, want, TILE if tile is None else tile, margin)
-        for k, v in out.items():
-            if k not in want or (k == "tone" and float(s) != tone_scale):
-                continue
-            p = torch.sigmoid(v)[0, 0].contiguous().numpy()[: size[1], : size[0]]
-            if p.shape != (h, w):
-                p = cv2.resize(p, (w, h), interpolation=cv2.INTER_LINEAR)
-            if k == "tone":
-                acc[k] = p.astype(np.float32)
-            else:
-                acc[k] = acc.get(k, 0) + p / len(scales)
-    return {k: np.asarray(v, np.float32) for k, v in acc.items()}
+    0: never tile. The scales, padding and tiles are :func:`gan.edges.heads.heads_of`'s, shared
+    with the ONNX Runtime backend (:class:`gan.OnnxEdgeDetector`)."""
+    stride = 2 ** (int(getattr(net, "stages", 4)) - 1)
+    return heads_of(_torch_run(net), image, scales, want=tuple(want), tile=tile, margin=margin, stride=stride)
 
 
 class EdgeDetector:
