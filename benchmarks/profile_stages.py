@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import tempfile
@@ -81,10 +82,8 @@ def _patch(timers: Timers) -> None:
         mod.load_image = timers.wrap("load", mod.load_image)
     filters.find_faces = timers.wrap("faces", filters.find_faces)
     filters.draw_lines = timers.wrap("drawing", filters.draw_lines)
-    predict = home(gan.predict_heads)
-    heads = timers.wrap("network", predict.predict_heads)
-    predict.predict_heads = heads
-    gan.predict_heads = heads
+    for det in (gan.EdgeDetector, gan.OnnxEdgeDetector):  # the styles call det.heads, either runtime
+        det.heads = timers.wrap("network", det.heads)
     api = home(vectorize.vectorize_ink)
     api.trace_paths = timers.wrap("trace", api.trace_paths)
     api.fit_paths = timers.wrap("fit", api.fit_paths)
@@ -156,12 +155,17 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=2, help="warm calls per row (the best is kept)")
     ap.add_argument("--max-side", type=int, default=None,
                     help="the working size (default: the CLI's default for huge photos)")
+    ap.add_argument("--backend", default=None, choices=["auto", "onnx", "torch"],
+                    help="the learned styles' network runtime (SKETCHIFY_BACKEND; default: its value, else auto)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
+    if a.backend is not None:
+        os.environ["SKETCHIFY_BACKEND"] = a.backend
 
     import cv2
     import torch
 
+    import gan
     import sketchify
 
     torch.set_num_threads(a.threads)
@@ -190,7 +194,8 @@ def main(argv=None) -> int:
                     rows.append(row)
                     print(json.dumps(row, default=lambda v: round(v, 4)), file=sys.stderr, flush=True)
     print(f"\n{platform.processor() or platform.machine()}, {a.threads} threads, sketchify "
-          f"{getattr(sketchify, '__version__', '?')}; seconds (warm, best of {a.repeats}), peak MiB\n")
+          f"{getattr(sketchify, '__version__', '?')}; the learned styles' network on {gan.backend_of()}; "
+          f"seconds (warm, best of {a.repeats}), peak MiB\n")
     print("| style | MP | kind | cold s | warm s | " + " | ".join(STAGES) + " | peak MiB |")
     print("|---|---|---|---|---|" + "---|" * len(STAGES) + "---|")
     for r in rows:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .heads import HEADS, heads_of
+from .heads import HEADS, WHOLE_PIXELS, heads_of
 
 __all__ = ["DEFAULT_EDGES", "OnnxEdgeDetector", "cached_runtime", "onnx_manifest", "onnx_problem", "BACKENDS",
            "GRAPHS", "set_threads", "backend_of"]
@@ -143,6 +143,9 @@ class OnnxEdgeDetector:
 
             so = ort.SessionOptions()
             so.inter_op_num_threads = 1
+            # without the memory pattern (buffers planned for the largest shape seen): half
+            # the peak at 1 MP (562 against 1,066 MiB for the boundary graph), the same time
+            so.enable_mem_pattern = False
             if _THREADS["n"] is not None:
                 so.intra_op_num_threads = _THREADS["n"]
             so.log_severity_level = 3
@@ -181,8 +184,15 @@ class OnnxEdgeDetector:
         return prepare_image(image, mode="rgb").image
 
     def heads(self, image, *, scales=(1.0,), want=HEADS) -> dict:
-        """Every head's map from one pass per scale (as :func:`gan.predict_heads`)."""
-        return heads_of(self._run, self._photo(image), tuple(scales), want=tuple(want), stride=self.stride)
+        """Every head's map from one pass per scale (as :func:`gan.predict_heads`). After a
+        photo too large to run whole, the sessions are let go: ONNX Runtime keeps the memory of
+        its largest pass in its arena until then (0.7 GB of a 12 MP drawing's peak)."""
+        photo = self._photo(image)
+        try:
+            return heads_of(self._run, photo, tuple(scales), want=tuple(want), stride=self.stride)
+        finally:
+            if photo.shape[0] * photo.shape[1] * max(float(s) for s in scales) ** 2 > WHOLE_PIXELS:
+                self._sessions.clear()
 
     def __call__(self, image, *, scales=(1.0,)):
         return self.heads(image, scales=scales, want=("boundary",))["boundary"]

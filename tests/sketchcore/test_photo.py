@@ -46,7 +46,7 @@ def test_max_side_and_bad_arguments():
 
 
 def test_the_stage_memory_is_checked_at_the_working_size(monkeypatch):
-    monkeypatch.setenv("SKETCHIFY_MAX_MEMORY", str(256 * 2 ** 20))
+    monkeypatch.setenv("SKETCHIFY_MAX_MEMORY", str(512 * 2 ** 20))
     big = np.ones((4000, 4000), np.float32)
     with pytest.raises(MemoryLimitError):
         prepare_image(big, stage="learned")
