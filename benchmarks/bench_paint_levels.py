@@ -22,21 +22,11 @@ photo's painting with ``render_painting`` and prints both.
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import time
 from pathlib import Path
 
 import numpy as np
-
-
-def _paint_levels():
-    """``painting.paint_levels`` (until it is exported, from its module)."""
-    try:
-        from painting import paint_levels
-    except ImportError:
-        paint_levels = importlib.import_module("painting._levels").paint_levels
-    return paint_levels
 
 
 def _photos(a):
@@ -97,7 +87,8 @@ def main() -> None:
     if not a.photos and not a.bsds:
         ap.error("give --bsds DIR or --photos FILE ...")
     torch.set_num_threads(a.threads)
-    paint_levels = _paint_levels()
+    from painting import paint_levels
+
     files, photos = _photos(a)
     net, _ = gan.cached_painter(gan.DEFAULT_PAINTER)
     net.eval()
@@ -120,8 +111,11 @@ def main() -> None:
                     _check_render(p, img, size)
             rows[f"levels {size} px, {strokes} strokes, {ft} steps"] = _row(f"{size}/{strokes}/ft{ft}", res, lev)
     if a.baselines:
-        for name, kw in (("network alone, solved colours, 128 px", dict(painter="default", finetune_steps=0)),
-                         ("sketchify.paint defaults (300 medium steps), 128 px", {})):
+        for name, kw in (("network alone, solved colours, 128 px", dict(method="network", finetune_steps=0)),
+                         ("network + 100 fine-tune steps, 128 px", dict(method="network")),
+                         ("direct optimisation, 300 medium steps (the default before 2026-12-20), 128 px",
+                          dict(method="optimize")),
+                         ("sketchify.paint defaults (levels + 50 coarse steps), 128 px", {})):
             rows[name] = _row(name, [sketchify.paint(img, **kw).info for img in photos])
     print(f"\n{len(photos)} photos ({', '.join(f.name for f in files)}), {a.threads} thread(s)\n")
     print("| method | L1 (at canvas size) | s/photo | strokes per level |\n|---|---|---|---|")

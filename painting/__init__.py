@@ -26,6 +26,8 @@ Where things are:
   shapes, in closed form (the final canvas is linear in the colours);
 * :mod:`painting._render` — :func:`render_painting`, process frames and GIF, :func:`painting_svg`;
 * :mod:`painting._api` — :func:`paint` and :func:`save_painting`;
+* :mod:`painting._levels` — :func:`paint_levels`: coarse to fine with a painter network (given
+  as a function: ``gan`` sits above), each level only where the error is left large;
 * :mod:`painting._texture` — oil-paint texture: procedural bitmaps, a texture file, the
   thin-plate-spline mapping onto each stroke (Im2Painting A.10), the textured render.
 
@@ -54,6 +56,7 @@ _NAMES = {
     "stroke_frame": "_texture", "texture_frame": "_texture", "tps": "_texture",
     "solve_colours": "_colours", "colour_weights": "_colours",
     "Painting": "_api", "paint": "_api", "save_painting": "_api",
+    "paint_levels": "_levels", "FINETUNE_SIZE": "_levels",
 }
 
 __all__ = sorted(_NAMES)

@@ -204,13 +204,16 @@ def _paint_plan(a) -> tuple[OutputPlan, object]:
     check_number("--strokes", a.strokes, lo=1, hi=10000, integer=True)
     check_number("--size", a.size, lo=8, hi=1024, integer=True)
     check_number("--steps", a.steps, lo=0, hi=100000, integer=True)
+    if a.finetune_steps is not None:
+        check_number("--finetune-steps", a.finetune_steps, lo=0, hi=100000, integer=True)
     check_number("--width", a.width, lo=8, hi=MAX_SIDE_LIMIT, integer=True)
     check_render_size(a.width, aspect=1.0)
     check_number("--frames-every", a.frames_every, lo=1, integer=True)
     check_number("--relocate-every", a.relocate_every, lo=0, integer=True)
     check_number("--seed", a.seed, lo=0, hi=2**63 - 1, integer=True)
     check_common(a)
-    PaintParams(strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, relocate_every=a.relocate_every)
+    PaintParams(strokes=a.strokes, brush=a.brush or "medium", size=a.size, steps=a.steps,
+                relocate_every=a.relocate_every)
     if a.vgg_weights is not None and a.perceptual != "vgg16":
         raise UsageError(f"--vgg-weights {a.vgg_weights}: the VGG16 weights are for --perceptual vgg16")
     if a.perceptual == "vgg16":
@@ -262,20 +265,21 @@ def cmd_paint(a) -> int:
 
     protect = [f for f in plan.files if f.exists()]
     quiet_bar = a.quiet or len(plan.files) != 1
+    method = a.method or ("network" if a.painter is not None else "levels")
 
     def work(f, target, notes):
         img = load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
         check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
         def estimate(seconds):  # one line, as the work starts, when it will take a while
             if seconds > ESTIMATE_NOTE_SECONDS and not a.quiet:
-                print(f"note: painting {f.name} will take about {seconds:.0f} s ({a.strokes} strokes, "
-                      f"{a.steps} steps at {a.size} px; fewer --steps or a smaller --size is faster)",
-                      file=sys.stderr, flush=True)
+                fewer = "--steps" if method == "optimize" else "--finetune-steps"
+                print(f"note: painting {f.name} will take about {seconds:.0f} s ({a.strokes} strokes at {a.size} px; "
+                      f"fewer {fewer} or a smaller --size is faster)", file=sys.stderr, flush=True)
 
         p = paint(img, strokes=a.strokes, brush=a.brush, size=a.size, steps=a.steps, perceptual=a.perceptual,
                   vgg_weights=a.vgg_weights, painter=a.painter, seed=a.seed, relocate_every=a.relocate_every,
                   progress=not quiet_bar, painter_colours=a.painter_colours, render_width=a.width,
-                  estimate=estimate)
+                  estimate=estimate, method=a.method, finetune_steps=a.finetune_steps)
         anim = None
         if a.animation:
             anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"

@@ -120,24 +120,34 @@ def add_trace(sub) -> None:
 
 def add_paint(sub) -> None:
     """``paint PHOTO... -o painting.png|.svg``: the brush schedule, the painter network, texture, animation."""
-    p = sub.add_parser("paint", help="paint photos with a few hundred brush strokes (needs torch)",
-                       description="Paint a photo with a few hundred coloured brush strokes (Im2Painting).")
+    p = sub.add_parser("paint", help="paint photos with hundreds to thousands of brush strokes (needs torch)",
+                       description="Paint a photo with coloured brush strokes: by default coarse to fine with the "
+                                   "painter network (--method levels; e.g. --size 512 --strokes 2000), or "
+                                   "Im2Painting's direct optimisation (--method optimize).")
     p.add_argument("inputs", nargs="+", metavar="PHOTO", help="photos (files or folders)")
     p.add_argument("-o", "--output", required=True, help="painting.png|.jpg|.svg (one input), or a folder")
-    p.add_argument("--strokes", type=int, default=300, help="number of strokes (1..10000)")
-    p.add_argument("--brush", "--style", dest="brush", default="medium",
+    p.add_argument("--strokes", type=int, default=300, help="most strokes (1..10000; default 300)")
+    p.add_argument("--method", default=None, choices=["levels", "network", "optimize"],
+                   help="levels (default): the painter network coarse to fine, finer strokes only where the "
+                        "detail is, then a short fine-tune; network: its strokes in one pass, then a fine-tune "
+                        "(the default with --painter); optimize: Im2Painting's direct optimisation, the "
+                        "economical 300-stroke mode (about 6x the time)")
+    p.add_argument("--brush", "--style", dest="brush", default=None,
                    choices=["smooth", "medium", "coarse", "short", "thin", "short-thin", "noisy"],
-                   help="brush schedule (abstraction; default medium); --style is its old name")
-    p.add_argument("--size", type=int, default=128, help="optimisation canvas, longer side (px, 8..1024)")
-    p.add_argument("--steps", type=int, default=300, help="optimisation steps (0..100000)")
+                   help="brush schedule of the optimisation (abstraction; default coarse for levels, medium "
+                        "otherwise); --style is its old name")
+    p.add_argument("--size", type=int, default=128, help="canvas, longer side (px, 8..1024; default 128)")
+    p.add_argument("--steps", type=int, default=300, help="--method optimize: optimisation steps (0..100000)")
+    p.add_argument("--finetune-steps", type=int, default=None,
+                   help="levels / network: fine-tune steps (default 50 at --size <= 128, else 20; network 100)")
     p.add_argument("--width", type=int, default=512,
                    help=f"output width (px, 8..{MAX_SIDE_LIMIT}); height keeps the aspect")
     p.add_argument("--format", default="png", choices=["png", "jpg", "svg"], help="format when writing a folder")
     p.add_argument("--perceptual", default="none", choices=["none", "vgg16"], help="extra perceptual loss")
     p.add_argument("--vgg-weights", default=None, help="torchvision VGG16 state dict for --perceptual vgg16")
     p.add_argument("--painter", default=None,
-                   help="painter network of 'sketchify train-painter', or 'default' for the shipped one "
-                        "(its strokes, then a 100-step fine-tune)")
+                   help="painter network of 'sketchify train-painter', or 'default' (the shipped one, which "
+                        "--method levels uses when none is given)")
     p.add_argument("--painter-colours", default="solve", choices=["solve", "network"],
                    help="with --painter: the least-squares colours of the network's stroke shapes (solve, "
                         "default; a bounded least-squares solve, no rendering) or the colours it predicts (network)")

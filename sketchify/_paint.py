@@ -15,7 +15,21 @@ from painting import Painting
 from ._options import ESTIMATE_NOTE_SECONDS  # noqa: F401  (the command line's paint estimate)
 
 __all__ = ["Painting", "paint", "save_painting", "PAINT_MEMORY_HINT", "RENDER_MEMORY_HINT", "check_paint_memory",
-           "check_render_memory"]
+           "check_render_memory", "PAINT_METHODS", "levels_finetune"]
+
+#: how :func:`paint` paints: ``levels`` (the default since 2026-12-20: the painter network
+#: coarse to fine, :func:`painting.paint_levels`, then a short fine-tune), ``network`` (the
+#: network's strokes in one pass, then ``finetune_steps``) and ``optimize`` (Im2Painting's
+#: direct optimisation of ``strokes`` strokes from a grid, the economical 300-stroke mode:
+#: the closest at 128 px, about 6x the time; docs/results.md, "Painting at scale")
+PAINT_METHODS = ("levels", "network", "optimize")
+
+
+def levels_finetune(size: int) -> int:
+    """The fine-tune steps of ``method="levels"`` when none are given: 50 on a canvas of at
+    most 128 px (BSDS500 val, 5 photos: L1 0.0255 against 0.0436 without), 20 above (it runs
+    at 256 px at most: about 1 s a step with 2,000 strokes on one core)."""
+    return 50 if size <= 128 else 20
 
 #: what lowers the memory of a painting
 PAINT_MEMORY_HINT = "use fewer strokes (--strokes N / strokes=N) or a smaller canvas (--size N / size=N)"
@@ -137,12 +151,22 @@ def resolve_painter(painter):
     return painter
 
 
-def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, steps: int = 300,
+def paint(image, *, strokes: int = 300, brush: str | None = None, size: int = 128, steps: int = 300,
           lr: float = 0.05, perceptual: str = "none", vgg_weights=None, painter=None,
-          finetune_steps: int = 100, seed: int = 0, progress: bool = False,
+          finetune_steps: int | None = None, seed: int = 0, progress: bool = False,
           relocate_every: int = 25, backend: str = "auto", style: str | None = None,
-          painter_colours: str = "solve", render_width: int | None = None, estimate=None):
-    """Paint a photo with ``strokes`` brush strokes.
+          painter_colours: str = "solve", render_width: int | None = None, estimate=None,
+          method: str | None = None):
+    """Paint a photo with at most ``strokes`` brush strokes.
+
+    ``method`` (:data:`PAINT_METHODS`; None: ``network`` when a ``painter`` is given, else
+    ``levels``): ``levels`` paints coarse to fine with the painter network
+    (:func:`painting.paint_levels`: 1, 2 x 2, 4 x 4 ... patches as ``size`` grows, finer strokes
+    only where the coarser ones left the error large, each level's colours solved in closed
+    form), then fine-tunes ``finetune_steps`` (None: :func:`levels_finetune`) with ``brush``
+    (None: ``coarse``); ``network`` is the network's strokes in one pass, then
+    ``finetune_steps`` (None: 100); ``optimize`` optimises ``strokes`` strokes from a grid for
+    ``steps`` steps with ``brush`` (None: ``medium``), Im2Painting's direct optimisation.
 
     Every argument is checked before any work (a ValueError names it): ``image`` a path or a
     float array (H, W), (H, W, 3) or (H, W, 4) with finite values in [0, 1] (gray is repeated
@@ -158,13 +182,13 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
             ``short-thin`` or ``noisy`` (:data:`painting.BRUSHES`).
         size: longer side of the optimisation canvas (the paper: 128); the result renders at
             any size and keeps the photo's aspect ratio.
-        steps: direct-optimisation steps from the grid initialisation (ignored with
-            ``painter``, which runs ``finetune_steps`` from the network's strokes instead).
+        steps: direct-optimisation steps from the grid initialisation (``method="optimize"``
+            only).
         perceptual: ``"none"`` (guidance L1 only) or ``"vgg16"`` with ``vgg_weights`` (a
             torchvision state dict the user gives; nothing is downloaded).
         painter: a painter-network checkpoint of ``sketchify train-painter``, or
             ``"default"``: the one shipped with the package (``gan/weights/painter.pt``, see its
-            model card); optional.
+            model card); None: the shipped one for ``levels``.
         painter_colours: ``"solve"`` (default): the network's strokes get the colours in
             [0, 1] that minimise the squared error for their shapes
             (:func:`painting.solve_colours`: a bounded least-squares problem of one unknown
@@ -200,13 +224,24 @@ def paint(image, *, strokes: int = 300, brush: str = "medium", size: int = 128, 
     """
     import time
 
-    brush = _brush_argument(brush, style)
+    from sketchcore.checks import check_in
+
+    method = check_in("network" if method is None and painter is not None else method or "levels", "method",
+                      PAINT_METHODS)
+    brush = _brush_argument(brush, style) or ("coarse" if method == "levels" else "medium")
+    if finetune_steps is None:
+        finetune_steps = levels_finetune(size) if method == "levels" and isinstance(size, int) else 100
     params, finetune_steps, progress = _check_paint_args(
         brush=brush, seed=seed, perceptual=perceptual, backend=backend, painter_colours=painter_colours,
         finetune_steps=finetune_steps, progress=progress, painter=painter, strokes=strokes, size=size, steps=steps,
         lr=lr, relocate_every=relocate_every)
     path = image if isinstance(image, (str, Path)) else None
     img = _photo(image)
+    if method == "levels":
+        return _levels(img, params, painter, finetune_steps, path=path, render_width=render_width,
+                       estimate=estimate, perceptual=_perceptual(perceptual, vgg_weights))
+    if method == "optimize":
+        painter = None
     if painter is None:
         check_paint_memory(img.shape, strokes=params.strokes, size=params.size, path=path)
         if render_width is not None:
@@ -246,6 +281,31 @@ def _check_paint_args(*, brush, seed, perceptual, backend, painter_colours, fine
     params = painting.PaintParams(strokes=strokes, brush=brush, size=size, steps=steps, lr=lr, seed=seed,
                                   relocate_every=relocate_every)
     return params, finetune_steps, progress
+
+
+def _levels(img: np.ndarray, params, painter, finetune_steps: int, *, path, render_width, estimate,
+            perceptual=None) -> Painting:
+    """``method="levels"``: :func:`painting.paint_levels` with the painter network (the shipped
+    one when ``painter`` is None), memory checked first, out-of-memory errors as
+    :class:`sketchcore.errors.MemoryLimitError`."""
+    from gan import cached_painter
+    from painting import FINETUNE_SIZE, paint_levels
+
+    net, _ = cached_painter(resolve_painter("default" if painter is None else painter))
+    aspect = img.shape[0] / img.shape[1]
+    check_paint_memory(img.shape, strokes=params.strokes, size=min(params.size, FINETUNE_SIZE), path=path)
+    for width in {params.size if aspect <= 1 else round(params.size / aspect), render_width} - {None}:
+        check_render_memory(aspect, strokes=params.strokes, width=width, path=path)  # the levels' canvas too
+    try:
+        return paint_levels(img, net.eval(), strokes=params.strokes, size=params.size, finetune_steps=finetune_steps,
+                            brush=params.brush, seed=params.seed, estimate=estimate, perceptual=perceptual)
+    except (RuntimeError, MemoryError) as exc:
+        if not _is_oom(exc):
+            raise
+        from sketchcore.errors import MemoryLimitError
+
+        raise MemoryLimitError(path, f"painting {params.strokes} strokes coarse to fine ran out of memory; "
+                                     f"{PAINT_MEMORY_HINT}") from exc
 
 
 def _network_start(painter, img: np.ndarray, params, finetune_steps: int, path):

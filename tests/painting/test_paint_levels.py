@@ -11,8 +11,7 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from painting import painting_svg, render_painting  # noqa: E402
-from painting._levels import paint_levels  # noqa: E402
+from painting import paint_levels, painting_svg, render_painting  # noqa: E402
 
 
 def fake_predict(x, grid=10, per_cell=3):

@@ -113,7 +113,9 @@ def test_every_entry_point_refuses_when_the_estimate_is_too_big(tmp_path, photo,
     with pytest.raises(MemoryLimitError):
         sketchify.vectorize(photo, style="ink")
     with pytest.raises(MemoryLimitError, match="strokes.*--strokes.*--size"):
-        sketchify.paint(photo, strokes=10000, size=1024, steps=1)
+        sketchify.paint(photo, strokes=10000, size=1024, steps=1, method="optimize")
+    with pytest.raises(MemoryLimitError, match="strokes.*--strokes"):
+        sketchify.paint(photo, strokes=10000, size=1024)  # coarse to fine: its fine-tune and its renders
 
 
 def test_paint_estimate_refuses_before_any_step(photo, monkeypatch):
@@ -121,7 +123,7 @@ def test_paint_estimate_refuses_before_any_step(photo, monkeypatch):
     monkeypatch.setattr(memory, "available_memory", lambda: need // 2)
     t0 = time.perf_counter()
     with pytest.raises(MemoryLimitError, match="painting 10000 strokes on a 1024x768 canvas"):
-        sketchify.paint(photo, strokes=10000, size=1024, steps=1)
+        sketchify.paint(photo, strokes=10000, size=1024, steps=1, method="optimize")
     assert time.perf_counter() - t0 < 5
 
 
@@ -134,12 +136,16 @@ def test_torch_out_of_memory_becomes_a_memory_limit_error(photo, monkeypatch):
 
     monkeypatch.setattr(painting, "paint", oom)
     with pytest.raises(MemoryLimitError, match="ran out of memory.*fewer strokes"):
-        sketchify.paint(photo, strokes=8, size=32, steps=1)
+        sketchify.paint(photo, strokes=8, size=32, steps=1, method="optimize")
+    monkeypatch.setattr(painting, "paint_levels", oom)
+    with pytest.raises(MemoryLimitError, match="ran out of memory.*fewer strokes"):
+        sketchify.paint(photo, strokes=8, size=32)
 
     def other(*a, **k):
         raise RuntimeError("some other failure")
 
     monkeypatch.setattr(painting, "paint", other)
+    monkeypatch.setattr(painting, "paint_levels", other)
     with pytest.raises(RuntimeError, match="some other failure"):
         sketchify.paint(photo, strokes=8, size=32, steps=1)
 
