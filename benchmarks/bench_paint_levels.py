@@ -78,6 +78,8 @@ def main() -> None:
     ap.add_argument("--photos", nargs="+", default=None, help="photo files instead of --bsds")
     ap.add_argument("--config", nargs="+", default=["512:2000", "128:300"], help="SIZE:STROKES pairs")
     ap.add_argument("--finetune", type=int, nargs="+", default=[0], help="fine-tune steps (one row each)")
+    ap.add_argument("--level-steps", type=int, nargs="+", default=[0],
+                    help="each level's own fine-tune steps at its resolution (one row each)")
     ap.add_argument("--threshold", type=float, default=0.02)
     ap.add_argument("--baselines", action="store_true", help="sketchify.paint rows at 128 px")
     ap.add_argument("--check-render", action="store_true")
@@ -101,21 +103,23 @@ def main() -> None:
     rows = {}
     for cfg in a.config:
         size, strokes = (int(v) for v in cfg.split(":"))
-        for ft in a.finetune:
+        for ft, ls in [(ft, ls) for ft in a.finetune for ls in a.level_steps]:
             res, lev = [], []
             for i, img in enumerate(photos):
-                p = paint_levels(img, predict, strokes=strokes, size=size, finetune_steps=ft, threshold=a.threshold)
+                p = paint_levels(img, predict, strokes=strokes, size=size, finetune_steps=ft, level_steps=ls,
+                                 threshold=a.threshold)
                 res.append(p.info)
                 lev.append(p.info["levels"])
                 if a.check_render and i == 0:
                     _check_render(p, img, size)
-            rows[f"levels {size} px, {strokes} strokes, {ft} steps"] = _row(f"{size}/{strokes}/ft{ft}", res, lev)
+            name = f"levels {size} px, {strokes} strokes, {ls} steps per level, {ft} joint steps"
+            rows[name] = _row(f"{size}/{strokes}/level{ls}/ft{ft}", res, lev)
     if a.baselines:
         for name, kw in (("network alone, solved colours, 128 px", dict(method="network", finetune_steps=0)),
                          ("network + 100 fine-tune steps, 128 px", dict(method="network")),
                          ("direct optimisation, 300 medium steps (the default before 2026-12-20), 128 px",
                           dict(method="optimize")),
-                         ("sketchify.paint defaults (levels + 50 coarse steps), 128 px", {})):
+                         ("sketchify.paint defaults (levels, 50 steps per level), 128 px", {})):
             rows[name] = _row(name, [sketchify.paint(img, **kw).info for img in photos])
     print(f"\n{len(photos)} photos ({', '.join(f.name for f in files)}), {a.threads} thread(s)\n")
     print("| method | L1 (at canvas size) | s/photo | strokes per level |\n|---|---|---|---|")

@@ -164,6 +164,25 @@ def _solve(p, below, tgt_s, ws, hs, lam):
     return solve_colours(p, shifted, lam=lam)
 
 
+def _tune_level(p, below, tgt, steps, lr):
+    """``steps`` Adam steps on one level's strokes ``p`` (k, 13) over the fixed canvas ``below``
+    of the coarser levels, against ``tgt`` (both (1, 3, h, w), at the level's resolution), the
+    final canvas' L1 (the fused kernel: only these strokes are composited)."""
+    from ._params import logit
+
+    h, w = tgt.shape[-2:]
+    z = logit(p.float()).clone().requires_grad_(True)
+    opt = torch.optim.Adam([z], lr=lr)
+    bg, t = below[0].float(), tgt.float()
+    for _ in range(steps):
+        ctrl, rad, op, col = params_to_strokes(torch.sigmoid(z), w, h)
+        _, loss = paint_guidance(ctrl, rad, op, col, t, every=z.shape[0], background=bg)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+    return torch.sigmoid(z).detach().double()
+
+
 def _resize(t, w, h):
     """(1, 3, H, W) -> (1, 3, h, w) by area averaging (bilinear when growing)."""
     if t.shape[-1] == w and t.shape[-2] == h:
@@ -173,7 +192,7 @@ def _resize(t, w, h):
 
 
 def _check_args(image, predict, strokes, size, levels, threshold, growth, solve_size, cells, finetune_steps,
-                finetune_lr, brush, seed, lam):
+                finetune_lr, brush, seed, lam, level_steps=0):
     """Every argument of :func:`paint_levels`, checked before any work (a ValueError names it):
     the photo as float32 (H, W, 3) in [0, 1] and the numbers as their types."""
     from sketchcore.checks import check_image, check_in, check_int, check_range, check_seed
@@ -192,7 +211,8 @@ def _check_args(image, predict, strokes, size, levels, threshold, growth, solve_
                finetune_steps=check_int(finetune_steps, "finetune_steps", 0, 100_000),
                finetune_lr=check_range(finetune_lr, "finetune_lr", 0.0, 10.0, lo_open=True),
                brush=check_in(brush, "brush", tuple(BRUSHES)), seed=check_seed(seed, "seed", allow_generator=False),
-               lam=check_range(lam, "lam", 0.0, 1e6, lo_open=True))
+               lam=check_range(lam, "lam", 0.0, 1e6, lo_open=True),
+               level_steps=check_int(level_steps, "level_steps", 0, 100_000))
     if out["finetune_steps"] and out["size"] > 1024:
         raise ValueError(f"finetune_steps > 0 needs size <= 1024 (paint_optimize's bound), got size = {size}")
     return img, out
@@ -201,7 +221,7 @@ def _check_args(image, predict, strokes, size, levels, threshold, growth, solve_
 def paint_levels(image: np.ndarray, predict, *, strokes: int = 2000, size: int = 512, levels: int | None = None,
                  threshold: float = 0.02, growth: float = 1.0, solve_size: int = 256, cells: int = 10,
                  finetune_steps: int = 0, finetune_lr: float = 0.05, brush: str = "coarse", seed: int = 0,
-                 lam: float = 0.01, estimate=None, perceptual=None) -> Painting:
+                 lam: float = 0.01, estimate=None, perceptual=None, level_steps: int = 0) -> Painting:
     """Paint a photo coarse to fine with a painter network, at most ``strokes`` strokes.
 
     Args:
@@ -230,9 +250,13 @@ def paint_levels(image: np.ndarray, predict, *, strokes: int = 2000, size: int =
         brush: the fine-tune's brush (:data:`painting.BRUSHES`), ``"coarse"`` by default.
         seed: the fine-tune's seed (the levels themselves draw nothing at random).
         lam: the colour solve's ridge (:func:`painting.solve_colours`).
-        estimate: optional ``estimate(seconds)``, called once early in the fine-tune with the
-            time it will take (:func:`painting.paint_optimize`).
+        estimate: optional ``estimate(seconds)``, called once with the time the painting will
+            take: after level 0 when ``level_steps`` are given (the levels cost about their
+            stroke counts), else early in the joint fine-tune (:func:`painting.paint_optimize`).
         perceptual: an optional extra loss of the fine-tune, ``perceptual(pred, target)``.
+        level_steps: Adam steps on each level's own strokes right after its colours, over the
+            fixed canvas of the coarser levels, at the level's resolution (``128 * 2**l`` px,
+            at most ``size``); 0 (default): none.
 
     Returns:
         :class:`painting.Painting`: strokes in px of the ``w`` x ``h`` canvas (``meta`` width,
@@ -247,7 +271,7 @@ def paint_levels(image: np.ndarray, predict, *, strokes: int = 2000, size: int =
     """
     t0 = time.perf_counter()
     img, a = _check_args(image, predict, strokes, size, levels, threshold, growth, solve_size, cells,
-                         finetune_steps, finetune_lr, brush, seed, lam)
+                         finetune_steps, finetune_lr, brush, seed, lam, level_steps)
     tgt, w, h = _canvas_target(img, a["size"])
     n_levels = a["levels"] or _default_levels(w, h)
     s = min(a["solve_size"], a["size"]) / max(w, h)
@@ -271,9 +295,16 @@ def paint_levels(image: np.ndarray, predict, *, strokes: int = 2000, size: int =
         if idx.size == 0:
             continue
         p = _solve(cand.reshape(-1, 13)[torch.from_numpy(idx)], _resize(canvas, ws, hs), tgt_s, ws, hs, a["lam"])
+        if a["level_steps"]:
+            r = min(a["size"], PATCH * 2 ** lev) / max(w, h)
+            wl, hl = max(8, round(w * r)), max(8, round(h * r))
+            p = _tune_level(p, _resize(canvas, wl, hl), _resize(tgt, wl, hl), a["level_steps"], a["finetune_lr"])
         canvas = _render(p, w, h, canvas)
         chosen.append(p)
         remaining -= int(idx.size)
+        if estimate is not None and lev == 0 and n_levels > 1 and a["level_steps"]:
+            # a level costs about its stroke count (finer strokes, finer canvas: the same pixels each)
+            estimate((time.perf_counter() - t0) * a["strokes"] / max(1, int(idx.size)))
     params = torch.cat(chosen) if chosen else torch.zeros(0, 13, dtype=torch.float64)
     if a["finetune_steps"] and params.shape[0]:
         params, canvas = _finetune(img, params, a, w, h, estimate, perceptual)

@@ -26,10 +26,12 @@ PAINT_METHODS = ("levels", "network", "optimize")
 
 
 def levels_finetune(size: int) -> int:
-    """The fine-tune steps of ``method="levels"`` when none are given: 50 on a canvas of at
-    most 128 px (BSDS500 val, 5 photos: L1 0.0255 against 0.0436 without), 20 above (it runs
-    at 256 px at most: about 1 s a step with 2,000 strokes on one core)."""
-    return 50 if size <= 128 else 20
+    """The fine-tune steps of each level of ``method="levels"`` when none are given (each
+    level's strokes over the coarser levels, at the level's resolution): 50 on a canvas of at
+    most 128 px (one level; BSDS500 val, 5 photos: L1 0.0256 against 0.0436 without), 30
+    above (two BSDS500 val photos at 512 px with 2,000 strokes: 0.0441 / 0.0198 against 0.0644 /
+    - without, and 0.0484 / - after 20 joint steps at 256 px)."""
+    return 50 if size <= 128 else 30
 
 #: what lowers the memory of a painting
 PAINT_MEMORY_HINT = "use fewer strokes (--strokes N / strokes=N) or a smaller canvas (--size N / size=N)"
@@ -163,8 +165,9 @@ def paint(image, *, strokes: int = 300, brush: str | None = None, size: int = 12
     ``levels``): ``levels`` paints coarse to fine with the painter network
     (:func:`painting.paint_levels`: 1, 2 x 2, 4 x 4 ... patches as ``size`` grows, finer strokes
     only where the coarser ones left the error large, each level's colours solved in closed
-    form), then fine-tunes ``finetune_steps`` (None: :func:`levels_finetune`) with ``brush``
-    (None: ``coarse``); ``network`` is the network's strokes in one pass, then
+    form), each level's strokes fine-tuned ``finetune_steps`` (None: :func:`levels_finetune`)
+    at its own resolution over the coarser levels (the final canvas' L1, ``lr``; ``brush``,
+    ``steps``, ``perceptual`` and ``relocate_every`` are the other methods'); ``network`` is the network's strokes in one pass, then
     ``finetune_steps`` (None: 100); ``optimize`` optimises ``strokes`` strokes from a grid for
     ``steps`` steps with ``brush`` (None: ``medium``), Im2Painting's direct optimisation.
 
@@ -238,10 +241,15 @@ def paint(image, *, strokes: int = 300, brush: str | None = None, size: int = 12
     path = image if isinstance(image, (str, Path)) else None
     img = _photo(image)
     if method == "levels":
+        if perceptual != "none":
+            raise ValueError(f"perceptual={perceptual!r} is for method='optimize' or 'network' (the levels' "
+                             "fine-tune is the canvas' L1)")
         return _levels(img, params, painter, finetune_steps, path=path, render_width=render_width,
-                       estimate=estimate, perceptual=_perceptual(perceptual, vgg_weights))
+                       estimate=estimate)
     if method == "optimize":
         painter = None
+    elif painter is None:  # method "network": the shipped network unless another is given
+        painter = "default"
     if painter is None:
         check_paint_memory(img.shape, strokes=params.strokes, size=params.size, path=path)
         if render_width is not None:
@@ -283,8 +291,7 @@ def _check_paint_args(*, brush, seed, perceptual, backend, painter_colours, fine
     return params, finetune_steps, progress
 
 
-def _levels(img: np.ndarray, params, painter, finetune_steps: int, *, path, render_width, estimate,
-            perceptual=None) -> Painting:
+def _levels(img: np.ndarray, params, painter, finetune_steps: int, *, path, render_width, estimate) -> Painting:
     """``method="levels"``: :func:`painting.paint_levels` with the painter network (the shipped
     one when ``painter`` is None), memory checked first, out-of-memory errors as
     :class:`sketchcore.errors.MemoryLimitError`."""
@@ -297,8 +304,8 @@ def _levels(img: np.ndarray, params, painter, finetune_steps: int, *, path, rend
     for width in {params.size if aspect <= 1 else round(params.size / aspect), render_width} - {None}:
         check_render_memory(aspect, strokes=params.strokes, width=width, path=path)  # the levels' canvas too
     try:
-        return paint_levels(img, net.eval(), strokes=params.strokes, size=params.size, finetune_steps=finetune_steps,
-                            brush=params.brush, seed=params.seed, estimate=estimate, perceptual=perceptual)
+        return paint_levels(img, net.eval(), strokes=params.strokes, size=params.size, level_steps=finetune_steps,
+                            finetune_lr=params.lr, seed=params.seed, estimate=estimate)
     except (RuntimeError, MemoryError) as exc:
         if not _is_oom(exc):
             raise

@@ -155,3 +155,14 @@ def test_shipped_network_flat_photo(shipped):
     flat = np.full((100, 150, 3), [0.8, 0.4, 0.2], np.float32)
     p = paint_levels(flat, shipped, strokes=1000, size=256, levels=2)
     assert p.info["levels"][1] == 0 and p.info["l1"] < 0.02
+
+
+def test_each_levels_own_steps_lower_the_error_and_estimate_the_time(shipped, textured):
+    seen = []
+    base = paint_levels(textured, shipped, strokes=600, size=256, levels=2)
+    tuned = paint_levels(textured, shipped, strokes=600, size=256, levels=2, level_steps=5, estimate=seen.append)
+    assert sum(tuned.info["levels"]) <= 600 and tuned.info["levels"][0] == base.info["levels"][0]
+    assert tuned.info["l1"] < base.info["l1"]
+    assert len(seen) == 1 and seen[0] > 0
+    with pytest.raises(ValueError, match="level_steps"):
+        paint_levels(textured, shipped, strokes=10, size=64, level_steps=-1)
