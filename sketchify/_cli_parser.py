@@ -140,7 +140,7 @@ def add_paint(sub) -> None:
     p.add_argument("--steps", type=int, default=300, help="--method optimize: optimisation steps (0..100000)")
     p.add_argument("--finetune-steps", type=int, default=None,
                    help="levels: fine-tune steps of each level at its resolution (default 50 at --size <= 128, "
-                        "else 30); network: of its strokes (default 100)")
+                        "30 to 512, else 20); network: of its strokes (default 100)")
     p.add_argument("--width", type=int, default=512,
                    help=f"output width (px, 8..{MAX_SIDE_LIMIT}); height keeps the aspect")
     p.add_argument("--format", default="png", choices=["png", "jpg", "svg"], help="format when writing a folder")

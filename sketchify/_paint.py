@@ -27,11 +27,11 @@ PAINT_METHODS = ("levels", "network", "optimize")
 
 def levels_finetune(size: int) -> int:
     """The fine-tune steps of each level of ``method="levels"`` when none are given (each
-    level's strokes over the coarser levels, at the level's resolution): 50 on a canvas of at
-    most 128 px (one level; BSDS500 val, 5 photos: L1 0.0256 against 0.0436 without), 30
-    above (two BSDS500 val photos at 512 px with 2,000 strokes: 0.0441 / 0.0198 against 0.0644 /
-    - without, and 0.0484 / - after 20 joint steps at 256 px)."""
-    return 50 if size <= 128 else 30
+    level's strokes over the coarser levels, at the level's resolution), measured on the first
+    BSDS500 val photos with 2 threads (docs/results.md, "Painting at scale"): 50 on a canvas of
+    at most 128 px (one level: L1 0.0256 in 3.8 s, against 0.0436 without), 30 up to 512 px
+    (2,000 strokes: 0.0287 in 20.8 s), 20 above (1024 px, 5,000 strokes: 0.0320 in 55 s)."""
+    return 50 if size <= 128 else 30 if size <= 512 else 20
 
 #: what lowers the memory of a painting
 PAINT_MEMORY_HINT = "use fewer strokes (--strokes N / strokes=N) or a smaller canvas (--size N / size=N)"
