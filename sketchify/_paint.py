@@ -161,15 +161,11 @@ def paint(image, *, strokes: int = 300, brush: str | None = None, size: int = 12
           method: str | None = None):
     """Paint a photo with at most ``strokes`` brush strokes.
 
-    ``method`` (:data:`PAINT_METHODS`; None: ``network`` when a ``painter`` is given, else
-    ``levels``): ``levels`` paints coarse to fine with the painter network
-    (:func:`painting.paint_levels`: 1, 2 x 2, 4 x 4 ... patches as ``size`` grows, finer strokes
-    only where the coarser ones left the error large, each level's colours solved in closed
-    form), each level's strokes fine-tuned ``finetune_steps`` (None: :func:`levels_finetune`)
-    at its own resolution over the coarser levels (the final canvas' L1, ``lr``; ``brush``,
-    ``steps``, ``perceptual`` and ``relocate_every`` are the other methods'); ``network`` is the network's strokes in one pass, then
-    ``finetune_steps`` (None: 100); ``optimize`` optimises ``strokes`` strokes from a grid for
-    ``steps`` steps with ``brush`` (None: ``medium``), Im2Painting's direct optimisation.
+    ``method`` (:data:`PAINT_METHODS`; None: ``network`` with a ``painter``, else ``levels``):
+    ``levels``, coarse to fine with the painter network (:func:`painting.paint_levels`), each
+    level's strokes then tuned ``finetune_steps`` (None: :func:`levels_finetune`; with ``lr``)
+    at its resolution; ``network``, its strokes in one pass, then ``finetune_steps`` (None:
+    100); ``optimize``, Im2Painting's direct optimisation of ``steps`` steps from a grid.
 
     Every argument is checked before any work (a ValueError names it): ``image`` a path or a
     float array (H, W), (H, W, 3) or (H, W, 4) with finite values in [0, 1] (gray is repeated
@@ -227,13 +223,7 @@ def paint(image, *, strokes: int = 300, brush: str | None = None, size: int = 12
     """
     import time
 
-    from sketchcore.checks import check_in
-
-    method = check_in("network" if method is None and painter is not None else method or "levels", "method",
-                      PAINT_METHODS)
-    brush = _brush_argument(brush, style) or ("coarse" if method == "levels" else "medium")
-    if finetune_steps is None:
-        finetune_steps = levels_finetune(size) if method == "levels" and isinstance(size, int) else 100
+    method, brush, finetune_steps = _method_defaults(method, painter, brush, style, finetune_steps, size)
     params, finetune_steps, progress = _check_paint_args(
         brush=brush, seed=seed, perceptual=perceptual, backend=backend, painter_colours=painter_colours,
         finetune_steps=finetune_steps, progress=progress, painter=painter, strokes=strokes, size=size, steps=steps,
@@ -263,6 +253,21 @@ def paint(image, *, strokes: int = 300, brush: str | None = None, size: int = 12
                        backend=backend, colours=colours, path=path, estimate=estimate)
     result.info["seconds"] = time.perf_counter() - t0
     return result
+
+
+def _method_defaults(method, painter, brush, style, finetune_steps, size):
+    """(method, brush, fine-tune steps) of :func:`paint` with their defaults filled in: the
+    method ``network`` with a ``painter``, else ``levels``; the brush ``coarse`` for the
+    levels (their fine-tune is the final canvas' L1), else ``medium``; the steps
+    :func:`levels_finetune` for the levels, else 100."""
+    from sketchcore.checks import check_in
+
+    method = check_in("network" if method is None and painter is not None else method or "levels", "method",
+                      PAINT_METHODS)
+    brush = _brush_argument(brush, style) or ("coarse" if method == "levels" else "medium")
+    if finetune_steps is None:
+        finetune_steps = levels_finetune(size) if method == "levels" and isinstance(size, int) else 100
+    return method, brush, finetune_steps
 
 
 def _check_paint_args(*, brush, seed, perceptual, backend, painter_colours, finetune_steps, progress, painter,
