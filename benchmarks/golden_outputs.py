@@ -58,11 +58,13 @@ def outputs(tmp: Path, photos, quick: bool) -> dict:
         sketchify.save_svg(p, strokes, ink.shape[1], ink.shape[0])
         res[p.name] = digest(p)
         if torch is not None:
-            paint = sketchify.paint(img, strokes=24, size=32, steps=10, seed=0, backend="torch")
-            for ext in ("png", "svg"):
-                p = tmp / f"{name}_paint.{ext}"
-                sketchify.save_painting(p, paint, width=96)
-                res[p.name] = digest(p)
+            paint = sketchify.paint(img, strokes=24, size=32, steps=10, seed=0, backend="torch", method="optimize")
+            levels = sketchify.paint(img, strokes=200, size=256, finetune_steps=2, seed=0)
+            for kind, pt in (("paint", paint), ("paint_levels", levels)):
+                for ext in ("png", "svg"):
+                    p = tmp / f"{name}_{kind}.{ext}"
+                    sketchify.save_painting(p, pt, width=96)
+                    res[p.name] = digest(p)
     return res
 
 

@@ -251,8 +251,8 @@ def paint_levels(image: np.ndarray, predict, *, strokes: int = 2000, size: int =
         seed: the fine-tune's seed (the levels themselves draw nothing at random).
         lam: the colour solve's ridge (:func:`painting.solve_colours`).
         estimate: optional ``estimate(seconds)``, called once with the time the painting will
-            take: after level 0 when ``level_steps`` are given (the levels cost about their
-            stroke counts), else early in the joint fine-tune (:func:`painting.paint_optimize`).
+            take: after level 1 of three or more levels with ``level_steps`` (the finer levels
+            at its pace per stroke), else early in the joint fine-tune (:func:`painting.paint_optimize`).
         perceptual: an optional extra loss of the fine-tune, ``perceptual(pred, target)``.
         level_steps: Adam steps on each level's own strokes right after its colours, over the
             fixed canvas of the coarser levels, at the level's resolution (``128 * 2**l`` px,
@@ -279,6 +279,7 @@ def paint_levels(image: np.ndarray, predict, *, strokes: int = 2000, size: int =
     tgt_s = _resize(tgt, ws, hs)
     canvas = torch.ones_like(tgt)
     chosen, counts, remaining = [], [], a["strokes"]
+    t_level = t0
     weights = [a["growth"] ** k for k in range(n_levels)]
     for lev in range(n_levels):
         # level 0 may take the whole budget (a partial level 0 leaves holes); the rest split by weight
@@ -302,9 +303,13 @@ def paint_levels(image: np.ndarray, predict, *, strokes: int = 2000, size: int =
         canvas = _render(p, w, h, canvas)
         chosen.append(p)
         remaining -= int(idx.size)
-        if estimate is not None and lev == 0 and n_levels > 1 and a["level_steps"]:
-            # a level costs about its stroke count (finer strokes, finer canvas: the same pixels each)
-            estimate((time.perf_counter() - t0) * a["strokes"] / max(1, int(idx.size)))
+        if lev == 0:
+            t_level = time.perf_counter()
+        elif estimate is not None and lev == 1 and n_levels > 2 and a["level_steps"]:
+            # the finer levels cost about their stroke counts at level 1's pace (finer strokes on
+            # a finer canvas: about the same pixels each; level 0's time has the start-up in it)
+            now = time.perf_counter()
+            estimate(now - t0 + (now - t_level) * remaining / max(1, int(idx.size)))
     params = torch.cat(chosen) if chosen else torch.zeros(0, 13, dtype=torch.float64)
     if a["finetune_steps"] and params.shape[0]:
         params, canvas = _finetune(img, params, a, w, h, estimate, perceptual)

@@ -208,7 +208,8 @@ def _paint_plan(a) -> tuple[OutputPlan, object]:
         check_number("--finetune-steps", a.finetune_steps, lo=0, hi=100000, integer=True)
     check_number("--width", a.width, lo=8, hi=MAX_SIDE_LIMIT, integer=True)
     check_render_size(a.width, aspect=1.0)
-    check_number("--frames-every", a.frames_every, lo=1, integer=True)
+    if a.frames_every is not None:
+        check_number("--frames-every", a.frames_every, lo=1, integer=True)
     check_number("--relocate-every", a.relocate_every, lo=0, integer=True)
     check_number("--seed", a.seed, lo=0, hi=2**63 - 1, integer=True)
     check_common(a)
@@ -248,6 +249,22 @@ def _paint_plan(a) -> tuple[OutputPlan, object]:
     return plan, texture
 
 
+def frames_every(given, strokes: int, width: int, shape) -> int:
+    """The animation's strokes per frame: ``given`` (checked against the frames' memory,
+    :data:`painting.MAX_FRAME_PIXELS`, before any painting), or about 30 frames, fewer where
+    30 would not fit."""
+    from painting import MAX_FRAME_PIXELS
+
+    px = width * max(1, round(width * shape[0] / shape[1]))
+    fit = max(1, MAX_FRAME_PIXELS // px)  # the most frames that fit
+    if given is None:
+        return max(1, -(-strokes // min(30, fit)))
+    if -(-strokes // given) > fit:
+        raise ValueError(f"--frames-every {given} gives {-(-strokes // given)} frames of {px} px; at most {fit} fit "
+                         f"at --width {width} (give --frames-every {-(-strokes // fit)} or more, or a smaller --width)")
+    return given
+
+
 def cmd_paint(a) -> int:
     """Paint photos with a few hundred brush strokes (raster or SVG by extension)."""
     prog = "sketchify paint"
@@ -270,6 +287,7 @@ def cmd_paint(a) -> int:
     def work(f, target, notes):
         img = load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
         check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
+        every = frames_every(a.frames_every, a.strokes, a.width, img.shape) if a.animation else None
         def estimate(seconds):  # one line, as the work starts, when it will take a while
             if seconds > ESTIMATE_NOTE_SECONDS and not a.quiet:
                 fewer = "--steps" if method == "optimize" else "--finetune-steps"
@@ -283,7 +301,7 @@ def cmd_paint(a) -> int:
         anim = None
         if a.animation:
             anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
-        save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=a.frames_every,
+        save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=every or 10,
                       texture=texture, texture_strength=a.texture_strength)
         return (f"wrote {target}: {len(p.strokes)} strokes, L1 {p.info['l1']:.4f} at "
                 f"{p.info['width']}x{p.info['height']}, {p.info['seconds']:.1f} s")

@@ -159,7 +159,9 @@ def add_paint(sub) -> None:
                    help="your own texture bitmap (8..4096 px a side; columns along the stroke, alpha optional)")
     p.add_argument("--texture-strength", type=float, default=1.0, help="0 = flat .. 1 = full texture (default 1)")
     p.add_argument("--animation", default=None, help="also write the painting process as this .gif")
-    p.add_argument("--frames-every", type=int, default=10, help="animation: a frame every N strokes (>= 1)")
+    p.add_argument("--frames-every", type=int, default=None,
+                   help="animation: a frame every N strokes (>= 1; default: about 30 frames, fewer where the "
+                        "frames would not fit in memory)")
     p.add_argument("--relocate-every", type=int, default=25,
                    help="re-seed strokes that barely show every N steps where the error is largest (0: never)")
     p.add_argument("--seed", type=int, default=0, help="random seed (0..2**63-1)")

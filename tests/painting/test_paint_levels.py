@@ -159,8 +159,8 @@ def test_shipped_network_flat_photo(shipped):
 
 def test_each_levels_own_steps_lower_the_error_and_estimate_the_time(shipped, textured):
     seen = []
-    base = paint_levels(textured, shipped, strokes=600, size=256, levels=2)
-    tuned = paint_levels(textured, shipped, strokes=600, size=256, levels=2, level_steps=5, estimate=seen.append)
+    base = paint_levels(textured, shipped, strokes=600, size=256, levels=3)
+    tuned = paint_levels(textured, shipped, strokes=600, size=256, levels=3, level_steps=3, estimate=seen.append)
     assert sum(tuned.info["levels"]) <= 600 and tuned.info["levels"][0] == base.info["levels"][0]
     assert tuned.info["l1"] < base.info["l1"]
     assert len(seen) == 1 and seen[0] > 0

@@ -62,3 +62,15 @@ def test_cli_method_and_finetune_steps(tmp_path):
     r = subprocess.run(run + ["-o", str(tmp_path / "x.png"), "--finetune-steps", "-1"], capture_output=True,
                        text=True, timeout=300)
     assert r.returncode == 2 and "--finetune-steps" in r.stderr and not (tmp_path / "x.png").exists()
+
+
+def test_the_animations_frames_fit_before_any_painting():
+    from sketchify._cli_commands import frames_every
+
+    assert frames_every(None, 300, 512, (300, 400)) == 10  # about 30 frames
+    assert frames_every(None, 2000, 1024, (682, 1024)) == 67
+    huge = frames_every(None, 2000, 4096, (3000, 4000))  # 30 frames of 4096 x 3072 would not fit
+    assert -(-2000 // huge) * 4096 * 3072 <= 2**25
+    assert frames_every(5, 300, 256, (256, 256)) == 5
+    with pytest.raises(ValueError, match="--frames-every 10 gives 200 frames"):
+        frames_every(10, 2000, 1024, (682, 1024))
