@@ -40,6 +40,12 @@ PAINT_STYLES = {
 }
 
 
+#: how the page paints (:data:`sketchify._paint.PAINT_METHODS`): ``levels`` (the default: the
+#: painter network coarse to fine, ``steps`` per level), ``network`` (its strokes, ``steps`` of
+#: fine-tune) or ``optimize`` (direct optimisation, ``steps`` with per-step progress)
+PAINT_METHODS = ("levels", "network", "optimize")
+
+
 #: the paint textures the page offers (raster output; the SVG keeps flat strokes)
 PAINT_TEXTURES = ("none", "oil", "impasto", "knife")
 
@@ -55,12 +61,16 @@ def paint_options(body: dict, limits: Limits) -> dict:
     painter = body.get("painter", False)
     if not isinstance(painter, bool):
         raise WebError(400, f"painter must be true or false, got {painter!r}")
+    method = body.get("method", "network" if painter else "levels")
+    if method not in PAINT_METHODS:
+        raise WebError(400, f"method must be one of {', '.join(PAINT_METHODS)}, got {method!r}")
     return dict(strokes=int_field(body, "strokes", min(300, limits.paint_strokes), 1, limits.paint_strokes),
-                steps=int_field(body, "steps", min(300, limits.paint_steps), 0, limits.paint_steps),
+                steps=int_field(body, "steps", min({"levels": 50, "network": 100}.get(method, 300), limits.paint_steps),
+                                0, limits.paint_steps),
                 size=int_field(body, "size", min(128, limits.paint_size), 16, limits.paint_size),
                 seed=int_field(body, "seed", 0, 0, 2**31 - 1), style=style,
                 width=int_field(body, "width", min(768, limits.paint_render_width), 64, limits.paint_render_width),
-                texture=texture, painter=painter)
+                texture=texture, method=method)
 
 
 def _paint_with_progress(job: Job, img: np.ndarray, *, strokes, style, steps, size, seed):
@@ -84,9 +94,13 @@ def paint_work(job: Job, photo: Photo, opts: dict) -> dict:
     kept for the page to fetch."""
     job.report(0.0, "starting")
     opts = dict(opts)
-    width, texture, painter = opts.pop("width"), opts.pop("texture"), opts.pop("painter")
+    width, texture, method = opts.pop("width"), opts.pop("texture"), opts.pop("method")
     img = photo.at(max(256, opts["size"] * 2))
-    if painter:  # the network's strokes, then the steps as a fine-tune (no per-step progress)
+    if method == "levels":  # coarse to fine, the steps per level (no per-step progress)
+        job.report(0.05, "the painter network, coarse to fine, each level fine-tuned")
+        painting = sketchify.paint(img, strokes=opts["strokes"], size=opts["size"], seed=opts["seed"],
+                                   finetune_steps=opts["steps"], method="levels")
+    elif method == "network":  # the network's strokes, then the steps as a fine-tune
         job.report(0.05, "the painter network's strokes, then the fine-tune")
         painting = sketchify.paint(img, strokes=opts["strokes"], brush=opts["style"], size=opts["size"],
                                    seed=opts["seed"], painter="default", finetune_steps=opts["steps"])
@@ -104,7 +118,7 @@ def paint_work(job: Job, photo: Photo, opts: dict) -> dict:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     l1 = painting.info.get("final_l1", painting.info.get("l1"))
-    out.update(strokes=len(painting.strokes), steps=opts["steps"], width=width, texture=texture,
+    out.update(strokes=len(painting.strokes), steps=opts["steps"], width=width, texture=texture, method=method,
                seconds=round(float(painting.info.get("seconds", 0.0)), 2))
     if isinstance(l1, (int, float)) and math.isfinite(l1):
         out["l1"] = round(float(l1), 4)

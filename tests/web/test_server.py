@@ -312,7 +312,7 @@ def test_bad_svg_job_requests(client, photo_id, svg_job):
 
 def test_paint_job_reports_progress_and_gives_png_gif_svg(client, photo_id):
     r = client.post("/api/jobs/paint", json={"photo": photo_id, "strokes": 24, "steps": 12, "size": 32,
-                                              "style": "coarse"})
+                                              "style": "coarse", "method": "optimize"})
     assert r.status_code == 202, r.text
     jid = r.json()["id"]
     seen = set()
@@ -482,6 +482,16 @@ def test_every_slider_has_a_human_label(client):
             if p["key"]:
                 assert p["label"] == PARAM_LABELS[p["name"]][0] and p["meaning"], (st["name"], p["name"])
     assert all(k in PARAM_LABELS for keys in KEY_PARAMS.values() for k in keys)
+
+
+def test_paint_job_coarse_to_fine_by_default(client, photo_id, wait_job):
+    r = client.post("/api/jobs/paint", json={"photo": photo_id, "strokes": 60, "steps": 1, "size": 64, "width": 64})
+    assert r.status_code == 202, r.text
+    st = wait_job(client, r.json()["id"], timeout=120)
+    assert st["state"] == "done", st
+    assert st["result"]["method"] == "levels"
+    assert 0 < st["result"]["strokes"] <= 60 and png(client.get(f"/api/jobs/{st['id']}/painting.png").content).shape[1] == 64
+    assert_error(client.post("/api/jobs/paint", json={"photo": photo_id, "method": "fast"}), 400, "method")
 
 
 def test_paint_job_from_the_painter_network(client, photo_id, wait_job):

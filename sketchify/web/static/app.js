@@ -290,7 +290,7 @@ async function paint() {
   clearMessage();
   const body = { photo: S.photo.id, strokes: Number($("p-strokes").value), style: $("p-style").value,
     steps: Number($("p-steps").value), size: Number($("p-size").value),
-    width: Number($("p-width").value), texture: $("p-texture").value, painter: $("p-painter").checked };
+    width: Number($("p-width").value), texture: $("p-texture").value, method: $("p-method").value };
   $("p-go").disabled = true; $("p-cancel").hidden = false;
   $("p-progress").hidden = false; $("p-bar").style.width = "0"; $("p-msg").textContent = "queued…";
   const bar = $("p-bar").parentElement;
@@ -385,6 +385,10 @@ async function init() {
   }
   buildControls();
 
+  // each paint method's usual steps: per level (coarse to fine), of fine-tune, of optimisation
+  $("p-method").addEventListener("change", () => {
+    $("p-steps").value = { levels: 50, network: 100, optimize: 300 }[$("p-method").value];
+  });
   $("detail").addEventListener("change", () => refresh());
   $("tone").addEventListener("change", () => refresh());
   $("hatch-dir").addEventListener("change", () => refresh());
