@@ -62,8 +62,9 @@ def main(argv=None) -> int:
         tmp = Path(tmp)
         for style, backend in [(s, b) for s in a.styles for b in (a.backends if s.startswith("learned") else ["-"])]:
             os.environ["SKETCHIFY_BACKEND"] = env["SKETCHIFY_BACKEND"] = "auto" if backend == "-" else backend
-            net = {"torch": ", torch, gan", "onnx": ", onnxruntime, gan"}.get(gan.backend_of() if backend != "-" else "")
-            mods = "sketchify.cli, sketchify._styles" + (net or "")
+            mods = "sketchify.cli, sketchify._styles"
+            if backend != "-":
+                mods += {"torch": ", torch, gan", "onnx": ", onnxruntime, gan"}[gan.backend_of()]
             imp = statistics.median(_wall([sys.executable, "-c", f"import {mods}"], env) for _ in range(a.runs))
             for mp in a.mp:
                 photo = write_photo(mp, 0, tmp)

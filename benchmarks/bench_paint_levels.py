@@ -52,17 +52,20 @@ def _row(name, results, info_levels=None):
     return row
 
 
-def _check_render(p, photo, size):
+def _check_render(p, photo, size, width=None):
+    """The L1 of ``render_painting`` at the canvas size against ``info["l1"]``, and the time of
+    a render ``width`` px wide (default: the canvas)."""
     import cv2
 
     from painting import render_painting
 
     w, h = p.info["width"], p.info["height"]
-    t0 = time.perf_counter()
     ras = render_painting(p.strokes)
     tgt = cv2.resize(photo, (w, h), interpolation=cv2.INTER_AREA)
-    print(f"  render_painting at {w}x{h}: L1 {np.abs(ras - tgt).mean():.4f} (info l1 {p.info['l1']:.4f}), "
-          f"{time.perf_counter() - t0:.1f} s", flush=True)
+    t0 = time.perf_counter()
+    render_painting(p.strokes, width or w)
+    print(f"  render_painting at {w}x{h}: L1 {np.abs(ras - tgt).mean():.4f} (info l1 {p.info['l1']:.4f}); "
+          f"{width or w} px wide in {time.perf_counter() - t0:.1f} s", flush=True)
 
 
 def main() -> None:
@@ -83,6 +86,7 @@ def main() -> None:
     ap.add_argument("--threshold", type=float, default=0.02)
     ap.add_argument("--baselines", action="store_true", help="sketchify.paint rows at 128 px")
     ap.add_argument("--check-render", action="store_true")
+    ap.add_argument("--render-width", type=int, default=None, help="--check-render: time a render this wide")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=None, help="write results JSON here")
     a = ap.parse_args()
@@ -111,7 +115,7 @@ def main() -> None:
                 res.append(p.info)
                 lev.append(p.info["levels"])
                 if a.check_render and i == 0:
-                    _check_render(p, img, size)
+                    _check_render(p, img, size, a.render_width)
             name = f"levels {size} px, {strokes} strokes, {ls} steps per level, {ft} joint steps"
             rows[name] = _row(f"{size}/{strokes}/level{ls}/ft{ft}", res, lev)
     if a.baselines:

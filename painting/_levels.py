@@ -122,13 +122,12 @@ def _to_canvas(p, boxes, w, h):
 
 def _render(p, w, h, background=None):
     """The canvas (1, 3, h, w) of strokes ``p`` (T, 13) over ``background`` (1, 3, h, w; None:
-    white), by the fused kernel."""
+    white), as :func:`painting.render_painting` composites (the fused kernel)."""
+    from ._render import _canvas
+
     ctrl, rad, op, col = params_to_strokes(p, w, h)
-    bg = None if background is None else background[0]
-    dummy = torch.zeros(1, 3, h, w, dtype=p.dtype) if background is None else background
     with torch.no_grad():
-        canvas, _ = paint_guidance(ctrl, rad, op, col, dummy, every=max(1, p.shape[0]), background=bg)
-    return canvas
+        return _canvas(ctrl, rad, op, col, h, w, 0.5, None if background is None else background[0])
 
 
 def _select(cand, err, w, h, cell, threshold, quota):

@@ -40,7 +40,7 @@ def sketch(image, *, style: str | None = None, max_side: int | None = None, **ov
     Args:
         image: a path, or a float32 array (H, W) or (H, W, 3) in [0, 1].
         style: a preset name (see :data:`sketchify.STYLES` or ``sketchify styles``); None:
-            :func:`sketchify.default_style` (``learned`` with PyTorch, else ``ink``).
+            :func:`sketchify.default_style` (``learned`` where its network runs, else ``ink``).
         max_side: downscale so that the longer side is at most this many pixels (an integer
             in [1, 65536]).
         **overrides: any parameter of the style (e.g. ``sigma_c=1.5`` for ``ink``); each is

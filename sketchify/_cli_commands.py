@@ -287,7 +287,7 @@ def cmd_paint(a) -> int:
     def work(f, target, notes):
         img = load_noting(load_image, f, notes, max_pixels=a.max_pixels, max_side=a.max_side)
         check_render_size(a.width, aspect=img.shape[0] / img.shape[1])  # before the work
-        every = frames_every(a.frames_every, a.strokes, a.width, img.shape) if a.animation else None
+        every = frames_every(a.frames_every, a.strokes, a.width, img.shape) if a.animation else 10
         def estimate(seconds):  # one line, as the work starts, when it will take a while
             if seconds > ESTIMATE_NOTE_SECONDS and not a.quiet:
                 fewer = "--steps" if method == "optimize" else "--finetune-steps"
@@ -301,7 +301,7 @@ def cmd_paint(a) -> int:
         anim = None
         if a.animation:
             anim = Path(a.animation) if plan.single else plan.out / f"{target.stem}.gif"
-        save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=every or 10,
+        save_painting(target, p, width=a.width, protect=protect, animation=anim, frames_every=every,
                       texture=texture, texture_strength=a.texture_strength)
         return (f"wrote {target}: {len(p.strokes)} strokes, L1 {p.info['l1']:.4f} at "
                 f"{p.info['width']}x{p.info['height']}, {p.info['seconds']:.1f} s")

@@ -131,7 +131,7 @@ def add_paint(sub) -> None:
                    help="levels (default): the painter network coarse to fine, finer strokes only where the "
                         "detail is, then a short fine-tune; network: its strokes in one pass, then a fine-tune "
                         "(the default with --painter); optimize: Im2Painting's direct optimisation, the "
-                        "economical 300-stroke mode (about 6x the time)")
+                        "economical 300-stroke mode (about 10x the time)")
     p.add_argument("--brush", "--style", dest="brush", default=None,
                    choices=["smooth", "medium", "coarse", "short", "thin", "short-thin", "noisy"],
                    help="brush schedule of the optimisation (abstraction; default coarse for levels, medium "

@@ -47,11 +47,7 @@ def learned_missing() -> str | None:
     PyTorch; :func:`gan.backend_of`), else the one-line reason, without importing either."""
     import gan
 
-    try:
-        gan.backend_of()
-    except ValueError as e:
-        return str(e)
-    return None
+    return gan.runtime_problem()
 
 
 BATCH_ERRORS = (SketchifyError, ValueError, TypeError, OSError, MemoryError)

@@ -21,7 +21,7 @@ __all__ = ["Painting", "paint", "save_painting", "PAINT_MEMORY_HINT", "RENDER_ME
 #: coarse to fine, :func:`painting.paint_levels`, then a short fine-tune), ``network`` (the
 #: network's strokes in one pass, then ``finetune_steps``) and ``optimize`` (Im2Painting's
 #: direct optimisation of ``strokes`` strokes from a grid, the economical 300-stroke mode:
-#: the closest at 128 px, about 6x the time; docs/results.md, "Painting at scale")
+#: the closest at 128 px, about 10x the time; docs/results.md, "Painting at scale")
 PAINT_METHODS = ("levels", "network", "optimize")
 
 
@@ -32,6 +32,7 @@ def levels_finetune(size: int) -> int:
     at most 128 px (one level: L1 0.0256 in 3.8 s, against 0.0436 without), 30 up to 512 px
     (2,000 strokes: 0.0287 in 20.8 s), 20 above (1024 px, 5,000 strokes: 0.0320 in 55 s)."""
     return 50 if size <= 128 else 30 if size <= 512 else 20
+
 
 #: what lowers the memory of a painting
 PAINT_MEMORY_HINT = "use fewer strokes (--strokes N / strokes=N) or a smaller canvas (--size N / size=N)"

@@ -364,11 +364,7 @@ def default_style() -> str:
     """
     import gan
 
-    try:
-        gan.backend_of()
-    except ValueError:
-        return "ink"
-    return "learned"
+    return "ink" if gan.runtime_problem() else "learned"
 
 
 

@@ -9,6 +9,7 @@ manifest is written (the largest difference of the logits is kept in it).
 from __future__ import annotations
 
 import json
+import os
 import warnings
 from pathlib import Path
 
@@ -78,8 +79,7 @@ def export_onnx(path=None) -> Path:
             torch.onnx.export(_Heads(net, g).eval(), (torch.rand(1, 3, 96, 128),), str(tmp), input_names=["x"],
                               output_names=list(g), dynamic_axes={"x": {2: "height", 3: "width"}},
                               dynamo=False, opset_version=OPSET)
-        atomic_write_bytes(dst, tmp.read_bytes())
-        tmp.unlink()
+        os.replace(tmp, dst)  # atomic: a reader sees the old graph or the new one
         sess = ort.InferenceSession(str(dst), providers=["CPUExecutionProvider"])
         diff = 0.0
         for i, (h, w) in enumerate(CHECK_SIZES):

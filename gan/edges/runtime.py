@@ -3,8 +3,8 @@ runtime (:func:`cached_runtime`).
 
 ``python -m gan.export_onnx`` writes, beside a checkpoint ``edges.pt``, one ONNX graph per set of
 heads the styles read (``edges.boundary.onnx``, ``edges.lines.onnx``,
-``edges.boundary+tone.onnx``: ONNX Runtime computes every output of a graph, and the boundary
-alone is a third of the pass with every head) and a manifest ``edges.onnx.json`` with the
+``edges.boundary+tone.onnx``: ONNX Runtime computes every output of a graph, so a style that
+reads the boundary alone would pay for every head in one graph) and a manifest ``edges.onnx.json`` with the
 checkpoint's SHA-256, so a stale export (the checkpoint changed since) is never used.
 
 Why: importing PyTorch costs 3-5 s of a fresh process on this project's 2-core machine, ONNX
@@ -28,7 +28,7 @@ import numpy as np
 from .heads import HEADS, WHOLE_PIXELS, heads_of
 
 __all__ = ["DEFAULT_EDGES", "OnnxEdgeDetector", "cached_runtime", "onnx_manifest", "onnx_problem", "BACKENDS",
-           "GRAPHS", "set_threads", "backend_of"]
+           "GRAPHS", "set_threads", "backend_of", "runtime_problem"]
 
 #: the outline network shipped with the package (see gan/weights/MODEL_CARD_edges.md)
 DEFAULT_EDGES = Path(__file__).resolve().parents[1] / "weights" / "edges.pt"
@@ -115,16 +115,14 @@ class OnnxEdgeDetector:
         True
     """
 
-    backend = "onnx"
-
     def __init__(self, path=None):
         self.path = DEFAULT_EDGES if path is None else Path(path)
         problem = onnx_problem(self.path)
         if problem is not None:
             raise ValueError(problem)
-        self.meta = json.loads(onnx_manifest(self.path).read_text())
-        self._graphs = {tuple(k.split("+")): onnx_manifest(self.path).with_name(g["file"])
-                        for k, g in self.meta["graphs"].items()}
+        man = onnx_manifest(self.path)
+        self.meta = json.loads(man.read_text())
+        self._graphs = {tuple(k.split("+")): man.with_name(g["file"]) for k, g in self.meta["graphs"].items()}
         self._sessions: dict = {}
         self.stride = 2 ** (int(self.meta.get("stages", 4)) - 1)
 
@@ -143,8 +141,8 @@ class OnnxEdgeDetector:
 
             so = ort.SessionOptions()
             so.inter_op_num_threads = 1
-            # without the memory pattern (buffers planned for the largest shape seen): half
-            # the peak at 1 MP (562 against 1,066 MiB for the boundary graph), the same time
+            # without the memory pattern (buffers planned for the largest shape seen): a lower
+            # peak for the same time (docs/results.md, "The outline network on ONNX Runtime")
             so.enable_mem_pattern = False
             if _THREADS["n"] is not None:
                 so.intra_op_num_threads = _THREADS["n"]
@@ -186,7 +184,7 @@ class OnnxEdgeDetector:
     def heads(self, image, *, scales=(1.0,), want=HEADS) -> dict:
         """Every head's map from one pass per scale (as :func:`gan.predict_heads`). After a
         photo too large to run whole, the sessions are let go: ONNX Runtime keeps the memory of
-        its largest pass in its arena until then (0.7 GB of a 12 MP drawing's peak)."""
+        its largest pass in its arena until then, on top of the drawing's own memory."""
         photo = self._photo(image)
         try:
             return heads_of(self._run, photo, tuple(scales), want=tuple(want), stride=self.stride)
@@ -229,16 +227,27 @@ def backend_of(backend: str | None = None, path=None) -> str:
     return "torch"
 
 
+def runtime_problem(path=None) -> str | None:
+    """None when the checkpoint ``path`` (default: the shipped one) can run on the runtime
+    :func:`backend_of` chooses, else its reason (what to install), without importing either."""
+    try:
+        backend_of(None, path)
+    except ValueError as e:
+        return str(e)
+    return None
+
+
 _CACHE: dict = {}
 
 
 def cached_runtime(path=None, backend: str | None = None):
-    """One detector per checkpoint and runtime per process: an :class:`OnnxEdgeDetector` or a
-    :class:`gan.EdgeDetector` (PyTorch), as :func:`backend_of` chooses."""
-    b = backend_of(backend, path)
-    key = (str(DEFAULT_EDGES if path is None else Path(path).resolve()), b)
+    """One detector per checkpoint and asked runtime per process: an :class:`OnnxEdgeDetector`
+    or a :class:`gan.EdgeDetector` (PyTorch), as :func:`backend_of` chooses on the first call
+    (later calls read no file)."""
+    asked = os.environ.get("SKETCHIFY_BACKEND", "auto") if backend is None else backend
+    key = (str(DEFAULT_EDGES if path is None else Path(path).resolve()), asked)
     if key not in _CACHE:
-        if b == "onnx":
+        if backend_of(asked, path) == "onnx":
             _CACHE[key] = OnnxEdgeDetector(path)
         else:
             from .predict import cached_edge_detector

@@ -17,6 +17,7 @@ from fastapi import APIRouter, Request
 
 import sketchify
 
+from .._paint import PAINT_METHODS, levels_finetune
 from ._checks import int_field, json_body
 from ._errors import WebError
 from ._jobs import Job
@@ -40,12 +41,6 @@ PAINT_STYLES = {
 }
 
 
-#: how the page paints (:data:`sketchify._paint.PAINT_METHODS`): ``levels`` (the default: the
-#: painter network coarse to fine, ``steps`` per level), ``network`` (its strokes, ``steps`` of
-#: fine-tune) or ``optimize`` (direct optimisation, ``steps`` with per-step progress)
-PAINT_METHODS = ("levels", "network", "optimize")
-
-
 #: the paint textures the page offers (raster output; the SVG keeps flat strokes)
 PAINT_TEXTURES = ("none", "oil", "impasto", "knife")
 
@@ -64,10 +59,10 @@ def paint_options(body: dict, limits: Limits) -> dict:
     method = body.get("method", "network" if painter else "levels")
     if method not in PAINT_METHODS:
         raise WebError(400, f"method must be one of {', '.join(PAINT_METHODS)}, got {method!r}")
+    size = int_field(body, "size", min(128, limits.paint_size), 16, limits.paint_size)
+    usual = levels_finetune(size) if method == "levels" else 100 if method == "network" else 300
     return dict(strokes=int_field(body, "strokes", min(300, limits.paint_strokes), 1, limits.paint_strokes),
-                steps=int_field(body, "steps", min({"levels": 50, "network": 100}.get(method, 300), limits.paint_steps),
-                                0, limits.paint_steps),
-                size=int_field(body, "size", min(128, limits.paint_size), 16, limits.paint_size),
+                steps=int_field(body, "steps", min(usual, limits.paint_steps), 0, limits.paint_steps), size=size,
                 seed=int_field(body, "seed", 0, 0, 2**31 - 1), style=style,
                 width=int_field(body, "width", min(768, limits.paint_render_width), 64, limits.paint_render_width),
                 texture=texture, method=method)
