@@ -17,7 +17,7 @@ from ._edgemaps import dog_edge_strength, dog_line_offset, nms_ridge, recenter_e
 from ._edges import canny, sobel
 from ._fdog import edge_tangent_flow, fdog, structure_tensor_flow
 from ._faces import find_faces
-from ._lines import draw_lines, drop_short, link_gaps, pen_lines
+from ._lines import draw_lines, drop_short, hysteresis, link_gaps, pen_lines
 from ._pencil import graphite, pencil, pencil_texture, pencil_tone_histogram
 from ._tone import guided_filter, tone_map
 from ._xdog import dog, xdog
@@ -25,7 +25,7 @@ from ._xdog import dog, xdog
 __all__ = [
     "xdog", "dog", "fdog", "edge_tangent_flow", "structure_tensor_flow", "canny", "sobel", "tone_map", "guided_filter",
     "pencil", "pencil_texture", "pencil_tone_histogram", "graphite",
-    "thin_edges", "nms_ridge", "ridge_orientation", "dog_line_offset", "dog_edge_strength", "recenter_edges", "draw_lines", "find_faces", "link_gaps", "drop_short", "pen_lines",
+    "thin_edges", "nms_ridge", "ridge_orientation", "dog_line_offset", "dog_edge_strength", "recenter_edges", "draw_lines", "find_faces", "link_gaps", "drop_short", "pen_lines", "hysteresis",
 ]
 
 _TORCH_NAMES = {"xdog_torch", "XDoG", "sobel_torch", "Sobel", "rgb_to_luma"}

@@ -30,7 +30,7 @@ from sketchcore.checks import check_image, check_int, check_range
 
 from ._edgemaps import nms_ridge, thin_edges
 
-__all__ = ["link_gaps", "drop_short", "draw_lines", "pen_lines", "thin"]
+__all__ = ["link_gaps", "drop_short", "draw_lines", "pen_lines", "thin", "hysteresis"]
 
 
 def _nabe(n: int) -> list:
@@ -153,7 +153,6 @@ def link_gaps(lines: np.ndarray, *, gap: float = 6.0, cone: float = 30.0, steps:
     returns bool (H, W). Every end is searched at once (numpy), against the pieces as they were
     before any bridge, so the order of the ends does not matter."""
     import cv2
-    from skimage.measure import label
 
     gap = check_range(gap, "gap", 0, 64)
     cone = check_range(cone, "cone", 0, 90)
@@ -161,7 +160,7 @@ def link_gaps(lines: np.ndarray, *, gap: float = 6.0, cone: float = 30.0, steps:
     skel = np.asarray(lines, bool).copy()
     if gap == 0 or not skel.any():
         return skel
-    lab = label(skel, connectivity=2)
+    lab = _label(skel, 8)
     out = skel.astype(np.uint8)
     ends = _endpoints(skel)
     if not len(ends):
@@ -196,30 +195,75 @@ def link_gaps(lines: np.ndarray, *, gap: float = 6.0, cone: float = 30.0, steps:
 def drop_short(lines: np.ndarray, *, min_length: float = 8.0) -> np.ndarray:
     """Remove 8-connected pieces with fewer than ``min_length`` pixels (a one-pixel line's
     pixel count is about its length in px). ``lines`` bool (H, W); returns bool (H, W)."""
-    from skimage.measure import label
-
     min_length = check_range(min_length, "min_length", 0, 1e6)
     a = np.asarray(lines, bool)
     if min_length <= 1 or not a.any():
         return a.copy()
-    lab = label(a, connectivity=2)
+    lab = _label(a, 8)
     sizes = np.bincount(lab.ravel())
     sizes[0] = 0
     return (sizes >= min_length)[lab]
 
 
-def _distance_to_end(skel: np.ndarray) -> np.ndarray:
-    """Geodesic distance (px, along the 8-connected centerline) of every centerline pixel to
-    the nearest open end of its piece; inf on closed loops and off the line."""
-    from skimage.graph import MCP_Geometric
+def _label(mask: np.ndarray, connectivity: int) -> np.ndarray:
+    """Connected pieces of a bool mask, int32 labels (0: background), 4- or 8-connected:
+    OpenCV's labelling (the pieces of ``skimage.measure.label`` / ``scipy.ndimage.label``,
+    numbered in another order), without importing either."""
+    import cv2
 
+    return cv2.connectedComponents(np.asarray(mask, np.uint8), connectivity=connectivity, ltype=cv2.CV_32S)[1]
+
+
+def hysteresis(image: np.ndarray, low: float, high: float) -> np.ndarray:
+    """Hysteresis thresholding: the pixels above ``low`` whose 4-connected piece above ``low``
+    holds a pixel above ``high`` (``skimage.filters.apply_hysteresis_threshold``'s pixels, with
+    OpenCV's labelling). ``image`` float (H, W); returns bool (H, W).
+
+    Example:
+        >>> import numpy as np
+        >>> m = np.array([[0.9, 0.4, 0.4, 0.0, 0.4]])
+        >>> hysteresis(m, 0.3, 0.6).tolist()
+        [[True, True, True, False, False]]
+    """
+    a = np.asarray(image)
+    low = min(float(low), float(high))
+    lab = _label(a > low, 4)
+    strong = np.zeros(int(lab.max()) + 1, bool)
+    strong[lab[a > high]] = True
+    strong[0] = False
+    return strong[lab]
+
+
+#: the 8 neighbours' offsets and step lengths of :func:`_distance_to_end`
+_STEPS = [(dy, dx, float(np.hypot(dy, dx))) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
+
+
+def _distance_to_end(skel: np.ndarray, limit: float = np.inf) -> np.ndarray:
+    """Geodesic distance (px, along the 8-connected centerline: 1 a side step, sqrt 2 a
+    diagonal one) of every centerline pixel to the nearest open end of its piece; inf on closed
+    loops and off the line. Exact below ``limit``; at or above it, some value >= ``limit`` (the
+    taper reads nothing beyond): Bellman-Ford over the line's pixels only, one round per pixel
+    of ``limit``, since a path shorter than ``limit`` has fewer steps than that."""
+    h, w = skel.shape
     out = np.full(skel.shape, np.inf)
     ends = _endpoints(skel)
     if not len(ends):
         return out
-    cost = np.where(skel, 1.0, np.inf)
-    dist, _ = MCP_Geometric(cost, fully_connected=True).find_costs([tuple(e) for e in ends])
-    out[skel] = dist[skel]
+    ys, xs = np.nonzero(skel)
+    index = np.full((h + 2, w + 2), -1, np.int64)  # the line pixels' numbers, -1 off the line
+    index[ys + 1, xs + 1] = np.arange(len(ys))
+    d = np.full(len(ys) + 1, np.inf)  # the last entry: off the line, forever inf
+    d[index[ends[:, 0] + 1, ends[:, 1] + 1]] = 0.0
+    nbrs = [(index[ys + 1 + dy, xs + 1 + dx], step) for dy, dx, step in _STEPS]
+    rounds = len(ys) if not np.isfinite(limit) else int(np.ceil(limit)) + 1
+    for _ in range(max(1, rounds)):
+        new = d[:-1].copy()
+        for nb, step in nbrs:
+            np.minimum(new, d[nb] + step, out=new)  # nb = -1 reads the inf entry
+        if np.array_equal(new, d[:-1]):
+            break
+        d[:-1] = new
+    out[ys, xs] = d[:-1]
     return out
 
 
@@ -271,7 +315,7 @@ def pen_lines(centerline: np.ndarray, confidence: np.ndarray, *, width: float = 
         c = cv2.GaussianBlur(c, (0, 0), smooth) / np.maximum(cv2.GaussianBlur(m, (0, 0), smooth), 1e-6)
     r = width * (min_width + (1 - min_width) * np.clip(c, 0, 1))
     if taper > 0:
-        r = r * np.sqrt(np.minimum(1.0, (_distance_to_end(skel) + 0.5) / taper))
+        r = r * np.sqrt(np.minimum(1.0, (_distance_to_end(skel, taper) + 0.5) / taper))
     r = np.where(skel, np.maximum(r, 0.25), 0.0)
     ink = np.zeros(skel.shape, np.float32)
     # coverage of discs of radius >= level: the distance to the nearest centre with r >= level
@@ -281,8 +325,10 @@ def pen_lines(centerline: np.ndarray, confidence: np.ndarray, *, width: float = 
         if not src.any():
             break
         d = cv2.distanceTransform((~src).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-        ink = np.maximum(ink, np.clip(lv + 0.5 - d, 0, 1))
-    return ink.astype(np.float32)
+        np.subtract(np.float32(lv + 0.5), d, out=d)  # in place: the same numbers, no temporaries
+        np.clip(d, 0, 1, out=d)
+        np.maximum(ink, d, out=ink)
+    return ink
 
 
 def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap: float = 6.0,
@@ -316,7 +362,6 @@ def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap
         (True, True)
     """
     import cv2
-    from skimage.filters import apply_hysteresis_threshold
 
     s = check_image(strength, name="strength", channels=(1,))
     low = check_range(low, "low", 0, 1)
@@ -327,9 +372,9 @@ def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap
     if render not in ("pen", "disc"):
         raise ValueError(f"render must be 'pen' or 'disc', got {render!r}")
     if nms == "ridge":
-        keep = thin(apply_hysteresis_threshold(nms_ridge(s), low, high))
+        keep = thin(hysteresis(nms_ridge(s), low, high))
     elif nms == "gradient":
-        keep = apply_hysteresis_threshold(thin_edges(s, sigma=sigma), low, high)
+        keep = hysteresis(thin_edges(s, sigma=sigma), low, high)
     else:
         raise ValueError(f"nms must be 'ridge' or 'gradient', got {nms!r}")
     keep = link_gaps(keep, gap=gap)

@@ -93,14 +93,17 @@ def run_each(prog: str, plan: "OutputPlan", work, *, desc: str, quiet: bool, nou
     """Run ``work(file, target, notes) -> message`` for every input: a failing file is
     reported and the batch goes on; the exit status is 1 if any failed. ``noun`` (e.g.
     "sketch(es)") adds a closing "wrote N ... to FOLDER/" line for folder outputs."""
-    from tqdm import tqdm
+    import warnings
 
     failures: list[tuple[Path, str]] = []
     notes: list[str] = []
     pairs = list(zip(plan.files, plan.targets))
-    import warnings
+    each = pairs
+    if not quiet and len(pairs) >= 2:  # a progress bar (tqdm imported only for one)
+        from tqdm import tqdm
 
-    for f, target in tqdm(pairs, desc=desc, unit="img", disable=quiet or len(pairs) < 2, file=sys.stderr):
+        each = tqdm(pairs, desc=desc, unit="img", file=sys.stderr)
+    for f, target in each:
         try:
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", UserWarning)
