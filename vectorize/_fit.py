@@ -86,6 +86,20 @@ def _refine_nlopt(ctrl, pts, params: FitParams):
     return out if energy(out[1]) <= energy(ctrl[1]) else ctrl
 
 
+def _closest(ctrl, seg, pts, t=None, steps: int = 3):
+    """``bezier.closest_t_np(ctrl[seg], pts, t, steps=steps)``: the closest parameter of each
+    point on its range's curve; compiled (:mod:`vectorize._fit_jit`, the same bits) once numba
+    is loaded, which :func:`fit_paths` does for a drawing of many paths (the pen order loads it
+    for those anyway)."""
+    import sys
+
+    if "numba" in sys.modules and sys.modules["numba"] is not None:
+        from ._fit_jit import closest_t_ranges
+
+        return closest_t_ranges(ctrl, seg, pts, t, steps=steps)
+    return bezier.closest_t_np(ctrl[seg], pts, t, steps=steps)
+
+
 def _polish_energy(P0, P1, P2, pts, seg, t, params: FitParams):
     """Summed segment energy and its gradient with respect to every P1 (S, 2), at fixed
     closest parameters ``t`` (the envelope theorem makes this the exact gradient at the
@@ -127,8 +141,7 @@ def _polish_batch(segs, plists, params: FitParams, maxeval: int = 25):
 
     def energy(x, grad):
         P1 = x.reshape(S, 2)
-        t = bezier.closest_t_np(np.stack([P0, P1, P2], 1)[seg_of], pts, state["t"],
-                                steps=3 if state["t"] is None else 2)
+        t = _closest(np.stack([P0, P1, P2], 1), seg_of, pts, state["t"], steps=3 if state["t"] is None else 2)
         state["t"] = t
         e, g = _polish_energy(P0, P1, P2, pts, seg_of, t, params)
         if grad.size > 0:
@@ -267,7 +280,7 @@ def _seed_flat(P, starts, ends):
         den = np.bincount(seg, w * w, S)
         num = np.stack([np.bincount(seg, w * r[:, i], S) for i in range(2)], 1)
         p1 = np.where((den > 1e-12)[:, None], num / np.maximum(den, 1e-12)[:, None], (p0 + p2) / 2)
-        t = bezier.closest_t_np(np.stack([p0, p1, p2], 1)[seg], pts, t, steps=3)
+        t = _closest(np.stack([p0, p1, p2], 1), seg, pts, t, steps=3)
     straight = n <= 3
     p1[straight] = (p0[straight] + p2[straight]) / 2
     if straight.any():
@@ -280,7 +293,7 @@ def _errors_flat(ctrl, pts, seg, offs, t=None):
     parameters ``t`` are computed when not given)."""
     c = ctrl[seg]
     if t is None:
-        t = bezier.closest_t_np(c, pts)
+        t = _closest(ctrl, seg, pts)
     d2 = ((bezier.evaluate(c, t) - pts) ** 2).sum(1)
     emax2 = np.maximum.reduceat(d2, offs)
     hit = np.flatnonzero(d2 >= emax2[seg])
@@ -391,6 +404,11 @@ def fit_paths(paths, params: FitParams = FitParams(), *, color=(0.0, 0.0, 0.0),
     """
     if polish not in ("lbfgs", "bobyqa", "none"):
         raise ValueError(f"polish must be 'lbfgs', 'bobyqa' or 'none', got {polish!r}")
+    paths = list(paths)
+    from ._order import PYTHON_BELOW, have_numba
+
+    if len(paths) >= PYTHON_BELOW and have_numba():  # numba pays here (and the pen order loads it)
+        from . import _fit_jit  # noqa: F401
     flat, wflat, p_start, p_end, p_path = [], [], [], [], []
     n0 = 0
     for g, path in enumerate(paths):
