@@ -6,7 +6,10 @@
 The photo is scikit-image's astronaut resized to 500x500 (0.25 MP) and 1000x1000 (1 MP); each
 time is the best of ``--repeats`` runs after one warm-up (model loading and numba/torch
 start-up excluded), interleaved so that the machine's noise hits every style alike. Prints a
-Markdown table and the ratio of each style to ``ink``.
+Markdown table, the ratio of each style to ``ink`` and to ``cv2.pencilSketch`` (timed the same
+way on the same photo: the speed issue's anchor, 323 ms at 1 MP on the day it was filed, so its
+1.2 s for the ``learned`` raster and 1 s for the default style's SVG read as 3.7x and 3.1x
+``cv2.pencilSketch``).
 """
 
 from __future__ import annotations
@@ -39,12 +42,18 @@ def main(argv=None) -> int:
                     help="a style with overrides as its own row, e.g. 'no-faces:style=learned,faces=off'")
     ap.add_argument("--json", default=None, help="also write the numbers here")
     a = ap.parse_args(argv)
-    import torch
-
     import sketchify
     from sketchify.demo import sample_photo
 
-    torch.set_num_threads(a.threads)
+    try:
+        import torch
+
+        torch.set_num_threads(a.threads)
+    except ImportError:  # the core install: the learned styles on ONNX Runtime
+        pass
+    import gan
+
+    gan.set_threads(a.threads)
     cv2.setNumThreads(a.threads)
     entries = [(st, st, {}) for st in a.styles]
     for v in a.variant:
@@ -54,6 +63,10 @@ def main(argv=None) -> int:
     rows = []
     for side in a.sizes:
         img = cv2.resize(sample_photo("astronaut"), (side, side), interpolation=cv2.INTER_AREA)
+        bgr = cv2.cvtColor((img * 255).astype("uint8"), cv2.COLOR_RGB2BGR)
+        anchor = best_of(lambda: cv2.pencilSketch(bgr), a.repeats)
+        rows.append({"style": "cv2.pencilSketch", "mp": side * side / 1e6, "raster_s": anchor, "svg_s": float("nan")})
+        print(json.dumps(rows[-1]), flush=True)
         for name, st, kv in entries:
             sketchify.get_style(st).ready()
             t_r = best_of(lambda: sketchify.sketch(img, style=st, **kv), a.repeats)
@@ -61,12 +74,19 @@ def main(argv=None) -> int:
             rows.append({"style": name, "mp": side * side / 1e6, "raster_s": t_r, "svg_s": t_v})
             print(json.dumps(rows[-1]), flush=True)
     print(f"\n{platform.processor() or platform.machine()}, {a.threads} threads, best of {a.repeats}\n")
-    print("| style | MP | raster (s) | SVG (s) | raster / ink | SVG / ink |")
-    print("|---|---|---|---|---|---|")
+    print("| style | MP | raster (s) | SVG (s) | raster / ink | SVG / ink | raster / pencilSketch | SVG / pencilSketch |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
+        if r["style"] == "cv2.pencilSketch":
+            continue
         ink = next(x for x in rows if x["style"] == "ink" and x["mp"] == r["mp"]) if "ink" in a.styles else None
+        ps = next(x for x in rows if x["style"] == "cv2.pencilSketch" and x["mp"] == r["mp"])["raster_s"]
         ratio = (f"{r['raster_s'] / ink['raster_s']:.2f} | {r['svg_s'] / ink['svg_s']:.2f}") if ink else "- | -"
-        print(f"| {r['style']} | {r['mp']:.2f} | {r['raster_s']:.3f} | {r['svg_s']:.3f} | {ratio} |")
+        print(f"| {r['style']} | {r['mp']:.2f} | {r['raster_s']:.3f} | {r['svg_s']:.3f} | {ratio} "
+              f"| {r['raster_s'] / ps:.2f} | {r['svg_s'] / ps:.2f} |")
+    for r in rows:
+        if r["style"] == "cv2.pencilSketch":
+            print(f"cv2.pencilSketch at {r['mp']:.2f} MP: {r['raster_s']:.3f} s")
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"threads": a.threads, "repeats": a.repeats, "rows": rows}, f, indent=2)

@@ -60,7 +60,7 @@ _NAMES = {
     "predict_edges": "edges", "predict_heads": "edges", "predict_sketch": "edges", "EdgeDetector": "edges",
     "cached_edge_detector": "edges", "DEFAULT_EDGES": "edges", "OnnxEdgeDetector": "edges",
     "cached_runtime": "edges", "onnx_problem": "edges", "onnx_manifest": "edges", "export_onnx": "edges",
-    "BACKENDS": "edges", "backend_of": "edges", "runtime_problem": "edges", "ToneDecoder": "edges", "grow_pidinet": "edges",
+    "BACKENDS": "edges", "backend_of": "edges", "runtime_problem": "edges", "set_threads": "edges", "ToneDecoder": "edges", "grow_pidinet": "edges",
     "EdgeTrainConfig": "edges", "train_edges": "edges", "consensus_bce": "edges", "dice_loss": "edges",
     "ToneTrainConfig": "edges", "train_tone": "edges",
     "LineTrainConfig": "edges", "train_lines": "edges", "line_target": "edges", "export_lines": "edges",

@@ -110,7 +110,7 @@ def _limit_threads(n: int) -> None:
         pass
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(n)
-    from gan.edges.runtime import set_threads
+    from gan import set_threads
 
     set_threads(n)  # the ONNX Runtime sessions made from now on
     _WORKER_READY["threads"] = n

@@ -35,7 +35,7 @@ _NAMES = {
     "load_bsds_train": "bsds", "load_synth_edges": "bsds", "score_maps": "bsds", "val_names": "bsds",
     "write_val_maps": "bsds",
     "DEFAULT_EDGES": "runtime", "OnnxEdgeDetector": "runtime", "cached_runtime": "runtime",
-    "onnx_problem": "runtime", "onnx_manifest": "runtime", "BACKENDS": "runtime", "backend_of": "runtime", "runtime_problem": "runtime",
+    "onnx_problem": "runtime", "onnx_manifest": "runtime", "BACKENDS": "runtime", "backend_of": "runtime", "runtime_problem": "runtime", "set_threads": "runtime",
     "load_edges": "checkpoint", "save_edges": "checkpoint",
     "E2ETrainConfig": "e2e_trainer", "export_lines_e2e": "e2e_trainer",
     "score_vector_held_apart": "e2e_trainer", "train_lines_e2e": "e2e_trainer",
