@@ -38,6 +38,8 @@ def main(argv=None) -> int:
     ap.add_argument("--style", default="pencil")
     ap.add_argument("--side", type=int, default=500)
     ap.add_argument("--pen-mm", type=float, default=0.3)
+    ap.add_argument("--kinds", nargs="+", default=[k[0] for k in KINDS], choices=[k[0] for k in KINDS],
+                    help="which tone strokes (default: all)")
     a = ap.parse_args(argv)
     import cv2
     from bench_hatching import render  # the same cairosvg render as the hatching benchmark
@@ -61,7 +63,7 @@ def main(argv=None) -> int:
         _, _, tone = sketchify.style_parts(im2, a.style, params)
         bt = blur(tone)
         pen = vectorize.pen_px(w, h, paper="a4", pen_width_mm=a.pen_mm)
-        for name, direction, kind in KINDS:
+        for name, direction, kind in [k for k in KINDS if k[0] in a.kinds]:
             t = time.perf_counter()
             strokes = sketchify.hatch_tone(tone, im2, spacing=None, direction=direction, pen=pen, kind=kind)
             dt = time.perf_counter() - t

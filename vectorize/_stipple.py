@@ -29,7 +29,7 @@ from sketchcore.checks import check_int, check_range, check_seed, check_sigma
 from ._strokes import StrokeSet
 
 __all__ = ["stipple", "stipple_points", "tsp_order", "stipple_tone_error", "pen_up_travel",
-           "HEX", "DEFAULT_SPACING", "PEN_STIPPLE_DARKEST", "DOT_LENGTH"]
+           "HEX", "DEFAULT_SPACING", "PEN_STIPPLE_DARKEST", "PEN_LINE_DARKEST", "DOT_LENGTH"]
 
 #: area per dot of a hexagonal packing with unit spacing (sqrt(3) / 2): the constant ``c`` of
 #: the dot-count law ``n = sum(tone) / (c * spacing**2)``
@@ -37,9 +37,16 @@ HEX = math.sqrt(3.0) / 2.0
 #: spacing (px) of the dots at the darkest tone when neither ``n_dots``, ``spacing`` nor ``pen``
 #: is given
 DEFAULT_SPACING = 3.0
-#: with a pen, the spacing is chosen so that the darkest tone gets this mean ink coverage
-#: (dots 1.2 to 1.7 pen widths apart, the segment counted; 0.907 would be touching discs)
-PEN_STIPPLE_DARKEST = 0.6
+#: with a pen, the spacing is chosen so that the darkest tone gets this mean ink coverage by
+#: the dot-count law (the segment counted; 0.907 would be touching discs). 0.85 since
+#: 2026-12-25: at 0.6 the dots drew every tone 0.6 times as dark (mean ink 0.12 for a tone of
+#: 0.22, tone MAE 0.092-0.098 on three photos; now 0.046-0.054, for 40% more dots;
+#: ``benchmarks/bench_tone_strokes.py --kinds stipple``, docs/plotter.md)
+PEN_STIPPLE_DARKEST = 0.85
+#: the same for one line through the stipples (``tsp=True``): the line between the dots adds
+#: its own ink, so fewer dots (0.85 drew it darker than the tone: MAE 0.069-0.091 against
+#: 0.060-0.071 at 0.6)
+PEN_LINE_DARKEST = 0.6
 #: length of a dot's straight segment as a fraction of ``dot_size`` (its round caps add the
 #: radius at each end, so a dot's footprint is 1.5 x 1 ``dot_size`` with the default radius)
 DOT_LENGTH = 0.5
@@ -82,16 +89,16 @@ def _check_points(points) -> np.ndarray:
     return p
 
 
-def _pen_spacing(pen: float, dot_size: float) -> float:
+def _pen_spacing(pen: float, dot_size: float, darkest: float = PEN_STIPPLE_DARKEST) -> float:
     """Darkest-tone spacing for dots of a pen ``pen`` px wide: the dot's ink (a disc of the pen
     plus its segment, ``pi r^2 + 2 r L``) over the hexagonal cell area ``HEX s^2`` equals
-    :data:`PEN_STIPPLE_DARKEST`; at least 0.5 px."""
+    ``darkest``; at least 0.5 px."""
     r, length = pen / 2.0, DOT_LENGTH * dot_size
     area = math.pi * r * r + 2.0 * r * length
-    return max(0.5, math.sqrt(area / (PEN_STIPPLE_DARKEST * HEX)))
+    return max(0.5, math.sqrt(area / (darkest * HEX)))
 
 
-def _dot_count(tone, n_dots, spacing, pen, dot_size, max_dots):
+def _dot_count(tone, n_dots, spacing, pen, dot_size, max_dots, darkest=PEN_STIPPLE_DARKEST):
     """(n, spacing at the darkest tone) from ``n_dots`` or ``spacing`` or the pen or the default."""
     if n_dots is not None and spacing is not None:
         raise ValueError("give n_dots or spacing, not both")
@@ -104,7 +111,7 @@ def _dot_count(tone, n_dots, spacing, pen, dot_size, max_dots):
         if spacing is not None:
             s = check_range(spacing, "spacing", 0.5, 1e4)
         elif pen is not None:
-            s = _pen_spacing(pen, dot_size)
+            s = _pen_spacing(pen, dot_size, darkest)
         else:
             s = DEFAULT_SPACING
         n = int(round(ink / (HEX * s * s)))
@@ -306,7 +313,8 @@ def stipple(tone: np.ndarray, *, n_dots: int | None = None, spacing: float | Non
         tone: float (H, W) ink in [0, 1] (1 = full ink), e.g. :func:`filters.tone_map`.
         n_dots: number of dots (integer >= 0), or by the dot-count law from ``spacing``.
         spacing: dot spacing (px, >= 0.5) at the darkest tone; default: from ``pen`` (so that
-            the darkest tone gets :data:`PEN_STIPPLE_DARKEST` of ink coverage), else 3 px.
+            the darkest tone gets :data:`PEN_STIPPLE_DARKEST` of ink coverage, with ``tsp``
+            :data:`PEN_LINE_DARKEST`), else 3 px.
         dot_size: a dot's width (px, in (0, 100]): the radius is ``dot_size / 2`` (without pen).
         iterations: Lloyd steps, integer in [0, 200].
         rng: seed (integer) or ``numpy.random.Generator``: the initial dots and the dots' angles.
@@ -334,7 +342,7 @@ def stipple(tone: np.ndarray, *, n_dots: int | None = None, spacing: float | Non
     if not isinstance(tsp, (bool, np.bool_)):
         raise ValueError(f"tsp must be True or False, got {tsp!r}")
     gen = np.random.default_rng(check_seed(rng, "rng"))
-    n, s = _dot_count(tone, n_dots, spacing, pen, dot_size, max_dots)
+    n, s = _dot_count(tone, n_dots, spacing, pen, dot_size, max_dots, PEN_LINE_DARKEST if tsp else PEN_STIPPLE_DARKEST)
     pts = _stipple_points(tone, n, iterations, gen)
     h, w = tone.shape
     radius = (pen if pen is not None else dot_size) / 2.0

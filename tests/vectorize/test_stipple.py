@@ -206,3 +206,19 @@ def test_dots_and_the_single_line_reach_the_svg():
     dots, line = stipple(t, spacing=3.0), stipple(t, spacing=3.0, tsp=True)
     assert to_svg(dots, 80, 60)[0].count("<path") == len(dots) > 100  # no dot dropped
     assert to_svg(line, 80, 60)[0].count("<path") == 1
+
+
+@pytest.mark.parametrize("level", (0.45, 0.7))
+def test_pen_stipples_ink_the_paper_about_as_dark_as_the_tone(render, level):
+    """Rendered with a real renderer, the dots of a pen cover between 3/4 of a flat tone and
+    the tone (measured 0.81-0.84 of it; at 60% of the darkest coverage, before 2026-12-25,
+    0.58-0.60: every tone drawn far too light). One line through the stipples (``tsp``) draws
+    its own ink between the dots, so it takes fewer of them."""
+    from vectorize import to_svg
+
+    tone = np.full((120, 120), level, np.float32)
+    inner = (slice(20, -20), slice(20, -20))
+    dots = stipple(tone, pen=2.0, iterations=10)
+    ink = render(to_svg(dots, 120, 120, width_mode="pen", pen_width_mm=2.0 * 25.4 / 96)[0], 120, 120)
+    assert 0.75 * level <= float(ink[inner].mean()) <= level + 0.05
+    assert stipple(tone, pen=2.0, iterations=10, tsp=True).meta["dots"] < dots.meta["dots"]
