@@ -60,13 +60,11 @@ def main(argv=None) -> int:
         name, _, rest = v.partition(":")
         kv = sketchify.parse_overrides([t for t in rest.split(",") if t])
         entries.append((name, kv.pop("style", "learned"), kv))
-    rows = []
+    rows, anchors = [], {}  # anchors: cv2.pencilSketch's seconds per MP
     for side in a.sizes:
         img = cv2.resize(sample_photo("astronaut"), (side, side), interpolation=cv2.INTER_AREA)
         bgr = cv2.cvtColor((img * 255).astype("uint8"), cv2.COLOR_RGB2BGR)
-        anchor = best_of(lambda: cv2.pencilSketch(bgr), a.repeats)
-        rows.append({"style": "cv2.pencilSketch", "mp": side * side / 1e6, "raster_s": anchor, "svg_s": float("nan")})
-        print(json.dumps(rows[-1]), flush=True)
+        anchors[side * side / 1e6] = best_of(lambda: cv2.pencilSketch(bgr), a.repeats)
         for name, st, kv in entries:
             sketchify.get_style(st).ready()
             t_r = best_of(lambda: sketchify.sketch(img, style=st, **kv), a.repeats)
@@ -77,19 +75,17 @@ def main(argv=None) -> int:
     print("| style | MP | raster (s) | SVG (s) | raster / ink | SVG / ink | raster / pencilSketch | SVG / pencilSketch |")
     print("|---|---|---|---|---|---|---|---|")
     for r in rows:
-        if r["style"] == "cv2.pencilSketch":
-            continue
         ink = next(x for x in rows if x["style"] == "ink" and x["mp"] == r["mp"]) if "ink" in a.styles else None
-        ps = next(x for x in rows if x["style"] == "cv2.pencilSketch" and x["mp"] == r["mp"])["raster_s"]
+        ps = anchors[r["mp"]]
         ratio = (f"{r['raster_s'] / ink['raster_s']:.2f} | {r['svg_s'] / ink['svg_s']:.2f}") if ink else "- | -"
         print(f"| {r['style']} | {r['mp']:.2f} | {r['raster_s']:.3f} | {r['svg_s']:.3f} | {ratio} "
               f"| {r['raster_s'] / ps:.2f} | {r['svg_s'] / ps:.2f} |")
-    for r in rows:
-        if r["style"] == "cv2.pencilSketch":
-            print(f"cv2.pencilSketch at {r['mp']:.2f} MP: {r['raster_s']:.3f} s")
+    for mp, s in anchors.items():
+        print(f"cv2.pencilSketch at {mp:.2f} MP: {s:.3f} s")
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"threads": a.threads, "repeats": a.repeats, "rows": rows}, f, indent=2)
+            json.dump({"threads": a.threads, "repeats": a.repeats, "rows": rows,
+                       "pencilSketch_s": {f"{mp:g}": s for mp, s in anchors.items()}}, f, indent=2)
     return 0
 
 

@@ -234,10 +234,6 @@ def hysteresis(image: np.ndarray, low: float, high: float) -> np.ndarray:
     return strong[lab]
 
 
-#: the 8 neighbours' offsets and step lengths of :func:`_distance_to_end`
-_STEPS = [(dy, dx, float(np.hypot(dy, dx))) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
-
-
 def _distance_to_end(skel: np.ndarray, limit: float = np.inf) -> np.ndarray:
     """Geodesic distance (px, along the 8-connected centerline: 1 a side step, sqrt 2 a
     diagonal one) of every centerline pixel to the nearest open end of its piece; inf on closed
@@ -254,7 +250,7 @@ def _distance_to_end(skel: np.ndarray, limit: float = np.inf) -> np.ndarray:
     index[ys + 1, xs + 1] = np.arange(len(ys))
     d = np.full(len(ys) + 1, np.inf)  # the last entry: off the line, forever inf
     d[index[ends[:, 0] + 1, ends[:, 1] + 1]] = 0.0
-    nbrs = [(index[ys + 1 + dy, xs + 1 + dx], step) for dy, dx, step in _STEPS]
+    nbrs = [(index[ys + 1 + dy, xs + 1 + dx], float(np.hypot(dy, dx))) for dy, dx in _NEIGHBOURS]
     rounds = len(ys) if not np.isfinite(limit) else int(np.ceil(limit)) + 1
     for _ in range(max(1, rounds)):
         new = d[:-1].copy()
@@ -383,8 +379,7 @@ def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap
     if width <= 0:
         return keep.astype(np.float32)
     if render == "pen":
-        return pen_lines(keep, np.where(keep, np.maximum(s, low), 0).astype(np.float32), width=width,
-                         taper=taper)
+        return pen_lines(keep, conf, width=width, taper=taper)
     ink = keep.astype(np.float32)
     # line weight from confidence: discs of radius width * confidence, in half-pixel levels
     for r in np.arange(0.5, width + 1e-6, 0.5):

@@ -93,7 +93,7 @@ def _closest(ctrl, seg, pts, t=None, steps: int = 3):
     for those anyway)."""
     import sys
 
-    if "numba" in sys.modules and sys.modules["numba"] is not None:
+    if sys.modules.get("numba") is not None:
         from ._fit_jit import closest_t_ranges
 
         return closest_t_ranges(ctrl, seg, pts, t, steps=steps)
