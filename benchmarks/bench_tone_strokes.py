@@ -40,6 +40,8 @@ def main(argv=None) -> int:
     ap.add_argument("--pen-mm", type=float, default=0.3)
     ap.add_argument("--kinds", nargs="+", default=[k[0] for k in KINDS], choices=[k[0] for k in KINDS],
                     help="which tone strokes (default: all)")
+    ap.add_argument("--with-lines", action="store_true",
+                    help="hatch as the SVG does, clear of the style's own lines (their halo)")
     a = ap.parse_args(argv)
     import cv2
     from bench_hatching import render  # the same cairosvg render as the hatching benchmark
@@ -60,12 +62,13 @@ def main(argv=None) -> int:
         pen_css_mm = a.pen_mm / s_a4 * 25.4 / 96  # the A4 pen, as mm at 1 source px = 1 CSS px
         blur = lambda x: ndi.gaussian_filter(x, 3 * spacing)  # noqa: E731
         im2, params = sketchify.prepare_image(img, a.style, None, {})
-        _, _, tone = sketchify.style_parts(im2, a.style, params)
+        _, line_ink, tone = sketchify.style_parts(im2, a.style, params)
         bt = blur(tone)
         pen = vectorize.pen_px(w, h, paper="a4", pen_width_mm=a.pen_mm)
         for name, direction, kind in [k for k in KINDS if k[0] in a.kinds]:
             t = time.perf_counter()
-            strokes = sketchify.hatch_tone(tone, im2, spacing=None, direction=direction, pen=pen, kind=kind)
+            strokes = sketchify.hatch_tone(tone, im2, spacing=None, direction=direction, pen=pen, kind=kind,
+                                           lines=line_ink if a.with_lines else None)
             dt = time.perf_counter() - t
             ink = render(vectorize.to_svg(strokes, w, h, width_mode="pen", pen_width_mm=pen_css_mm)[0], w, h)
             _, rep = vectorize.to_svg(strokes, w, h, paper="a4")

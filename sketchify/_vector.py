@@ -102,6 +102,11 @@ def _style_parts(image, style, params):
 MIN_HATCH_SPACINGS = 2.0
 
 
+#: the hatching keeps this many densest spacings clear of the drawn lines (an illustrator's halo:
+#: the lines read above the tone, a face's features above its hatching; 1 px before 2026-12-25)
+HALO_SPACINGS = 1.0
+
+
 def _outside_lines(lines, gap: int = 1):
     """Where the tone's strokes may go: away from the drawn lines (``lines > 0.5``, grown by
     ``gap`` px), so that no hatching line crosses an outline; None when there are no lines."""
@@ -135,13 +140,14 @@ def _hatch(tone, image, *, spacing, direction, pen=None, kind="hatch", lines=Non
     densest = float(spacing) if spacing is not None else vectorize.pen_spacing(float(pen), families)
     # no hatching line shorter than MIN_HATCH_SPACINGS spacings: no stray ticks
     min_length = MIN_HATCH_SPACINGS * densest
+    region = _outside_lines(lines, max(1, round(HALO_SPACINGS * densest)))
     if direction == "flow":  # continuous streamlines along the photo's flow (no tiles)
         from filters import structure_tensor_flow
 
         flow = structure_tensor_flow(image if image is not None else 1.0 - tone, tensor_sigma=3.0)[0]
-        return vectorize.streamline_hatch(tone, flow, region=_outside_lines(lines),
+        return vectorize.streamline_hatch(tone, flow, region=region,
                                           min_length=max(6.0, min_length), **kw)
-    return vectorize.hatch(tone, region=_outside_lines(lines), min_length=max(3.0, min_length), **kw)
+    return vectorize.hatch(tone, region=region, min_length=max(3.0, min_length), **kw)
 
 
 def _fit_params(tolerance, lam_len, lam_curv, lam_count, detail):

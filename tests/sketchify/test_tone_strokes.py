@@ -85,3 +85,20 @@ def test_small_fills_stay_strokes_large_ones_are_hatched():
     assert tone[50, 50] == 0 and lines[50, 50] == 1  # the small fill is drawn as a stroke
     assert tone[350, 350] == 1 and lines[350, 350] == 0  # the large one is hatched
     assert tone[580, 50] == 0 and lines[580, 50] == 1
+
+
+@pytest.mark.parametrize("direction", ["fixed", "flow"])
+@pytest.mark.parametrize("spacing", [3.0, 5.0])
+def test_hatching_keeps_a_halo_of_one_spacing_around_the_lines(direction, spacing):
+    """An illustrator's halo (sketchify._vector.HALO_SPACINGS): no hatching within about one
+    densest spacing of a drawn line, so the lines (a face's features) read above the tone;
+    the hatching still reaches up to the halo."""
+    n, r = 120, 40
+    lines = _disc_outline(n, r)  # 2 px thick: the ring's pixels reach r + 1.5 from the centre
+    tone = np.full((n, n), 0.8, np.float32)
+    photo = np.ones((n, n, 3), np.float32)
+    photo[lines > 0] = 0.0
+    p = _points(sketchify.hatch_tone(tone, photo, spacing=spacing, direction=direction, lines=lines))
+    gap = np.abs(np.hypot(p[:, 0] - n / 2, p[:, 1] - n / 2) - r)
+    assert gap.min() >= spacing - 0.5  # 1 px before the halo: this fails
+    assert gap.min() <= spacing + 3.0  # ... and the tone comes right up to it
