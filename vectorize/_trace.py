@@ -69,19 +69,48 @@ def _neighbors(skel):
     return ndi.convolve(skel.astype(np.int32), k, mode="constant") * skel
 
 
+def _graph(skel):
+    """(the skeleton padded by one pixel, its nodes: end points and junctions, the nodes'
+    8-connected cluster labels), each (H + 2, W + 2)."""
+    h, w = skel.shape
+    pad = np.zeros((h + 2, w + 2), bool)
+    pad[1:-1, 1:-1] = skel
+    node_m = pad & (_neighbors(pad) != 2)
+    jl_img, _ = ndi.label(node_m, structure=np.ones((3, 3)))
+    return pad, node_m, jl_img
+
+
+#: skeletons of at least this many pixels are walked by the compiled walk
+#: (:mod:`vectorize._trace_jit`) where numba is installed; smaller ones too once numba is imported
+JIT_FROM = 20_000
+
+
+def _walk_edges(skel) -> list[tuple[np.ndarray, int, int]]:
+    """:func:`_walk_graph`'s edges as (K, 2) int64 (row, column) arrays, compiled for a large
+    skeleton (the same edges)."""
+    import sys
+
+    from ._order import have_numba
+
+    if sys.modules.get("numba") is None and (int(np.count_nonzero(skel)) < JIT_FROM or not have_numba()):
+        return [(np.asarray(pix, dtype=np.int64).reshape(-1, 2), a, b) for pix, a, b in _walk_graph(skel)]
+    from ._trace_jit import walk_flat
+
+    pad, node_m, jl_img = _graph(skel)
+    W = pad.shape[1]
+    pix, starts, ea, eb = walk_flat(pad, node_m, jl_img)
+    rc = np.stack([pix // W - 1, pix % W - 1], axis=1)
+    return [(rc[starts[i]: starts[i + 1]], int(ea[i]), int(eb[i])) for i in range(len(ea))]
+
+
 def _walk_graph(skel):
     """Split a skeleton into edges between nodes (end points / junctions) and loose loops.
 
     Works on flat indices of the skeleton padded by one pixel (no bounds checks) with
     Python sets and lists, which is several times faster than numpy scalar indexing.
     """
-    h, w = skel.shape
-    W = w + 2
-    pad = np.zeros((h + 2, W), bool)
-    pad[1:-1, 1:-1] = skel
-    deg = _neighbors(pad)
-    node_m = pad & (deg != 2)
-    jl_img, _ = ndi.label(node_m, structure=np.ones((3, 3)))
+    pad, node_m, jl_img = _graph(skel)
+    W = pad.shape[1]
     flat = np.flatnonzero(pad)
     on = set(flat.tolist())
     node_flat = np.flatnonzero(node_m)
@@ -225,8 +254,7 @@ def _edge_paths(mask) -> list[dict]:
 
     dist = ndi.distance_transform_edt(mask)
     paths = []
-    for pix, a, b in _walk_graph(skeletonize(mask)):
-        rc = np.asarray(pix, dtype=np.int64).reshape(-1, 2)
+    for rc, a, b in _walk_edges(skeletonize(mask)):
         wd = 2.0 * dist[rc[:, 0], rc[:, 1]].astype(np.float64) - 1.0
         paths.append({"p": rc[:, ::-1] + 0.5, "w": wd, "a": int(a), "b": int(b)})
     return paths
@@ -256,6 +284,10 @@ def _prune_spurs(paths, spur_length) -> list[dict]:
             continue
         pruned.append(e)
     return pruned
+
+
+#: junctions with more ends than this are matched by :meth:`_Links._through_big`
+_BIG_JUNCTION = 32
 
 
 class _Links:
@@ -309,6 +341,9 @@ class _Links:
         for inc in incident.values():
             if len(inc) < 2:
                 continue
+            if len(inc) > _BIG_JUNCTION:
+                self._through_big(inc)
+                continue
             cands = []
             for x in range(len(inc)):
                 for y in range(x + 1, len(inc)):
@@ -318,6 +353,30 @@ class _Links:
                     cands.append((-c, i, si, j, sj))
             for negc, i, si, j, sj in sorted(cands):
                 self._try(i, si, j, sj, -negc)
+
+    def _through_big(self, inc):
+        """:meth:`through_junctions` at a junction of many ends (a dense skeleton's cluster:
+        thousands of ends, millions of pairs): the same greedy matching over the pairs that
+        can link (turn below ``join_angle``), ranked by numpy, in seconds rather than minutes.
+        The cosines are numpy's elementwise products, which may differ from the small
+        junctions' dot products in the last bit."""
+        d = np.array([self.end_dir(i, si) for i, si in inc], dtype=np.float64)
+        c = -(d[:, None, 0] * d[None, :, 0] + d[:, None, 1] * d[None, :, 1])
+        x, y = np.nonzero(np.triu(c >= self.cos_lim, 1))
+        if not len(x):
+            return
+        ii, ss = np.array([e[0] for e in inc]), np.array([e[1] for e in inc])
+        cv = c[x, y]
+        order = np.lexsort((ss[y], ii[y], ss[x], ii[x], -cv))
+        x, y, cv = x[order], y[order], cv[order]
+        link, free = self.link, len(inc)
+        for i, si, j, sj, cos in zip(ii[x].tolist(), ss[x].tolist(), ii[y].tolist(), ss[y].tolist(), cv.tolist()):
+            if (i, si) in link or (j, sj) in link:
+                continue  # what _try checks first, without the call
+            if self._try(i, si, j, sj, cos):
+                free -= 2
+                if free < 2:
+                    break
 
     def across_gaps(self, gap):
         from scipy.spatial import cKDTree

@@ -1,0 +1,90 @@
+"""The compiled walk of the stroke graph (vectorize._trace_jit) gives the Python walk's edges:
+the same pixels in the same order, the same junction labels at their ends, the same loops."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+from skimage.morphology import skeletonize  # noqa: E402
+
+from vectorize import _trace, trace_paths  # noqa: E402
+
+
+def _python(skel):
+    return [(np.asarray(p, np.int64).reshape(-1, 2), a, b) for p, a, b in _trace._walk_graph(skel)]
+
+
+def _compiled(skel, monkeypatch):
+    monkeypatch.setattr(_trace, "JIT_FROM", 0)
+    return _trace._walk_edges(skel)
+
+
+def _assert_same(a, b):
+    assert len(a) == len(b)
+    for (pa, aa, ba), (pb, ab, bb) in zip(a, b):
+        assert pa.dtype == pb.dtype and np.array_equal(pa, pb)
+        assert (aa, ba) == (ab, bb)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_masks_and_their_skeletons(seed, monkeypatch):
+    """Raw masks give every degree of node and junction clusters; skeletons, the real case."""
+    rng = np.random.default_rng(seed)
+    for t in range(60):
+        h, w = rng.integers(1, 50, 2)
+        m = rng.random((h, w)) < rng.uniform(0.05, 0.7)
+        skel = skeletonize(m) if t % 2 else m
+        _assert_same(_compiled(skel, monkeypatch), _python(skel))
+
+
+def test_loops_lines_and_crossings(monkeypatch):
+    y, x = np.mgrid[0:120, 0:160]
+    ink = np.zeros((120, 160), bool)
+    ink |= np.abs(np.hypot(y - 40, x - 40) - 25) < 0.8  # a loop without nodes
+    ink[90, 10:150] = True  # a line
+    ink[60:118, 120] = True  # crossing it
+    ink[5:30, 100:130] |= np.eye(25, 30, dtype=bool)  # a diagonal
+    skel = skeletonize(ink)
+    edges = _compiled(skel, monkeypatch)
+    assert any(a == -1 for _, a, _ in edges)  # the loop is there
+    _assert_same(edges, _python(skel))
+
+
+def test_trace_paths_the_same_either_walk(monkeypatch):
+    y, x = np.mgrid[0:200, 0:300]
+    ink = np.zeros((200, 300), np.float32)
+    for k in range(9):
+        ink[np.abs(np.hypot(y - 100, x - 40 - 25 * k) - 14 - k % 4) < 1.2] = 1
+    monkeypatch.setattr(_trace, "JIT_FROM", 10**12)
+    monkeypatch.setitem(__import__("sys").modules, "numba", None)
+    slow = trace_paths(ink)
+    monkeypatch.undo()
+    monkeypatch.setattr(_trace, "JIT_FROM", 0)
+    fast = trace_paths(ink)
+    assert len(fast) == len(slow) > 5
+    for a, b in zip(fast, slow):
+        assert np.array_equal(a.points, b.points) and np.array_equal(a.widths, b.widths) and a.closed == b.closed
+
+
+def test_a_junction_of_hundreds_of_ends_links_as_the_pairwise_loop_does(monkeypatch):
+    """A dense skeleton (a shaded drawing traced whole) clusters its junctions into one node
+    with hundreds of ends; pairing them by numpy (``_Links._through_big``: 49 s -> 2 s on a
+    1 MP pencil drawing) links the same ends as the pair-by-pair loop."""
+    import collections
+
+    rng = np.random.default_rng(0)
+    ink = (rng.random((150, 150)) < 0.5).astype(np.float32)
+    ends = collections.Counter()
+    for _, a, b in _trace._walk_edges(skeletonize(ink > 0)):
+        ends[a] += a > 0
+        ends[b] += b > 0
+    assert max(ends.values()) > 4 * _trace._BIG_JUNCTION
+    fast = trace_paths(ink)
+    monkeypatch.setattr(_trace, "_BIG_JUNCTION", 10**9)
+    slow = trace_paths(ink)
+    assert len(fast) == len(slow) > 20
+    for a, b in zip(fast, slow):
+        assert np.array_equal(a.points, b.points) and np.array_equal(a.widths, b.widths)
