@@ -252,12 +252,27 @@ def _edge_paths(mask) -> list[dict]:
     ``b`` of their ends (0: a free end, -1: a loop)."""
     from skimage.morphology import skeletonize
 
-    dist = ndi.distance_transform_edt(mask)
+    dist = _distance(mask)
     paths = []
     for rc, a, b in _walk_edges(skeletonize(mask)):
         wd = 2.0 * dist[rc[:, 0], rc[:, 1]].astype(np.float64) - 1.0
         paths.append({"p": rc[:, ::-1] + 0.5, "w": wd, "a": int(a), "b": int(b)})
     return paths
+
+
+def _distance(mask) -> np.ndarray:
+    """``scipy.ndimage.distance_transform_edt(mask)``'s values from OpenCV's exact Euclidean
+    transform (Felzenszwalb's, 3x faster): its float32 distances squared round to the
+    integer squared distances (up to 1,024 px; SciPy beyond), whose float64 roots are SciPy's
+    bits."""
+    if mask.all():  # no paper: SciPy's own answer
+        return ndi.distance_transform_edt(mask)
+    import cv2
+
+    d = cv2.distanceTransform(mask.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE).astype(np.float64)
+    if d.max() > 1024:  # float32's squares no longer sure to round to the right integer
+        return ndi.distance_transform_edt(mask)
+    return np.sqrt(np.rint(d * d))
 
 
 def _seg_len(e) -> float:

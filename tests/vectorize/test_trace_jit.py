@@ -88,3 +88,17 @@ def test_a_junction_of_hundreds_of_ends_links_as_the_pairwise_loop_does(monkeypa
     assert len(fast) == len(slow) > 20
     for a, b in zip(fast, slow):
         assert np.array_equal(a.points, b.points) and np.array_equal(a.widths, b.widths)
+
+
+def test_the_widths_distance_is_scipys_bit_for_bit():
+    from scipy import ndimage as ndi
+
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        h, w = rng.integers(1, 200, 2)
+        m = rng.random((h, w)) < rng.uniform(0.3, 0.999)
+        assert np.array_equal(_trace._distance(m), ndi.distance_transform_edt(m))
+    far = np.ones((700, 900), bool)
+    far[0, 0] = False  # distances up to 1,140 px: SciPy past 1,024
+    assert np.array_equal(_trace._distance(far), ndi.distance_transform_edt(far))
+    assert np.array_equal(_trace._distance(np.ones((9, 7), bool)), ndi.distance_transform_edt(np.ones((9, 7), bool)))
