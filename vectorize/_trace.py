@@ -319,6 +319,7 @@ class _Links:
         self.cos_lim = np.cos(np.deg2rad(join_angle))
         self.parent = list(range(len(paths)))
         self.link: dict[tuple[int, int], tuple[int, int]] = {}
+        self._dirs: dict[tuple[int, int], np.ndarray] = {}
 
     def _find(self, x):
         parent = self.parent
@@ -328,8 +329,12 @@ class _Links:
         return x
 
     def end_dir(self, i, side):
-        """Unit direction pointing out of path i at that end."""
-        return -_tangent(self.paths[i]["p"], side == 0)
+        """Unit direction pointing out of path i at that end (computed once per end: the
+        paths do not change while they are linked)."""
+        d = self._dirs.get((i, side))
+        if d is None:
+            d = self._dirs[(i, side)] = -_tangent(self.paths[i]["p"], side == 0)
+        return d
 
     def _try(self, i, si, j, sj, cos_val):
         if (i, si) in self.link or (j, sj) in self.link or i == j:
