@@ -118,8 +118,10 @@ def canny(
         low = low_ratio * high
     # OpenCV's Canny takes int16 derivatives; scale so that thresholds keep their precision.
     scale = 2000.0
-    dx = np.clip(gx * scale, -32767, 32767).astype(np.int16)
-    dy = np.clip(gy * scale, -32767, 32767).astype(np.int16)
+    dx, dy = gx * scale, gy * scale
+    np.clip(dx, -32767, 32767, out=dx)  # in place: the same values, one temporary fewer each
+    np.clip(dy, -32767, 32767, out=dy)
+    dx, dy = dx.astype(np.int16), dy.astype(np.int16)
     edges = cv2.Canny(dx, dy, low * scale, high * scale, L2gradient=True) > 0
     if output == "binary":
         return edges.astype(np.float32)
