@@ -313,17 +313,50 @@ def pen_lines(centerline: np.ndarray, confidence: np.ndarray, *, width: float = 
     if taper > 0:
         r = r * np.sqrt(np.minimum(1.0, (_distance_to_end(skel, taper) + 0.5) / taper))
     r = np.where(skel, np.maximum(r, 0.25), 0.0)
-    ink = np.zeros(skel.shape, np.float32)
-    # coverage of discs of radius >= level: the distance to the nearest centre with r >= level
+    return _disc_coverage(skel, r)
+
+
+def _disc_coverage(skel: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """``max_p clip(L_p + 0.5 - |x - p|, 0, 1)`` over the centreline pixels p, ``L_p`` their
+    radius ``r`` floored to a quarter pixel: the coverage of discs of radius >= each level is
+    ``clip(level + 0.5 - d, 0, 1)`` with ``d`` the Euclidean distance to the nearest centre of
+    that level or more. Scattered from the centres over the offsets their discs reach (a thin
+    line covers few pixels), or, for wide pens whose discs reach many offsets, one distance
+    transform per level: the same values either way (float32 distances sqrt(dy^2 + dx^2))."""
+    import cv2
+
     levels = np.arange(0.25, float(r.max()) + 0.25, 0.25)
+    ys, xs = np.nonzero(skel)
+    rv = r[ys, xs]
+    lvl = np.zeros(len(rv))  # each centre's quarter-pixel level
     for lv in levels:
-        src = (r >= lv - 1e-6)
-        if not src.any():
+        sel = rv >= lv - 1e-6
+        if not sel.any():
             break
-        d = cv2.distanceTransform((~src).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-        np.subtract(np.float32(lv + 0.5), d, out=d)  # in place: the same numbers, no temporaries
-        np.clip(d, 0, 1, out=d)
-        np.maximum(ink, d, out=ink)
+        lvl[sel] = lv
+    top = float(lvl.max())
+    reach = int(np.floor(top + 0.5))
+    offs = [(dy, dx, d) for dy in range(-reach, reach + 1) for dx in range(-reach, reach + 1)
+            if (d := np.sqrt(np.float32(dy * dy + dx * dx))) < top + 0.5]
+    ink = np.zeros(skel.shape, np.float32)
+    if len(offs) > 4 * len(levels) + 8:  # wide discs: a distance transform per level is cheaper
+        for lv in levels:
+            src = r >= lv - 1e-6
+            if not src.any():
+                break
+            d = cv2.distanceTransform((~src).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+            np.subtract(np.float32(lv + 0.5), d, out=d)  # in place: the same numbers, no temporaries
+            np.clip(d, 0, 1, out=d)
+            np.maximum(ink, d, out=ink)
+        return ink
+    h, w = skel.shape
+    flat = ink.ravel()
+    top_ink = (lvl + 0.5).astype(np.float32)
+    for dy, dx, d in offs:
+        v = top_ink - d
+        ty, tx = ys + dy, xs + dx
+        keep = (v > 0) & (ty >= 0) & (ty < h) & (tx >= 0) & (tx < w)
+        np.maximum.at(flat, ty[keep] * w + tx[keep], np.minimum(v[keep], np.float32(1)))
     return ink
 
 
