@@ -94,7 +94,34 @@ def ridge_orientation(strength: np.ndarray, *, radius: int = 4) -> np.ndarray:
     return np.mod(np.arctan(oyy * np.sign(-oxy) / (oxx + 1e-5)), np.pi).astype(np.float32)
 
 
-def nms_ridge(strength: np.ndarray, *, radius: int = 4, margin: float = 1.01) -> np.ndarray:
+def _gradient_at(a: np.ndarray, axis: int, ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
+    """``_gradient(a, axis)[ys, xs]`` without the whole array: NumPy's central differences
+    (one-sided at the ends) at the given pixels only, with its arithmetic."""
+    n = a.shape[axis]
+    if n < 2:
+        return np.zeros(len(ys), a.dtype)
+    i = ys if axis == 0 else xs
+    lo, hi = np.maximum(i - 1, 0), np.minimum(i + 1, n - 1)
+    at = (lambda j: a[j, xs]) if axis == 0 else (lambda j: a[ys, j])
+    d = at(hi) - at(lo)
+    inner = (i > 0) & (i < n - 1)
+    d[inner] = d[inner] / 2.0
+    return d
+
+
+def _ridge_orientation_at(s: np.ndarray, radius: int, ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
+    """``ridge_orientation(s, radius=radius)[ys, xs]``, the second derivatives at those pixels only."""
+    r = check_int(radius, "radius", 1, 32)
+    k = np.concatenate([np.arange(1, r + 2), np.arange(r, 0, -1)]).astype(np.float32)
+    k /= k.sum()
+    e = cv2.sepFilter2D(s, -1, k, k, borderType=cv2.BORDER_REFLECT)
+    oy, ox = _gradient(e, 0), _gradient(e, 1)
+    oxx = _gradient_at(ox, 1, ys, xs)
+    oyy, oxy = _gradient_at(oy, 0, ys, xs), _gradient_at(oy, 1, ys, xs)
+    return np.mod(np.arctan(oyy * np.sign(-oxy) / (oxx + 1e-5)), np.pi).astype(np.float32)
+
+
+def nms_ridge(strength: np.ndarray, *, radius: int = 4, margin: float = 1.01, floor: float = 0.0) -> np.ndarray:
     """Non-maximum suppression across the ridge normal of :func:`ridge_orientation`.
 
     A pixel is kept where ``margin * s`` is at least the map linearly interpolated one pixel
@@ -106,9 +133,13 @@ def nms_ridge(strength: np.ndarray, *, radius: int = 4, margin: float = 1.01) ->
         strength: float32 (H, W) in [0, 1].
         radius: smoothing radius of the orientation (px).
         margin: >= 1; a little above 1 keeps flat-topped ridges.
+        floor: pixels below it are returned 0 without being tested (in [0, 1]; a threshold
+            that comes next, as :func:`draw_lines`' hysteresis, makes them 0 anyway): the
+            orientation and the neighbours are then computed at the rest only.
 
     Returns:
-        float32 (H, W): ``strength`` where it is a maximum across the ridge, else 0.
+        float32 (H, W): ``strength`` where it is a maximum across the ridge (and at least
+        ``floor``), else 0.
 
     Example:
         >>> import numpy as np
@@ -119,6 +150,9 @@ def nms_ridge(strength: np.ndarray, *, radius: int = 4, margin: float = 1.01) ->
     """
     s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
     margin = check_range(margin, "margin", 1.0, 2.0)
+    floor = check_range(floor, "floor", 0.0, 1.0)
+    if floor > 0:
+        return _nms_ridge_above(s, radius, margin, floor)
     o = ridge_orientation(s, radius=radius)
     ux, uy = np.cos(o), np.sin(o)
     h, w = s.shape
@@ -128,6 +162,29 @@ def nms_ridge(strength: np.ndarray, *, radius: int = 4, margin: float = 1.01) ->
         nb = cv2.remap(s, xx + d * ux, yy + d * uy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         keep &= s * margin >= nb
     return np.where(keep, s, 0.0).astype(np.float32)
+
+
+def _nms_ridge_above(s: np.ndarray, radius: int, margin: float, floor: float) -> np.ndarray:
+    """:func:`nms_ridge` at the pixels of at least ``floor`` (the same values there), 0 elsewhere."""
+    ys, xs = np.nonzero(s >= floor)
+    out = np.zeros(s.shape, np.float32)
+    if not len(ys):
+        return out
+    o = _ridge_orientation_at(s, radius, ys, xs)
+    ux, uy = np.cos(o), np.sin(o)
+    sv = s[ys, xs]
+    fx, fy = xs.astype(np.float32), ys.astype(np.float32)
+    n, cols = len(ys), 1024  # the points as rows of a map (OpenCV's remap wants sides < 32767)
+    rows = -(-n // cols)
+    keep = np.ones(n, bool)
+    for d in (1.0, -1.0):
+        mx, my = np.zeros(rows * cols, np.float32), np.zeros(rows * cols, np.float32)
+        mx[:n], my[:n] = fx + d * ux, fy + d * uy
+        nb = cv2.remap(s, mx.reshape(rows, cols), my.reshape(rows, cols), cv2.INTER_LINEAR,
+                       borderMode=cv2.BORDER_REPLICATE).ravel()[:n]
+        keep &= sv * margin >= nb
+    out[ys[keep], xs[keep]] = sv[keep]
+    return out
 
 
 def dog_line_offset(pre_sigma: float, sigma_c: float, rho: float, k: float = 1.6) -> float:

@@ -401,7 +401,7 @@ def draw_lines(strength: np.ndarray, *, low: float = 0.3, high: float = 0.6, gap
     if render not in ("pen", "disc"):
         raise ValueError(f"render must be 'pen' or 'disc', got {render!r}")
     if nms == "ridge":
-        keep = thin(hysteresis(nms_ridge(s), low, high))
+        keep = thin(hysteresis(nms_ridge(s, floor=low), low, high))  # below low: never kept
     elif nms == "gradient":
         keep = hysteresis(thin_edges(s, sigma=sigma), low, high)
     else:
