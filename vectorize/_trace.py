@@ -303,6 +303,10 @@ def _prune_spurs(paths, spur_length) -> list[dict]:
 
 #: junctions with more ends than this are matched by :meth:`_Links._through_big`
 _BIG_JUNCTION = 32
+#: past this many ends a junction's candidate pairs are each end with its
+#: ``_HUGE_NEIGHBOURS`` nearest ends (by position)
+_HUGE_JUNCTION = 4096
+_HUGE_NEIGHBOURS = 32
 
 
 class _Links:
@@ -377,16 +381,38 @@ class _Links:
     def _through_big(self, inc):
         """:meth:`through_junctions` at a junction of many ends (a dense skeleton's cluster:
         thousands of ends, millions of pairs): the same greedy matching over the pairs that
-        can link (turn below ``join_angle``), ranked by numpy, in seconds rather than minutes.
-        The cosines are numpy's elementwise products, which may differ from the small
-        junctions' dot products in the last bit."""
+        can link (turn below ``join_angle``), ranked by numpy in blocks of rows, in seconds
+        rather than minutes. The cosines are numpy's elementwise products, which may differ
+        from the small junctions' dot products in the last bit. Past :data:`_HUGE_JUNCTION`
+        ends only the :data:`_HUGE_NEIGHBOURS` nearest ends of each end are candidates (all
+        pairs would be quadratic in memory and time)."""
         d = np.array([self.end_dir(i, si) for i, si in inc], dtype=np.float64)
-        c = -(d[:, None, 0] * d[None, :, 0] + d[:, None, 1] * d[None, :, 1])
-        x, y = np.nonzero(np.triu(c >= self.cos_lim, 1))
+        ii, ss = np.array([e[0] for e in inc]), np.array([e[1] for e in inc])
+        if len(inc) > _HUGE_JUNCTION:
+            from scipy.spatial import cKDTree
+
+            ends = np.array([self.paths[i]["p"][0 if si == 0 else -1] for i, si in inc])
+            _, nb = cKDTree(ends).query(ends, k=min(_HUGE_NEIGHBOURS + 1, len(inc)))
+            x = np.repeat(np.arange(len(inc)), nb.shape[1])
+            y = nb.ravel()
+            x, y = np.minimum(x, y), np.maximum(x, y)
+            pairs = np.unique(x[x < y] * len(inc) + y[x < y])
+            x, y = pairs // len(inc), pairs % len(inc)
+            cv = -(d[x, 0] * d[y, 0] + d[x, 1] * d[y, 1])
+            ok = cv >= self.cos_lim
+            x, y, cv = x[ok], y[ok], cv[ok]
+        else:
+            xs, ys, cs = [], [], []
+            for r0 in range(0, len(inc), 512):  # (512, k) cosines at a time
+                r1 = min(len(inc), r0 + 512)
+                c = -(d[r0:r1, None, 0] * d[None, :, 0] + d[r0:r1, None, 1] * d[None, :, 1])
+                bx, by = np.nonzero((c >= self.cos_lim) & (np.arange(len(inc))[None, :] > np.arange(r0, r1)[:, None]))
+                xs.append(bx + r0)
+                ys.append(by)
+                cs.append(c[bx, by])
+            x, y, cv = np.concatenate(xs), np.concatenate(ys), np.concatenate(cs)
         if not len(x):
             return
-        ii, ss = np.array([e[0] for e in inc]), np.array([e[1] for e in inc])
-        cv = c[x, y]
         order = np.lexsort((ss[y], ii[y], ss[x], ii[x], -cv))
         x, y, cv = x[order], y[order], cv[order]
         link, free = self.link, len(inc)

@@ -102,3 +102,34 @@ def test_the_widths_distance_is_scipys_bit_for_bit():
     far[0, 0] = False  # distances up to 1,140 px: SciPy past 1,024
     assert np.array_equal(_trace._distance(far), ndi.distance_transform_edt(far))
     assert np.array_equal(_trace._distance(np.ones((9, 7), bool)), ndi.distance_transform_edt(np.ones((9, 7), bool)))
+
+
+def test_a_huge_junction_links_near_ends_only(monkeypatch):
+    """Past _HUGE_JUNCTION ends, only each end's nearest ends are candidates: every link made
+    there joins two ends among each other's nearest."""
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(0)
+    ink = (rng.random((150, 150)) < 0.5).astype(np.float32)
+    monkeypatch.setattr(_trace, "_HUGE_JUNCTION", 64)
+    monkeypatch.setattr(_trace, "_HUGE_NEIGHBOURS", 4)
+    made = []
+    real = _trace._Links._through_big
+
+    def spy(self, inc):
+        before = dict(self.link)
+        real(self, inc)
+        made.append((inc, {k: v for k, v in self.link.items() if k not in before}))
+
+    monkeypatch.setattr(_trace._Links, "_through_big", spy)
+    paths = trace_paths(ink)
+    assert paths
+    inc, new = max(made, key=lambda m: len(m[0]))
+    assert len(inc) > 64 and new
+    paths_e = _trace._prune_spurs(_trace._edge_paths(_trace.binarize(ink)), 6.0)
+    where = {e: paths_e[e[0]]["p"][0 if e[1] == 0 else -1] for e in inc}
+    ends = np.array([where[e] for e in inc])
+    _, nb = cKDTree(ends).query(ends, k=5)
+    near = {(inc[a], inc[b]) for a in range(len(inc)) for b in nb[a]}
+    for a, b in new.items():
+        assert (a, b) in near or (b, a) in near
