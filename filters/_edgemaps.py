@@ -84,13 +84,21 @@ def ridge_orientation(strength: np.ndarray, *, radius: int = 4) -> np.ndarray:
         float32 (H, W): angle of the normal, ``(cos, sin)`` = ``(x, y)`` direction.
     """
     s = check_image(strength, name="strength", channels=(1,)).astype(np.float32)
+    oy, ox = _smoothed_gradient(s, radius)
+    return _normal(_gradient(ox, 1), _gradient(oy, 0), _gradient(oy, 1))
+
+
+def _smoothed_gradient(s: np.ndarray, radius: int) -> tuple[np.ndarray, np.ndarray]:
+    """(d/dy, d/dx) of ``s`` smoothed with the triangle filter of ``radius``."""
     r = check_int(radius, "radius", 1, 32)
     k = np.concatenate([np.arange(1, r + 2), np.arange(r, 0, -1)]).astype(np.float32)
     k /= k.sum()
     e = cv2.sepFilter2D(s, -1, k, k, borderType=cv2.BORDER_REFLECT)
-    oy, ox = _gradient(e, 0), _gradient(e, 1)
-    oxx = _gradient(ox, 1)
-    oyy, oxy = _gradient(oy, 0), _gradient(oy, 1)
+    return _gradient(e, 0), _gradient(e, 1)
+
+
+def _normal(oxx, oyy, oxy) -> np.ndarray:
+    """The ridge normal's angle in [0, pi) from the second derivatives."""
     return np.mod(np.arctan(oyy * np.sign(-oxy) / (oxx + 1e-5)), np.pi).astype(np.float32)
 
 
@@ -111,14 +119,8 @@ def _gradient_at(a: np.ndarray, axis: int, ys: np.ndarray, xs: np.ndarray) -> np
 
 def _ridge_orientation_at(s: np.ndarray, radius: int, ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
     """``ridge_orientation(s, radius=radius)[ys, xs]``, the second derivatives at those pixels only."""
-    r = check_int(radius, "radius", 1, 32)
-    k = np.concatenate([np.arange(1, r + 2), np.arange(r, 0, -1)]).astype(np.float32)
-    k /= k.sum()
-    e = cv2.sepFilter2D(s, -1, k, k, borderType=cv2.BORDER_REFLECT)
-    oy, ox = _gradient(e, 0), _gradient(e, 1)
-    oxx = _gradient_at(ox, 1, ys, xs)
-    oyy, oxy = _gradient_at(oy, 0, ys, xs), _gradient_at(oy, 1, ys, xs)
-    return np.mod(np.arctan(oyy * np.sign(-oxy) / (oxx + 1e-5)), np.pi).astype(np.float32)
+    oy, ox = _smoothed_gradient(s, radius)
+    return _normal(_gradient_at(ox, 1, ys, xs), _gradient_at(oy, 0, ys, xs), _gradient_at(oy, 1, ys, xs))
 
 
 def nms_ridge(strength: np.ndarray, *, radius: int = 4, margin: float = 1.01, floor: float = 0.0) -> np.ndarray:

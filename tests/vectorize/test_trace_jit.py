@@ -71,8 +71,8 @@ def test_trace_paths_the_same_either_walk(monkeypatch):
 
 def test_a_junction_of_hundreds_of_ends_links_as_the_pairwise_loop_does(monkeypatch):
     """A dense skeleton (a shaded drawing traced whole) clusters its junctions into one node
-    with hundreds of ends; pairing them by numpy (``_Links._through_big``: 49 s -> 2 s on a
-    1 MP pencil drawing) links the same ends as the pair-by-pair loop."""
+    with hundreds of ends; pairing them by numpy (``_Links._through_big``; its time:
+    ``benchmarks/bench_trace_speed.py``) links the same ends as the pair-by-pair loop."""
     import collections
 
     rng = np.random.default_rng(0)
