@@ -213,14 +213,24 @@ def _corners(pts, angle):
 
 def _curve_deviation(ctrl, plists, samples: int = 17) -> np.ndarray:
     """Per segment: the largest distance from a point of its curve (``samples`` values of t) to
-    the nearest of its path points, the other side of the fit error."""
+    the nearest of its path points, the other side of the fit error. All segments at once: every
+    (sample, point) pair of a segment in one flat array, reduced per sample, then per segment."""
+    M = len(ctrl)
+    if M == 0:
+        return np.zeros(0)
     t = np.linspace(0.0, 1.0, samples)
-    out = np.zeros(len(ctrl))
-    for k, (c, pp) in enumerate(zip(ctrl, plists)):
-        q = bezier.evaluate(np.broadcast_to(c, (samples, 3, 2)), t)
-        d2 = ((q[:, None, :] - np.asarray(pp, np.float64)[None]) ** 2).sum(-1)
-        out[k] = np.sqrt(d2.min(1).max())
-    return out
+    q = bezier.evaluate(np.repeat(np.asarray(ctrl, np.float64), samples, 0), np.tile(t, M))  # (M*samples, 2)
+    n = np.array([len(pp) for pp in plists])
+    pts = np.concatenate([np.asarray(pp, np.float64) for pp in plists])
+    p_off = np.cumsum(n) - n
+    # pair r of sample row j = seg * samples + s: point p_off[seg] + (r - start of row j)
+    row_n = np.repeat(n, samples)
+    row_start = np.cumsum(row_n) - row_n
+    row = np.repeat(np.arange(M * samples), row_n)
+    point = np.repeat(np.repeat(p_off, samples), row_n) + (np.arange(len(row)) - row_start[row])
+    d2 = ((q[row] - pts[point]) ** 2).sum(-1)
+    near = np.minimum.reduceat(d2, row_start)  # per sample: its nearest path point
+    return np.sqrt(near.reshape(M, samples).max(1))
 
 
 def _make_g1(segs):
@@ -364,7 +374,8 @@ def _merge_ranges(P, starts, ends, piece, params: FitParams):
 
 
 def _prepare(path: TracedPath, params: FitParams):
-    """Points (smoothed, duplicates removed), widths and corner cuts of one path."""
+    """Points (smoothed, duplicates removed), widths and corner cuts of one path (the
+    reference for :func:`_prepare_all`, which does every path at once with the same bits)."""
     pts = np.asarray(path.points, dtype=np.float64)
     widths = np.asarray(path.widths, dtype=np.float64)
     if len(pts) < 2:
@@ -376,6 +387,94 @@ def _prepare(path: TracedPath, params: FitParams):
     pts = _smooth(pts, params.smooth)
     cuts = [0] + _corners(pts, params.corner_angle) + [len(pts) - 1]
     return pts, widths, cuts
+
+
+def _smooth_flat(P, off, n, sigma):
+    """:func:`_smooth` of every path ``P[off[i] : off[i] + n[i]]`` at once: each path is padded
+    as its mode would extend it (``nearest``, or ``wrap`` for a closed one) by the Gaussian's
+    radius, and one 1-D filter runs over the padded paths end to end. The filter's output at a
+    point reads only its radius, so each point gets the bits of its own path's filter."""
+    from scipy.ndimage import gaussian_filter1d
+
+    P = P.copy()
+    do = (n >= 5) if sigma > 0 else np.zeros(len(n), bool)
+    if not do.any():
+        return P
+    off, n = off[do], n[do]
+    first, last = P[off], P[off + n - 1]
+    closed = np.abs(first - last).sum(1) < 1e-6
+    body = n - closed  # a closed path's last point repeats its first
+    r = int(4.0 * float(sigma) + 0.5)  # scipy's radius at truncate=4
+    m = body + 2 * r
+    seg = np.repeat(np.arange(len(n)), m)
+    pos = np.arange(int(m.sum())) - (np.cumsum(m) - m)[seg] - r  # index in its path, unpadded
+    b = body[seg]
+    src_i = np.where(closed[seg], pos % b, np.clip(pos, 0, b - 1))
+    padded = P[off[seg] + src_i]
+    sm = np.stack([gaussian_filter1d(padded[:, i], sigma, mode="nearest") for i in range(2)], 1)
+    inner = (pos >= 0) & (pos < b)
+    P[(off[seg] + pos)[inner]] = sm[inner]
+    opened = ~closed
+    P[(off + n - 1)[closed]] = P[off[closed]]  # the repeated first point, smoothed with it
+    P[off[opened]], P[(off + n - 1)[opened]] = first[opened], last[opened]  # ends stay put
+    return P
+
+
+def _corners_flat(P, off, n, angle):
+    """:func:`_corners` of every path ``P[off[i] : off[i] + n[i]]``: the turn at every point of
+    every path in one array, then the local maxima per path that has any."""
+    k = 4
+    cuts = [[] for _ in n]
+    ok = n >= 9
+    if not ok.any():
+        return cuts
+    m = np.where(ok, n - 2 * k, 0)
+    seg = np.repeat(np.arange(len(n)), m)
+    i = off[seg] + (np.arange(int(m.sum())) - (np.cumsum(m) - m)[seg])
+    v1 = P[i + k] - P[i]
+    v2 = P[i + 2 * k] - P[i + k]
+    n1 = np.linalg.norm(v1, axis=1) + 1e-9
+    n2 = np.linalg.norm(v2, axis=1) + 1e-9
+    cosang = (v1 * v2).sum(1) / (n1 * n2)
+    turn = np.degrees(np.arccos(np.clip(cosang, -1, 1)))
+    hot = np.flatnonzero(turn > angle)
+    if not len(hot):
+        return cuts
+    base = (np.cumsum(m) - m)
+    for g in np.unique(seg[hot]):
+        tg = turn[base[g] : base[g] + m[g]]
+        idx = []
+        for c in np.flatnonzero(tg > angle):  # local maxima, at least k apart
+            j = c + k
+            if idx and j - idx[-1] < 2 * k:
+                if tg[c] > tg[idx[-1] - k]:
+                    idx[-1] = j
+                continue
+            idx.append(j)
+        cuts[g] = [int(c) for c in idx if 2 <= c <= n[g] - 3]
+    return cuts
+
+
+def _prepare_all(paths, params: FitParams):
+    """:func:`_prepare` of every path at once: (points P, widths, offsets, lengths, path index,
+    corner cuts) of the paths with two or more distinct points, concatenated."""
+    raw = [np.asarray(p.points, dtype=np.float64).reshape(-1, 2) for p in paths]
+    rw = [np.asarray(p.widths, dtype=np.float64).reshape(-1) for p in paths]
+    sizes = np.array([len(p) for p in raw], np.int64)
+    if not len(raw) or not sizes.sum():
+        return None
+    P, W = np.concatenate(raw), np.concatenate(rw)
+    start = np.cumsum(sizes) - sizes
+    keep = np.r_[True, np.linalg.norm(np.diff(P, axis=0), axis=1) > 1e-9]
+    keep[start[sizes > 0]] = True
+    path_of = np.repeat(np.arange(len(raw)), sizes)
+    n = np.bincount(path_of[keep], minlength=len(raw))
+    good = n >= 2
+    keep &= good[path_of]
+    P, W, n, which = P[keep], W[keep], n[good], np.flatnonzero(good)
+    off = np.cumsum(n) - n
+    P = _smooth_flat(P, off, n, params.smooth)
+    return P, W, off, n, which, _corners_flat(P, off, n, params.corner_angle)
 
 
 def fit_path(path: TracedPath, params: FitParams = FitParams(), *,
@@ -409,25 +508,20 @@ def fit_paths(paths, params: FitParams = FitParams(), *, color=(0.0, 0.0, 0.0),
 
     if len(paths) >= PYTHON_BELOW and have_numba():  # numba pays here (and the pen order loads it)
         from . import _fit_jit  # noqa: F401
-    flat, wflat, p_start, p_end, p_path = [], [], [], [], []
-    n0 = 0
-    for g, path in enumerate(paths):
-        prep = _prepare(path, params)
-        if prep is None:
-            continue
-        pts, widths, cuts = prep
-        flat.append(pts)
-        wflat.append(widths)
+    prep = _prepare_all(paths, params)
+    if prep is None:
+        return StrokeSet.empty()
+    P, Wd, off, n, which, corner = prep
+    p_start, p_end, p_path = [], [], []
+    for o, m, g, cs in zip(off.tolist(), n.tolist(), which.tolist(), corner):
+        cuts = [0] + cs + [m - 1]
         for lo, hi in zip(cuts[:-1], cuts[1:]):
             if hi > lo:
-                p_start.append(n0 + lo)
-                p_end.append(n0 + hi)
+                p_start.append(o + lo)
+                p_end.append(o + hi)
                 p_path.append(g)
-        n0 += len(pts)
     if not p_start:
         return StrokeSet.empty()
-    P = np.concatenate(flat)
-    Wd = np.concatenate(wflat)
     p_start, p_end = np.asarray(p_start), np.asarray(p_end)
     s, e = _split_ranges(P, p_start, p_end, params)
     piece = np.searchsorted(p_start, s, side="right") - 1
