@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import cv2
-import numexpr as ne
 import numpy as np
 
 from sketchcore.checks import check_gray, check_in, check_int, check_range, check_sigma
@@ -84,6 +83,8 @@ def edge_tangent_flow(
             pg = np.pad(g, pad, mode="edge")
             ax = np.zeros_like(tx)
             ay = np.zeros_like(ty)
+            import numexpr as ne  # here, not at import: the learned styles never need it
+
             for d in range(-r, r + 1):
                 sl = [slice(None), slice(None)]
                 sl[axis] = slice(r + d, r + d + n)

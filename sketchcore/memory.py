@@ -143,22 +143,24 @@ def _cgroup_free() -> int | None:
 def available_memory() -> int | None:
     """Bytes the machine can give this process now, or None where no reading is possible.
 
-    ``psutil.virtual_memory().available``, else ``MemAvailable`` of ``/proc/meminfo``; the
+    ``MemAvailable`` of ``/proc/meminfo`` (Linux), else ``psutil.virtual_memory().available``; the
     smaller of that, the room under a cgroup limit and ``SKETCHIFY_MAX_MEMORY``.
     """
     avail = None
-    try:
-        import psutil
-
-        avail = int(psutil.virtual_memory().available)
-    except Exception:  # not installed, or no reading on this OS
+    try:  # Linux: what psutil would read, without its import (17 ms of a cold start)
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    avail = int(line.split()[1]) * 1024
+                    break
+    except (OSError, ValueError, IndexError):
+        avail = None
+    if avail is None:
         try:
-            with open("/proc/meminfo") as f:
-                for line in f:
-                    if line.startswith("MemAvailable:"):
-                        avail = int(line.split()[1]) * 1024
-                        break
-        except (OSError, ValueError, IndexError):
+            import psutil
+
+            avail = int(psutil.virtual_memory().available)
+        except Exception:  # not installed, or no reading on this OS
             avail = None
     cg = _cgroup_free()
     if cg is not None:

@@ -162,3 +162,16 @@ def test_a_raster_run_loads_neither_the_tracer_nor_scipy_sparse(tmp_path, photo_
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "LOADED []" in r.stdout, r.stdout
+
+
+def test_a_learned_raster_run_loads_no_ink_or_vector_extras(tmp_path, photo_file):
+    """Cold start of the default style: no numexpr (the ink style's ETF, 30 ms), no psutil (the
+    memory check reads /proc/meminfo on Linux), no tracer, no SciPy."""
+    code = ("import sys; import sketchify.cli as c; rc = c.main(sys.argv[1:]); "
+            "print('LOADED', sorted(m for m in ('vectorize', 'numexpr', 'scipy', 'skimage')"
+            " + (('psutil',) if sys.platform.startswith('linux') else ()) if m in sys.modules)); "
+            "sys.exit(rc)")
+    r = subprocess.run([sys.executable, "-c", code, str(photo_file), "-o", str(tmp_path / "o.png"), "-s", "learned",
+                        "-q"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "LOADED []" in r.stdout, r.stdout
