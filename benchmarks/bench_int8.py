@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -61,10 +62,11 @@ def main(argv=None) -> int:
 
     import gan
 
-    man = gan.onnx_manifest(gan.DEFAULT_EDGES)
+    man = gan.onnx_manifest(gan.DEFAULT_EDGES).resolve()
     fp32 = man.with_name(json.loads(man.read_text())["graphs"]["boundary"]["file"])
-    train = sorted((Path(a.bsds) / "images" / "train").glob("*.jpg"))[: a.calibrate]
-    val = sorted((Path(a.bsds) / "images" / "val").glob("*.jpg"))[0]
+    bsds = Path(a.bsds).resolve()
+    train = sorted((bsds / "images" / "train").glob("*.jpg"))[: a.calibrate]
+    val = sorted((bsds / "images" / "val").glob("*.jpg"))[0]
     if not train:
         raise SystemExit(f"no BSDS500 train photos under {a.bsds}/images/train")
 
@@ -80,7 +82,9 @@ def main(argv=None) -> int:
     scale = (a.mp * 1e6 / (im.shape[0] * im.shape[1])) ** 0.5
     im = cv2.resize(im, (round(im.shape[1] * scale), round(im.shape[0] * scale)), interpolation=cv2.INTER_LINEAR)
     x = _input(im)
+    here = os.getcwd()
     with tempfile.TemporaryDirectory() as tmp:
+        os.chdir(tmp)  # the quantizer writes its scratch files (shape inference, calibration) here
         pre = Path(tmp) / "pre.onnx"
         quant_pre_process(str(fp32), str(pre), skip_symbolic_shape=True)
         graphs = {"float32 (shipped)": fp32}
@@ -90,6 +94,7 @@ def main(argv=None) -> int:
                             weight_type=QuantType.QInt8,
                             quant_format=QuantFormat.QDQ if f == "qdq" else QuantFormat.QOperator)
             graphs[f"int8, {f}"] = out
+        os.chdir(here)
         sessions = {k: _session(p, a.threads) for k, p in graphs.items()}
         prob, times = {}, {k: [] for k in sessions}
         for k, s in sessions.items():  # the first pass of each, and its map
