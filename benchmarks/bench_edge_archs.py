@@ -1,10 +1,11 @@
 """The outline network's time on ONNX Runtime against its shape: the shipped network beside
 other widths and context modules, in one run, before any of them is trained.
 
-    python benchmarks/bench_edge_archs.py --archs 12:8 12:0 16:0 16:2 --mp 1 --threads 1
+    python benchmarks/bench_edge_archs.py --archs 12:8 12:0 16:0 16:2 16:8:1 --mp 1 --threads 1
 
-Each ``WIDTH:DIL`` is a :class:`gan.PiDiNet` (width of the first stage; channels of each side's
-context module, 0: none) with random weights, saved (:func:`gan.save_edges`) and exported
+Each ``WIDTH:DIL[:FROM]`` is a :class:`gan.PiDiNet` (width of the first stage; channels of each
+side's context module, 0: none; the first stage with one, ``context_from``, default 0) with
+random weights, saved (:func:`gan.save_edges`) and exported
 (:func:`gan.export_onnx`) to a temporary folder, then run by :class:`gan.OnnxEdgeDetector` (its
 boundary graph) on a random photo of ``--mp`` megapixels, interleaved with the shipped
 network, best of ``--repeats`` warm passes. A trained checkpoint (``--checkpoints PATH``) runs
@@ -35,7 +36,7 @@ def _detector(path):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--archs", nargs="+", default=["12:8", "12:0", "16:0", "16:2", "20:0"], metavar="WIDTH:DIL")
+    ap.add_argument("--archs", nargs="+", default=["12:8", "12:0", "16:0", "16:2", "20:0"], metavar="WIDTH:DIL[:FROM]")
     ap.add_argument("--checkpoints", nargs="*", default=[], help="trained outline checkpoints to time beside them")
     ap.add_argument("--mp", type=float, default=1.0)
     ap.add_argument("--threads", type=int, default=1)
@@ -54,13 +55,15 @@ def main(argv=None) -> int:
         nets = {"shipped (gan/weights/edges.pt)": gan.OnnxEdgeDetector()}
         params = {"shipped (gan/weights/edges.pt)": sum(p.numel() for p in gan.load_edges(gan.DEFAULT_EDGES)[0].parameters())}
         for spec in a.archs:
-            w, d = (int(v) for v in spec.split(":"))
-            net = gan.PiDiNet(width=w, dil=d).eval()
-            path = Path(tmp) / f"w{w}_d{d}" / "edges.pt"
+            w, d, *k = (int(v) for v in spec.split(":"))
+            k = k[0] if k else 0
+            net = gan.PiDiNet(width=w, dil=d, context_from=k).eval()
+            path = Path(tmp) / f"w{w}_d{d}_k{k}" / "edges.pt"
             path.parent.mkdir()
             gan.save_edges(path, net)
-            nets[f"width {w}, dil {d}"] = _detector(path)
-            params[f"width {w}, dil {d}"] = sum(p.numel() for p in net.parameters())
+            name = f"width {w}, dil {d}" + (f", context from stage {k}" if k and d else "")
+            nets[name] = _detector(path)
+            params[name] = sum(p.numel() for p in net.parameters())
         for c in a.checkpoints:
             nets[c] = gan.OnnxEdgeDetector(c) if gan.onnx_problem(c) is None else _detector(c)
             params[c] = sum(p.numel() for p in gan.load_edges(c)[0].parameters())

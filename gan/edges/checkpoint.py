@@ -23,6 +23,8 @@ def save_edges(path, net: PiDiNet, *, extra: dict | None = None) -> Path:
     arch = {"width": net.width, "dil": net.dil, "layout": net.layout, "conv": net.conv}
     if net.stages != 4:
         arch["stages"] = net.stages
+    if net.context_from:
+        arch["context_from"] = net.context_from
     if net.tone_head is not None:
         arch["tone_width"] = net.tone_head.width
     if net.line_head is not None:
@@ -47,9 +49,9 @@ def load_edges(path, *, fold: bool = True) -> tuple[PiDiNet, dict]:
         else:
             c = blob["config"]
             arch = {"width": c["width"], "dil": c["dil"], "conv": c.get("conv", "depthwise"),
-                    "stages": c.get("stages", 4)}
+                    "stages": c.get("stages", 4), "context_from": c.get("context_from", 0)}
         net = PiDiNet(arch["width"], arch["dil"], layout=arch.get("layout"), conv=arch.get("conv", "depthwise"),
-                      stages=int(arch.get("stages", 4)))
+                      stages=int(arch.get("stages", 4)), context_from=int(arch.get("context_from", 0)))
         if arch.get("tone_width"):
             net.add_tone_head(int(arch["tone_width"]))
         if arch.get("line_width"):

@@ -68,6 +68,7 @@ class EdgeTrainConfig:
     split: str = "train"
     width: int = 20
     dil: int = 8
+    context_from: int = 0
     conv: str = "depthwise"
     stages: int = 4
     crop: int = 256
@@ -165,8 +166,11 @@ def _grown_start(cfg: EdgeTrainConfig) -> PiDiNet:
     """The network of ``cfg.init`` (a trained outline checkpoint) grown to ``cfg.width`` and
     ``cfg.conv`` by :func:`gan.grow_pidinet`: a new run that starts from its function."""
     small, _ = load_edges(cfg.init, fold=False)
-    if small.dil != cfg.dil or small.layout != _LAYOUT:
-        raise ValueError(f"--init {cfg.init}: its context width (dil={small.dil}) or layout differs from this run's")
+    if small.dil != cfg.dil or small.layout != _LAYOUT or small.context_from != cfg.context_from:
+        raise ValueError(f"--init {cfg.init}: its context modules (dil={small.dil}, context_from="
+                         f"{small.context_from}) or layout differ from this run's")
+    if small.context_from and (small.width, small.conv, small.stages) == (cfg.width, cfg.conv, cfg.stages):
+        return small.train()  # the same shape: go on from it as it is (growing keeps every stage's module)
     net = grow_pidinet(small, width=cfg.width, conv=cfg.conv, noise=cfg.init_noise, seed=cfg.seed)
     if cfg.stages > net.stages:
         net = grow_pidinet(net, stages=cfg.stages, seed=cfg.seed)
@@ -213,7 +217,8 @@ def train_edges(cfg: EdgeTrainConfig, *, progress: bool = True) -> dict:
     last = out / "last.pt"
     torch.manual_seed(cfg.seed)  # kaiming init of the PDC weights draws from the default generator
     net = _grown_start(cfg) if cfg.init and not last.exists() else PiDiNet(cfg.width, cfg.dil, conv=cfg.conv,
-                                                                               stages=cfg.stages)
+                                                                               stages=cfg.stages,
+                                                                               context_from=cfg.context_from)
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     rng = np.random.default_rng(cfg.seed)
     step, best = 0, -1.0

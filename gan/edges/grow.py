@@ -47,6 +47,8 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
         raise ValueError(f"width can only grow: {net.width} -> {width}")
     if stages < net.stages:
         raise ValueError(f"stages can only grow: {net.stages} -> {stages}")
+    if net.context_from:
+        raise ValueError("growing a network without context modules at its first stages is not supported")
     if stages > net.stages and width != net.width:
         raise ValueError("grow the width and the stages in two calls (a new stage reads the old width)")
     if net.conv == "dense" and conv == "depthwise":

@@ -135,6 +135,10 @@ class PiDiNet(nn.Module):
         width: channels of the first stage (PiDiNet-Tiny 20, -Small 30, full 60); stages have
             width, 2*width, 4*width, 4*width channels.
         dil: channels of each side's context module (0: no CDCM/CSAM, a plain 1x1 side).
+        context_from: the first stage (0-based) with a context module; the stages before it
+            have a plain 1x1 side over their own channels (0: every stage, PiDiNet's design).
+            The first stage's module runs at full resolution and costs about as much as the
+            rest of the network on ONNX Runtime (``benchmarks/bench_edge_archs.py``).
         layout: 16 PDC kinds, four blocks per stage (default PiDiNet's "carv4").
         conv: ``"depthwise"`` PDCs (PiDiNet, fewest parameters) or ``"dense"`` PDCs (more
             parameters, but several times faster to train on a CPU: depthwise backward passes
@@ -151,7 +155,7 @@ class PiDiNet(nn.Module):
     """
 
     def __init__(self, width: int = 20, dil: int = 8, layout: list[str] | None = None,
-                 conv: str = "depthwise", stages: int = 4):
+                 conv: str = "depthwise", stages: int = 4, context_from: int = 0):
         super().__init__()
         layout = list(layout or _LAYOUT)
         if len(layout) != 16 or any(k not in PDC_TYPES for k in layout):
@@ -162,7 +166,10 @@ class PiDiNet(nn.Module):
             raise ValueError(f"conv must be 'depthwise' or 'dense', got {conv!r}")
         if stages not in (4, 5):
             raise ValueError(f"stages must be 4 or 5, got {stages!r}")
+        if not 0 <= context_from < stages:
+            raise ValueError(f"context_from must be a stage, 0 to {stages - 1}, got {context_from!r}")
         self.width, self.dil, self.layout, self.conv, self.stages = width, dil, layout, conv, int(stages)
+        self.context_from = int(context_from) if dil > 0 else 0
         self.register_buffer("mean", torch.tensor(_MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer("std", torch.tensor(_STD).view(1, 3, 1, 1), persistent=False)
         ch = [width, 2 * width, 4 * width, 4 * width, 4 * width][: self.stages]
@@ -178,8 +185,10 @@ class PiDiNet(nn.Module):
                 cin = ch[s]
         self.blocks = nn.ModuleList(blocks)
         if dil > 0:
-            self.ctx = nn.ModuleList([nn.Sequential(_CDCM(c, dil), _CSAM(dil)) for c in ch])
-            side_in = [dil] * self.stages
+            k = self.context_from
+            self.ctx = nn.ModuleList([nn.Sequential(_CDCM(c, dil), _CSAM(dil)) if i >= k else nn.Identity()
+                                      for i, c in enumerate(ch)])
+            side_in = [dil if i >= k else c for i, c in enumerate(ch)]
         else:
             self.ctx = None
             side_in = ch

@@ -551,3 +551,44 @@ def test_fifth_stage_grows_without_changing_the_map(tmp_path, conv):
     assert torch.equal(torch.rand(3), want) and toned.tone_head is None
     with pytest.raises(ValueError, match="stages"):
         EdgeTrainConfig(bsds="x", stages=6)
+
+
+def test_context_modules_from_a_later_stage(tmp_path):
+    """``context_from``: the stages before it have a plain side over their own channels; the
+    shape round-trips through a checkpoint, a training run and its --init start; a stage that
+    does not exist is refused."""
+    from gan import train_edges
+    from gan.edges.edge_trainer import _grown_start
+
+    torch.manual_seed(0)
+    net = PiDiNet(width=4, dil=4, context_from=2).eval()
+    assert [isinstance(m, torch.nn.Identity) for m in net.ctx] == [True, True, False, False]
+    assert [s.in_channels for s in net.side] == [4, 8, 4, 4]
+    full = PiDiNet(width=4, dil=4).eval()
+    assert sum(p.numel() for p in net.parameters()) < sum(p.numel() for p in full.parameters())
+    x = torch.rand(1, 3, 30, 42)
+    with torch.no_grad():
+        outs = net(x)
+    assert len(outs) == 5 and all(o.shape == (1, 1, 30, 42) for o in outs)
+    p = save_edges(tmp_path / "k2.pt", net)
+    back, meta = load_edges(p)
+    assert meta["arch"]["context_from"] == 2 and back.context_from == 2
+    with torch.no_grad():
+        assert torch.allclose(back(x)[-1], outs[-1], atol=1e-5)  # folded: the same function
+    assert "context_from" not in load_edges(save_edges(tmp_path / "k0.pt", full))[1]["arch"]
+    assert PiDiNet(width=4, dil=0, context_from=2).context_from == 0  # no modules at all
+    for bad in (-1, 4):
+        with pytest.raises(ValueError, match="context_from"):
+            PiDiNet(width=4, dil=4, context_from=bad)
+    # a run of this shape, and a run started from it (the upright fine-tune's --init)
+    root = _write_bsds(tmp_path / "bsds")
+    cfg = EdgeTrainConfig(bsds=str(root), out=str(tmp_path / "run"), width=4, dil=4, context_from=1, crop=32,
+                          batch=2, steps=2, save_every=1, eval_every=100)
+    assert train_edges(cfg, progress=False)["step"] == 2
+    trained, _ = load_edges(tmp_path / "run" / "last.pt")
+    assert trained.context_from == 1
+    start = _grown_start(dataclasses.replace(cfg, init=str(tmp_path / "run" / "last.pt"))).eval()
+    with torch.no_grad():
+        assert torch.equal(start(x)[-1], load_edges(tmp_path / "run" / "last.pt", fold=False)[0](x)[-1])
+    with pytest.raises(ValueError, match="context"):
+        _grown_start(dataclasses.replace(cfg, init=str(tmp_path / "run" / "last.pt"), context_from=0))
