@@ -12,6 +12,10 @@ process; ``ratio`` = cli / in-process (the cold-start target: at most 2). ``impo
 median time of a process that only imports the CLI and the style's packages (with
 ``--backends onnx``: ONNX Runtime instead of PyTorch for the ``learned`` styles).
 
+``--batch N`` also times one CLI process that sketches N different photos of each size into a
+folder (``python -m sketchify P1 ... PN -o DIR``), against N times the in-process time: what the
+start costs once it is shared (``batch / in-process``).
+
 ``--backends onnx torch`` runs each ``learned`` style on each runtime of its outline network
 (``SKETCHIFY_BACKEND`` of the processes and of this one, :func:`gan.backend_of`), one after the
 other on the same photo.
@@ -44,6 +48,8 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=2, help="OMP_NUM_THREADS of the processes and of this one")
     ap.add_argument("--backends", nargs="+", default=["auto"], choices=["auto", "onnx", "torch"],
                     help="runtimes of the learned styles' network (SKETCHIFY_BACKEND)")
+    ap.add_argument("--batch", type=int, default=0, metavar="N",
+                    help="also one process sketching N photos of each size (0: not timed)")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     env = {**os.environ, "OMP_NUM_THREADS": str(a.threads)}
@@ -80,14 +86,27 @@ def main(argv=None) -> int:
                 row = dict(style=style, backend=backend, mp=mp, cli_s=statistics.median(cli), cli_runs=cli,
                            import_s=imp, in_process_s=min(inproc))
                 row["ratio"] = row["cli_s"] / row["in_process_s"]
+                if a.batch > 0:
+                    many = [photo]
+                    (tmp / "seeds").mkdir(exist_ok=True)
+                    for k in range(1, a.batch):  # each its own name: the outputs share one folder
+                        many.append(write_photo(mp, k, tmp / "seeds").rename(tmp / f"photo_{mp:g}mp_{k}.jpg"))
+                    folder = tmp / f"batch_{style}_{mp:g}"
+                    folder.mkdir(exist_ok=True)
+                    row["batch_s"] = statistics.median(
+                        _wall([sys.executable, "-m", "sketchify", *map(str, many), "-o", str(folder), "-s", style, "-q"],
+                              env) for _ in range(a.runs))
+                    row["batch_ratio"] = row["batch_s"] / (a.batch * row["in_process_s"])
                 rows.append(row)
                 print(json.dumps(row), file=sys.stderr, flush=True)
     print(f"\n{a.threads} threads; median of {a.runs} processes; in-process: best of 3 warm calls\n")
-    print("| style | network on | MP | whole CLI process (s) | imports (s) | in-process (s) | CLI / in-process |")
-    print("|---|---|---|---|---|---|---|")
+    extra = f" one process, {a.batch} photos (s) | batch / in-process |" if a.batch > 0 else ""
+    print("| style | network on | MP | whole CLI process (s) | imports (s) | in-process (s) | CLI / in-process |" + extra)
+    print("|---|---|---|---|---|---|---|" + ("---|---|" if a.batch > 0 else ""))
     for r in rows:
+        more = f" {r['batch_s']:.2f} | {r['batch_ratio']:.1f} |" if a.batch > 0 else ""
         print(f"| {r['style']} | {r['backend']} | {r['mp']:g} | {r['cli_s']:.2f} | {r['import_s']:.2f} | {r['in_process_s']:.2f} "
-              f"| {r['ratio']:.1f} |")
+              f"| {r['ratio']:.1f} |" + more)
     if a.json:
         from sketchcore import atomic_write_text
 
