@@ -147,7 +147,7 @@ def available_memory() -> int | None:
     smaller of that, the room under a cgroup limit and ``SKETCHIFY_MAX_MEMORY``.
     """
     avail = None
-    try:  # Linux: what psutil would read, without its import (17 ms of a cold start)
+    try:  # Linux: what psutil would read, without its import (a cold start pays for it)
         with open("/proc/meminfo") as f:
             for line in f:
                 if line.startswith("MemAvailable:"):

@@ -165,7 +165,7 @@ def test_a_raster_run_loads_neither_the_tracer_nor_scipy_sparse(tmp_path, photo_
 
 
 def test_a_learned_raster_run_loads_no_ink_or_vector_extras(tmp_path, photo_file):
-    """Cold start of the default style: no numexpr (the ink style's ETF, 30 ms), no psutil (the
+    """Cold start of the default style: no numexpr (the ink style's ETF needs it), no psutil (the
     memory check reads /proc/meminfo on Linux), no tracer, no SciPy."""
     code = ("import sys; import sketchify.cli as c; rc = c.main(sys.argv[1:]); "
             "print('LOADED', sorted(m for m in ('vectorize', 'numexpr', 'scipy', 'skimage')"
