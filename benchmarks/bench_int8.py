@@ -85,16 +85,18 @@ def main(argv=None) -> int:
     here = os.getcwd()
     with tempfile.TemporaryDirectory() as tmp:
         os.chdir(tmp)  # the quantizer writes its scratch files (shape inference, calibration) here
-        pre = Path(tmp) / "pre.onnx"
-        quant_pre_process(str(fp32), str(pre), skip_symbolic_shape=True)
-        graphs = {"float32 (shipped)": fp32}
-        for f in a.formats:
-            out = Path(tmp) / f"{f}.onnx"
-            quantize_static(str(pre), str(out), Photos(), per_channel=True, activation_type=QuantType.QUInt8,
-                            weight_type=QuantType.QInt8,
-                            quant_format=QuantFormat.QDQ if f == "qdq" else QuantFormat.QOperator)
-            graphs[f"int8, {f}"] = out
-        os.chdir(here)
+        try:
+            pre = Path(tmp) / "pre.onnx"
+            quant_pre_process(str(fp32), str(pre), skip_symbolic_shape=True)
+            graphs = {"float32 (shipped)": fp32}
+            for f in a.formats:
+                out = Path(tmp) / f"{f}.onnx"
+                quantize_static(str(pre), str(out), Photos(), per_channel=True, activation_type=QuantType.QUInt8,
+                                weight_type=QuantType.QInt8,
+                                quant_format=QuantFormat.QDQ if f == "qdq" else QuantFormat.QOperator)
+                graphs[f"int8, {f}"] = out
+        finally:
+            os.chdir(here)  # before the folder goes
         sessions = {k: _session(p, a.threads) for k, p in graphs.items()}
         prob, times = {}, {k: [] for k in sessions}
         for k, s in sessions.items():  # the first pass of each, and its map

@@ -199,16 +199,21 @@ def _corners(pts, angle):
     n2 = np.linalg.norm(v2, axis=1) + 1e-9
     cosang = (v1 * v2).sum(1) / (n1 * n2)
     turn = np.degrees(np.arccos(np.clip(cosang, -1, 1)))
+    return _turn_maxima(turn, angle, k, n)
+
+
+def _turn_maxima(turn, angle, k: int, n: int) -> list:
+    """The corners of one path of ``n`` points from its turn (degrees) at points ``k .. n - k``:
+    the local maxima above ``angle``, at least ``k`` apart, away from the ends."""
     idx = []
-    cand = np.flatnonzero(turn > angle)
-    for i in cand:  # local maxima, at least k apart
+    for i in np.flatnonzero(turn > angle):  # local maxima, at least k apart
         j = i + k
         if idx and j - idx[-1] < 2 * k:
             if turn[i] > turn[idx[-1] - k]:
                 idx[-1] = j
             continue
         idx.append(j)
-    return [i for i in idx if 2 <= i <= n - 3]
+    return [int(i) for i in idx if 2 <= i <= n - 3]
 
 
 def _curve_deviation(ctrl, plists, samples: int = 17) -> np.ndarray:
@@ -429,8 +434,9 @@ def _corners_flat(P, off, n, angle):
     if not ok.any():
         return cuts
     m = np.where(ok, n - 2 * k, 0)
+    base = np.cumsum(m) - m  # where each path's turns start in ``turn``
     seg = np.repeat(np.arange(len(n)), m)
-    i = off[seg] + (np.arange(int(m.sum())) - (np.cumsum(m) - m)[seg])
+    i = off[seg] + (np.arange(int(m.sum())) - base[seg])
     v1 = P[i + k] - P[i]
     v2 = P[i + 2 * k] - P[i + k]
     n1 = np.linalg.norm(v1, axis=1) + 1e-9
@@ -440,18 +446,8 @@ def _corners_flat(P, off, n, angle):
     hot = np.flatnonzero(turn > angle)
     if not len(hot):
         return cuts
-    base = (np.cumsum(m) - m)
     for g in np.unique(seg[hot]):
-        tg = turn[base[g] : base[g] + m[g]]
-        idx = []
-        for c in np.flatnonzero(tg > angle):  # local maxima, at least k apart
-            j = c + k
-            if idx and j - idx[-1] < 2 * k:
-                if tg[c] > tg[idx[-1] - k]:
-                    idx[-1] = j
-                continue
-            idx.append(j)
-        cuts[g] = [int(c) for c in idx if 2 <= c <= n[g] - 3]
+        cuts[g] = _turn_maxima(turn[base[g] : base[g] + m[g]], angle, k, int(n[g]))
     return cuts
 
 

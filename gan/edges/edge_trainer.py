@@ -169,8 +169,6 @@ def _grown_start(cfg: EdgeTrainConfig) -> PiDiNet:
     if small.dil != cfg.dil or small.layout != _LAYOUT or small.context_from != cfg.context_from:
         raise ValueError(f"--init {cfg.init}: its context modules (dil={small.dil}, context_from="
                          f"{small.context_from}) or layout differ from this run's")
-    if small.context_from and (small.width, small.conv, small.stages) == (cfg.width, cfg.conv, cfg.stages):
-        return small.train()  # the same shape: go on from it as it is (growing keeps every stage's module)
     net = grow_pidinet(small, width=cfg.width, conv=cfg.conv, noise=cfg.init_noise, seed=cfg.seed)
     if cfg.stages > net.stages:
         net = grow_pidinet(net, stages=cfg.stages, seed=cfg.seed)

@@ -47,8 +47,6 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
         raise ValueError(f"width can only grow: {net.width} -> {width}")
     if stages < net.stages:
         raise ValueError(f"stages can only grow: {net.stages} -> {stages}")
-    if net.context_from:
-        raise ValueError("growing a network without context modules at its first stages is not supported")
     if stages > net.stages and width != net.width:
         raise ValueError("grow the width and the stages in two calls (a new stage reads the old width)")
     if net.conv == "dense" and conv == "depthwise":
@@ -56,7 +54,7 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
     if stages > net.stages:
         new = _with_new_stages(net, stages, seed)
         return new if conv == net.conv else grow_pidinet(new, conv=conv, noise=noise, seed=seed)
-    new = PiDiNet(width, net.dil, layout=net.layout, conv=conv, stages=net.stages)
+    new = PiDiNet(width, net.dil, layout=net.layout, conv=conv, stages=net.stages, context_from=net.context_from)
     gen = torch.Generator().manual_seed(int(seed))
     maps, counts = channel_maps(net.width, width, (1, 2, 4, 4, 4)[: net.stages], gen)
 
@@ -85,14 +83,13 @@ def grow_pidinet(net: PiDiNet, *, width: int | None = None, conv: str | None = N
             new_b.short.weight.copy_(noisy(read(old_b.short.weight[maps[stage_out]], stage_in)))
             new_b.short.bias.copy_(old_b.short.bias[maps[stage_out]])
         stage_in = stage_out
-    if net.ctx is not None:
-        for s in range(net.stages):
+    for s in range(net.stages):
+        if net.ctx is not None and s >= net.context_from:  # a context module reads the stage
             new.ctx[s].load_state_dict({k: v for k, v in net.ctx[s].state_dict().items()
                                         if not k.startswith("0.reduce.weight")}, strict=False)
             new.ctx[s][0].reduce.weight.copy_(read(net.ctx[s][0].reduce.weight, s))
-        new.side.load_state_dict(net.side.state_dict())
-    else:
-        for s in range(net.stages):
+            new.side[s].load_state_dict(net.side[s].state_dict())
+        else:  # a plain side reads the stage
             new.side[s].weight.copy_(read(net.side[s].weight, s))
             new.side[s].bias.copy_(net.side[s].bias)
     new.fuse.load_state_dict(net.fuse.state_dict())
@@ -104,7 +101,8 @@ def _with_new_stages(net: PiDiNet, stages: int, seed: int) -> PiDiNet:
     (seeded), the new sides' fusion weights 0 (the fused map unchanged); no tone head."""
     with torch.random.fork_rng(devices=[]):  # the new stage's default initialisation, seeded
         torch.manual_seed(int(seed))
-        new = PiDiNet(net.width, net.dil, layout=net.layout, conv=net.conv, stages=stages)
+        new = PiDiNet(net.width, net.dil, layout=net.layout, conv=net.conv, stages=stages,
+                      context_from=net.context_from)
     state = new.state_dict()
     for k, v in net.state_dict().items():
         if k.startswith("tone_head."):
