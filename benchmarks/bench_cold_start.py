@@ -16,6 +16,16 @@ median time of a process that only imports the CLI and the style's packages (wit
 folder (``python -m sketchify P1 ... PN -o DIR``), against N times the in-process time: what the
 start costs once it is shared (``batch / in-process``).
 
+The processes write and read Python's byte code (``__pycache__``), as an installed package's
+do: ``PYTHONDONTWRITEBYTECODE`` is removed from their environment (a sandbox may set it, and then
+every process compiles the project's sources again), and one untimed CLI process per style and
+size writes the byte code first. ``--no-bytecode`` keeps the variable as it is.
+
+``--exit-cost`` also times the end of the process: from the ``atexit`` handlers (the first thing
+either ending runs) to the process's end, with the interpreter's teardown
+(``sys.exit(sketchify.cli.main())``) and with the ending the ``sketchify`` command has
+(:func:`sketchify.cli.run`), median of ``--runs`` processes each.
+
 ``--backends onnx torch`` runs each ``learned`` style on each runtime of its outline network
 (``SKETCHIFY_BACKEND`` of the processes and of this one, :func:`gan.backend_of`), one after the
 other on the same photo.
@@ -40,6 +50,31 @@ def _wall(cmd, env) -> float:
     return time.perf_counter() - t0
 
 
+_ENDING = """
+import atexit, sys, time
+atexit.register(lambda: open({stamp!r}, "w").write(repr(time.time())))
+sys.argv = ["sketchify", *{args!r}]
+from sketchify.cli import main, run
+run() if {quick} else sys.exit(main())
+"""
+
+
+def _exit_cost(args, env, runs, tmp) -> dict:
+    """Median seconds from the atexit handlers to the process's end: ``teardown`` (the
+    interpreter's own ending) and ``quick`` (:func:`sketchify.cli.run`'s)."""
+    stamp = str(tmp / "stamp.txt")
+    out = {}
+    for name, quick in (("teardown", False), ("quick", True)):
+        ends = []
+        for _ in range(runs):
+            code = _ENDING.format(stamp=stamp, args=list(args), quick=quick)
+            subprocess.run([sys.executable, "-c", code], check=True, env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            ends.append(time.time() - float(Path(stamp).read_text()))
+        out[name] = statistics.median(ends)
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--styles", nargs="+", default=["ink", "learned"])
@@ -50,9 +85,15 @@ def main(argv=None) -> int:
                     help="runtimes of the learned styles' network (SKETCHIFY_BACKEND)")
     ap.add_argument("--batch", type=int, default=0, metavar="N",
                     help="also one process sketching N photos of each size (0: not timed)")
+    ap.add_argument("--exit-cost", action="store_true",
+                    help="also time the process's end, with and without the interpreter's teardown")
+    ap.add_argument("--no-bytecode", action="store_true",
+                    help="keep PYTHONDONTWRITEBYTECODE of this environment for the processes")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     env = {**os.environ, "OMP_NUM_THREADS": str(a.threads)}
+    if not a.no_bytecode:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
     import cv2
     import torch
     from profile_stages import write_photo  # the same photos as the stage profile (this script's folder)
@@ -75,8 +116,9 @@ def main(argv=None) -> int:
             for mp in a.mp:
                 photo = write_photo(mp, 0, tmp)
                 out = tmp / f"out_{style}_{mp:g}.png"
-                cli = [_wall([sys.executable, "-m", "sketchify", str(photo), "-o", str(out), "-s", style, "-q"], env)
-                       for _ in range(a.runs)]
+                cmd = [sys.executable, "-m", "sketchify", str(photo), "-o", str(out), "-s", style, "-q"]
+                _wall(cmd, env)  # untimed: writes the byte code of everything this run imports
+                cli = [_wall(cmd, env) for _ in range(a.runs)]
                 sketchify.sketch(str(photo), style=style, max_side=DEFAULT_MAX_SIDE)  # warm
                 inproc = []
                 for _ in range(3):
@@ -97,14 +139,20 @@ def main(argv=None) -> int:
                         _wall([sys.executable, "-m", "sketchify", *map(str, many), "-o", str(folder), "-s", style, "-q"],
                               env) for _ in range(a.runs))
                     row["batch_ratio"] = row["batch_s"] / (a.batch * row["in_process_s"])
+                if a.exit_cost:
+                    row.update({f"exit_{k}_s": v for k, v in
+                                _exit_cost([str(photo), "-o", str(out), "-s", style, "-q"], env, a.runs, tmp).items()})
                 rows.append(row)
                 print(json.dumps(row), file=sys.stderr, flush=True)
-    print(f"\n{a.threads} threads; median of {a.runs} processes; in-process: best of 3 warm calls\n")
+    code = "no byte code written (PYTHONDONTWRITEBYTECODE kept)" if a.no_bytecode else "byte code written first"
+    print(f"\n{a.threads} threads; median of {a.runs} processes ({code}); in-process: best of 3 warm calls\n")
     extra = f" one process, {a.batch} photos (s) | batch / in-process |" if a.batch > 0 else ""
+    extra += " end with teardown (s) | quick end (s) |" if a.exit_cost else ""
     print("| style | network on | MP | whole CLI process (s) | imports (s) | in-process (s) | CLI / in-process |" + extra)
-    print("|---|---|---|---|---|---|---|" + ("---|---|" if a.batch > 0 else ""))
+    print("|---|---|---|---|---|---|---|" + ("---|---|" if a.batch > 0 else "") + ("---|---|" if a.exit_cost else ""))
     for r in rows:
         more = f" {r['batch_s']:.2f} | {r['batch_ratio']:.1f} |" if a.batch > 0 else ""
+        more += f" {r['exit_teardown_s']:.3f} | {r['exit_quick_s']:.3f} |" if a.exit_cost else ""
         print(f"| {r['style']} | {r['backend']} | {r['mp']:g} | {r['cli_s']:.2f} | {r['import_s']:.2f} | {r['in_process_s']:.2f} "
               f"| {r['ratio']:.1f} |" + more)
     if a.json:

@@ -13,7 +13,8 @@
 
 How the command line is laid out (each module one concern, read top to bottom):
 
-* this module — :func:`main` (the ``sketchify`` entry point), :func:`build_parser` and
+* this module — :func:`main` (what the command does), :func:`run` (the ``sketchify`` process
+  around it), :func:`build_parser` and
   :data:`SUBCOMMANDS`, and the dispatch of the commands that parse their own arguments;
 * :mod:`sketchify.cli_tools` — the public helpers other packages' commands use
   (:class:`UsageError`, :func:`check_number`, :func:`expand_inputs`, :class:`OutputPlan`, ...);
@@ -27,6 +28,7 @@ How the command line is laid out (each module one concern, read top to bottom):
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from . import __version__
@@ -153,5 +155,42 @@ def main(argv=None) -> int:
         return 141
 
 
+def run() -> None:
+    """The ``sketchify`` process (the console script and ``python -m sketchify``): :func:`main`,
+    then the end of the process without the interpreter's teardown, which frees every module
+    and array one at a time: 0.06-0.09 s less of a process of 0.3-1.7 s at 0.25-1 MP
+    (``python benchmarks/bench_cold_start.py --exit-cost``, docs/results.md, 2026-12-25). The
+    ``atexit`` handlers still run and the standard streams are flushed (the outputs are closed
+    already: written atomically). The interpreter ends as usual when Python threads are still
+    running (they are joined), under a tracer, a profiler or a coverage tool, where the
+    interpreter cannot run the ``atexit`` handlers on request, or when :func:`main` raises
+    (``SystemExit`` included)."""
+    _end(main())
+
+
+def _watched() -> bool:
+    """A tracer, a profiler or a coverage tool is attached (``sys.settrace`` / ``setprofile``, or a
+    ``sys.monitoring`` tool since Python 3.12): it may report at the interpreter's end."""
+    mon = getattr(sys, "monitoring", None)
+    tools = any(mon.get_tool(i) is not None for i in range(6)) if mon is not None else False
+    return sys.gettrace() is not None or sys.getprofile() is not None or tools
+
+
+def _end(status) -> None:
+    import atexit
+    import threading
+
+    run_exitfuncs = getattr(atexit, "_run_exitfuncs", None)  # CPython's: what its teardown runs first
+    if run_exitfuncs is None or _watched() or threading.active_count() > 1:
+        sys.exit(status)
+    run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe or stream: nothing more can be said
+            pass
+    os._exit(status if isinstance(status, int) else (0 if status is None else 1))
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()
