@@ -1,3 +1,4 @@
-from .cli import run
+from .cli import main, run  # noqa: F401  (main: what `python -m sketchify` runs, for tools that look)
 
-run()
+if __name__ == "__main__":
+    run()
