@@ -158,7 +158,7 @@ def main(argv=None) -> int:
 def run() -> None:
     """The ``sketchify`` process (the console script and ``python -m sketchify``): :func:`main`,
     then the end of the process without the interpreter's teardown, which frees every module
-    and array one at a time: 0.06-0.09 s less of a process of 0.3-1.7 s at 0.25-1 MP
+    and array one at a time: 0.02-0.10 s less of a process of 0.35-2.0 s at 0.25-12 MP
     (``python benchmarks/bench_cold_start.py --exit-cost``, docs/results.md, 2026-12-25). The
     ``atexit`` handlers still run and the standard streams are flushed (the outputs are closed
     already: written atomically). The interpreter ends as usual when Python threads are still
