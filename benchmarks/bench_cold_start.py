@@ -67,6 +67,7 @@ def _exit_cost(args, env, runs, tmp) -> dict:
     for name, quick in (("teardown", False), ("quick", True)):
         ends = []
         for _ in range(runs):
+            Path(stamp).unlink(missing_ok=True)  # a run whose handlers did not run fails, not reads the last stamp
             code = _ENDING.format(stamp=stamp, args=list(args), quick=quick)
             subprocess.run([sys.executable, "-c", code], check=True, env=env,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
